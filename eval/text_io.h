@@ -1,0 +1,73 @@
+// Line-oriented text files as the benchmark formats use them: one record per
+// line, fields separated by whitespace, '#' starting a comment line. Errors
+// carry the file name and line number; writes are atomic (temp + rename).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace proca {
+
+class TextRecordReader {
+ public:
+  // Throws InputError if the file cannot be opened.
+  explicit TextRecordReader(const std::filesystem::path& path);
+
+  // Advances to the next record, skipping blank and comment lines.
+  bool Next();
+
+  std::size_t NumFields() const { return fields_.size(); }
+  std::string_view Field(std::size_t i) const { return fields_.at(i); }
+  std::size_t LineNumber() const { return line_number_; }
+  const std::string& Path() const { return path_; }
+
+  // Throws InputError "PATH:LINE: message".
+  [[noreturn]] void Fail(const std::string& message) const;
+  // Fails unless the record has exactly n fields; `format` describes a line.
+  void ExpectFields(std::size_t n, std::string_view format) const;
+  void ExpectAtLeastFields(std::size_t n, std::string_view format) const;
+
+  // Field i as a finite double / an integer; `what` names it in errors.
+  double Double(std::size_t i, std::string_view what) const;
+  std::int64_t Int(std::size_t i, std::string_view what) const;
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  std::string line_;
+  std::vector<std::string_view> fields_;
+  std::size_t line_number_ = 0;
+};
+
+// Shortest decimal text that reads back as exactly the same double.
+std::string FormatDouble(double value);
+
+// Writes `path` so that readers see either the old file or the complete new
+// one: the content goes to a temporary file in the same folder, which is
+// renamed over `path` by Commit(). Without Commit() the temporary is removed.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  std::ostream& Stream() { return out_; }
+  // Throws InputError if writing or renaming failed.
+  void Commit();
+
+ private:
+  std::filesystem::path path_;
+  std::filesystem::path temp_path_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace proca

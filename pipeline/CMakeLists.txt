@@ -1,0 +1,15 @@
+# proca_pipeline: the command line that composes every module; the `proca`
+# executable is a thin main() around it.
+configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
+
+add_library(proca_pipeline
+  cli.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cc
+)
+target_link_libraries(proca_pipeline
+  PUBLIC proca_retrieval
+  PRIVATE CLI11::CLI11 spdlog::spdlog
+)
+
+add_executable(proca main.cc)
+target_link_libraries(proca PRIVATE proca_pipeline)

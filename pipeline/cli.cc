@@ -1,0 +1,98 @@
+#include "pipeline/cli.h"
+
+#include <exception>
+#include <map>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
+#include "geometry/input_error.h"
+#include "pipeline/version.h"
+
+namespace proca {
+namespace {
+
+// A command that a later part of the pipeline will provide. Until then it is
+// listed in --help, accepts any arguments, and says plainly that it does not
+// exist yet.
+struct PlannedCommand {
+  const char* name;
+  const char* summary;
+};
+
+constexpr PlannedCommand kPlannedCommands[] = {
+    {"synth", "Render the embedded synthetic benchmark in the Extended CMU-Seasons layout"},
+    {"map", "Build a geo-tagged reference map (COLMAP triangulation from poses or GPS)"},
+    {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
+    {"index", "Encode a map's reference images and build a FAISS retrieval index"},
+    {"localize", "Localize query images coarse-to-fine: retrieval, 2D-3D matching, PnP"},
+    {"eval", "Score poses against ground truth: the benchmark's accuracy tables"},
+    {"recall", "Retrieval Recall@K against ground-truth positions"},
+    {"baseline", "Run a peer method (COLMAP vocabulary tree + image_registrator)"},
+    {"demo", "Run the whole pipeline on the synthetic benchmark"},
+};
+
+const std::map<std::string, spdlog::level::level_enum> kLogLevels = {
+    {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug},
+    {"info", spdlog::level::info},   {"warn", spdlog::level::warn},
+    {"error", spdlog::level::err},   {"off", spdlog::level::off},
+};
+
+// Logs go to the error stream so that stdout carries only results.
+void InstallLogger(std::ostream& err, spdlog::level::level_enum level) {
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(err, /*force_flush=*/true);
+  sink->set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+  auto logger = std::make_shared<spdlog::logger>("proca", sink);
+  logger->set_level(level);
+  spdlog::set_default_logger(logger);
+}
+
+}  // namespace
+
+int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CLI::App app{"proca: visual localization under changing appearance and occlusion.\n"
+               "Coarse-to-fine: PROCA place-code retrieval, then 2D-3D matching, RANSAC PnP\n"
+               "and pose refinement against a COLMAP-triangulated reference map.",
+               "proca"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("proca ") + Version());
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "Log verbosity")
+      ->check(CLI::IsMember(kLogLevels))
+      ->capture_default_str();
+
+  std::string planned_command;
+  for (const PlannedCommand& c : kPlannedCommands) {
+    CLI::App* sub = app.add_subcommand(c.name, std::string(c.summary) + " [not built yet]");
+    sub->allow_extras();
+    sub->callback([&planned_command, name = c.name] { planned_command = name; });
+  }
+
+  std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive here as "errors" with exit code 0.
+    const int code = app.exit(e, out, err);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+
+  InstallLogger(err, kLogLevels.at(log_level));
+  try {
+    if (!planned_command.empty()) {
+      err << "proca " << planned_command << ": not built yet\n";
+      return kExitNotBuilt;
+    }
+    return kExitOk;
+  } catch (const InputError& e) {
+    err << "proca: error: " << e.what() << '\n';
+    return kExitError;
+  } catch (const std::exception& e) {
+    err << "proca: internal error: " << e.what() << '\n';
+    return kExitError;
+  }
+}
+
+}  // namespace proca

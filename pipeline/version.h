@@ -1,0 +1,6 @@
+#pragma once
+
+namespace proca {
+// Set by CMake from project(VERSION).
+const char* Version();
+}  // namespace proca

@@ -1,0 +1,4 @@
+proca_add_test_suite(eval_tests
+  SOURCES camera_list_io_test.cc cmu_dataset_test.cc pose_list_io_test.cc text_io_test.cc
+  LIBS proca_eval
+)
