@@ -37,10 +37,16 @@ TextRecordReader::TextRecordReader(const std::filesystem::path& path)
 }
 
 bool TextRecordReader::Next() {
-  while (std::getline(in_, line_)) {
+  while (NextLine()) {
+    if (!fields_.empty() && fields_.front().front() != '#') return true;
+  }
+  return false;
+}
+
+bool TextRecordReader::NextLine() {
+  if (std::getline(in_, line_)) {
     ++line_number_;
     SplitFields(line_, &fields_);
-    if (fields_.empty() || fields_.front().front() == '#') continue;
     return true;
   }
   if (in_.bad()) throw InputError::InFile(path_, "read error");

@@ -20,6 +20,9 @@ class TextRecordReader {
 
   // Advances to the next record, skipping blank and comment lines.
   bool Next();
+  // Advances to the next physical line, blank or not (for formats such as
+  // COLMAP's images.txt where a line's position carries meaning).
+  bool NextLine();
 
   std::size_t NumFields() const { return fields_.size(); }
   std::string_view Field(std::size_t i) const { return fields_.at(i); }

@@ -1,4 +1,6 @@
-# proca_mapping: reference maps (COLMAP model and database I/O, the map
-# store). Depends on proca_eval for the dataset layout.
-add_library(proca_mapping INTERFACE)
-target_link_libraries(proca_mapping INTERFACE proca_eval)
+# proca_mapping: reference maps. So far: COLMAP sparse models (text and
+# binary). Depends on proca_eval for the dataset layout and text I/O.
+add_library(proca_mapping
+  colmap_model_io.cc
+)
+target_link_libraries(proca_mapping PUBLIC proca_eval)

@@ -12,4 +12,5 @@ endfunction()
 
 add_subdirectory(geometry)
 add_subdirectory(eval)
+add_subdirectory(mapping)
 add_subdirectory(pipeline)
