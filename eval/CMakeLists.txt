@@ -1,13 +1,26 @@
 # proca_eval: the benchmark's file formats, the CMU-Seasons dataset reader
-# and (later) the synthetic world and the accuracy tables. Depends on
-# proca_geometry only.
+# and the embedded synthetic benchmark (eval/synth). Depends on
+# proca_geometry; OpenCV is private (image files only).
 add_library(proca_eval
   camera_list_io.cc
   cmu_dataset.cc
   pose_list_io.cc
   text_io.cc
+  synth/conditions.cc
+  synth/image_files.cc
+  synth/procedural_textures.cc
+  synth/rasterizer.cc
+  synth/render.cc
+  synth/route.cc
+  synth/scene.cc
+  synth/scene_export.cc
+  synth/synth.cc
+  synth/texture.cc
+  synth/traversal.cc
+  synth/world.cc
 )
 target_link_libraries(proca_eval
   PUBLIC proca_geometry
-  PRIVATE spdlog::spdlog
+  PRIVATE spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
+          opencv_core opencv_imgproc opencv_imgcodecs
 )

@@ -4,6 +4,8 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 add_library(proca_pipeline
   cli.cc
+  progress_bar.cc
+  synth_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline

@@ -1,6 +1,7 @@
 #include "pipeline/cli.h"
 
 #include <exception>
+#include <iostream>
 #include <map>
 #include <memory>
 
@@ -8,7 +9,10 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include "geometry/input_error.h"
+#include "pipeline/commands.h"
 #include "pipeline/version.h"
 
 namespace proca {
@@ -23,7 +27,6 @@ struct PlannedCommand {
 };
 
 constexpr PlannedCommand kPlannedCommands[] = {
-    {"synth", "Render the embedded synthetic benchmark in the Extended CMU-Seasons layout"},
     {"map", "Build a geo-tagged reference map (COLMAP triangulation from poses or GPS)"},
     {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
     {"index", "Encode a map's reference images and build a FAISS retrieval index"},
@@ -63,6 +66,9 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       ->check(CLI::IsMember(kLogLevels))
       ->capture_default_str();
 
+  CommandAction action;
+  AddSynthCommand(app, &action);
+
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {
     CLI::App* sub = app.add_subcommand(c.name, std::string(c.summary) + " [not built yet]");
@@ -85,6 +91,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       err << "proca " << planned_command << ": not built yet\n";
       return kExitNotBuilt;
     }
+    if (action) return action({out, err, &err == &std::cerr && ::isatty(STDERR_FILENO) == 1});
     return kExitOk;
   } catch (const InputError& e) {
     err << "proca: error: " << e.what() << '\n';

@@ -25,7 +25,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"synth",    "map",  "train",  "index",   "localize",
+constexpr const char* kCommands[] = {"map",  "train",  "index",   "localize",
                                      "eval",     "recall", "baseline", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {

@@ -1,0 +1,56 @@
+// The twelve CMU-Seasons conditions (REFERENCE §2) and the render
+// parameters each one maps to.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "eval/synth/texture.h"
+
+namespace proca::synth {
+
+enum class Foliage { kFoliage, kMixed, kNone };
+
+struct Condition {
+  char domain;               // PROCA training domain letter, 'A'..'L'
+  std::string date;          // YYYY-MM-DD, as in CMU-Seasons
+  std::string weather;       // "Sunny", "Cloudy", "Overcast", "Low Sun"
+  Foliage foliage;
+  bool snow;
+  std::string Label() const; // e.g. "Low Sun + No Foliage + Snow"
+  bool IsReference() const { return domain == 'A'; }
+};
+
+// Reference first ('A', 2011-04-04, Sunny + No Foliage), then the eleven
+// query conditions in date order ('B'..'L').
+const std::vector<Condition>& AllConditions();
+const Condition& ConditionByDate(const std::string& date);
+std::string FoliageName(Foliage f);  // "Foliage", "Mixed Foliage", "No Foliage"
+
+// Everything the renderer needs to know about a condition's look.
+struct Look {
+  Eigen::Vector3f towards_sun;  // unit vector, world ENU
+  Rgb sun;                      // direct light colour x intensity
+  Rgb ambient;                  // sky light colour x intensity
+  bool shadows;
+  Rgb sky_zenith, sky_horizon;
+  float cloud_cover;            // 0..1
+  Rgb cloud_colour;
+  Rgb haze;
+  float haze_per_metre;
+  Rgb white_balance;            // colour temperature
+  float exposure;
+  Foliage foliage;
+  float snow;                   // 0..1 coverage of upward-facing ground and roofs
+  bool wet_road;
+  // Unix time (UTC) of the traversal's first frame.
+  long long start_time_s;
+};
+
+// `seed` adds small per-traversal variation (sun azimuth, exposure) so two
+// traversals of one condition do not look identical.
+Look LookOf(const Condition& condition, unsigned seed);
+
+}  // namespace proca::synth

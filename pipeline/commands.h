@@ -1,0 +1,23 @@
+// The built subcommands of `proca`. Each Add...Command registers its
+// options on `app` and, when the subcommand is chosen, sets *run to the
+// action that RunCli calls after parsing.
+#pragma once
+
+#include <functional>
+#include <ostream>
+
+#include <CLI/CLI.hpp>
+
+namespace proca {
+
+struct CommandIo {
+  std::ostream& out;
+  std::ostream& err;
+  bool interactive;  // stderr is a terminal: redraw progress bars in place
+};
+
+using CommandAction = std::function<int(const CommandIo&)>;
+
+void AddSynthCommand(CLI::App& app, CommandAction* run);
+
+}  // namespace proca
