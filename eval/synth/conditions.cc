@@ -135,6 +135,7 @@ Look LookOf(const Condition& c, unsigned seed) {
     look.ambient = look.ambient * 1.15f;  // light bounced off the snow
     look.white_balance = {0.95f, 0.99f, 1.08f};
     look.haze_per_metre *= 1.5f;
+    look.exposure *= 1.3f;  // the camera's auto-exposure under a bright snow cover
   }
   look.exposure *= static_cast<float>(rng.Uniform(0.94, 1.06));
   look.towards_sun = SunVector(azimuth, elevation);

@@ -65,6 +65,19 @@ bool BoxInFrustum(const RenderCamera& cam, const Eigen::AlignedBox3f& box) {
 
 }  // namespace
 
+RenderCamera RenderCamera::FromPose(const Pose& pose, const Camera& cam) {
+  RenderCamera rc;
+  rc.rotation = pose.Rotation().cast<float>();
+  rc.translation = pose.Translation().cast<float>();
+  rc.fx = static_cast<float>(cam.FocalX());
+  rc.fy = static_cast<float>(cam.FocalY());
+  rc.cx = static_cast<float>(cam.PrincipalX());
+  rc.cy = static_cast<float>(cam.PrincipalY());
+  rc.width = cam.width();
+  rc.height = cam.height();
+  return rc;
+}
+
 void VisibilityBuffer::Reset(int w, int h) {
   width = w;
   height = h;

@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 
 #include "eval/synth/scene.h"
+#include "geometry/camera.h"
+#include "geometry/pose.h"
 
 namespace proca::synth {
 
@@ -23,6 +25,10 @@ struct RenderCamera {
   float fx = 1, fy = 1, cx = 0, cy = 0;
   int width = 0, height = 0;
   float near_plane = 0.15f;
+
+  // From a world-to-camera pose and a pinhole camera (distortion ignored:
+  // the synthetic cameras are PINHOLE).
+  static RenderCamera FromPose(const Pose& pose, const Camera& camera);
 
   Eigen::Vector3f Center() const { return -(rotation.transpose() * translation); }
   // World-space ray direction through a pixel centre (not normalised; z_cam = 1).

@@ -153,19 +153,6 @@ void WriteManifest(const fs::path& out, const json& options, bool complete, cons
   WriteFileAtomically(out / kManifestName, m.dump(2) + "\n");
 }
 
-synth::RenderCamera MakeRenderCamera(const Pose& pose, const Camera& cam) {
-  synth::RenderCamera rc;
-  rc.rotation = pose.Rotation().cast<float>();
-  rc.translation = pose.Translation().cast<float>();
-  rc.fx = static_cast<float>(cam.FocalX());
-  rc.fy = static_cast<float>(cam.FocalY());
-  rc.cx = static_cast<float>(cam.PrincipalX());
-  rc.cy = static_cast<float>(cam.PrincipalY());
-  rc.width = cam.width();
-  rc.height = cam.height();
-  return rc;
-}
-
 // Everything one drive over one section needs: traffic, shadows, draw list.
 struct RenderContext {
   synth::Traffic traffic;
@@ -351,7 +338,7 @@ void WriteContactSheetFor(const SynthOptions& o, const Preset& preset, const syn
     for (const synth::SceneObject& m : moving) draw.push_back(&m);
     synth::VisibilityBuffer vis;
     synth::RenderedImage img;
-    synth::RenderImage(world.scene, drive.look, rc.shadows, draw, MakeRenderCamera(pose, rig.cameras[0]),
+    synth::RenderImage(world.scene, drive.look, rc.shadows, draw, synth::RenderCamera::FromPose(pose, rig.cameras[0]),
                        static_cast<std::uint32_t>(drive.seed), &vis, &img);
     cells[i].label = std::string(1, c.domain) + " " + c.date + " " + c.Label();
     cells[i].rgb = std::move(img.rgb);
@@ -537,7 +524,7 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress
       synth::VisibilityBuffer vis;
       synth::RenderedImage img;
       const std::uint32_t sky_seed = static_cast<std::uint32_t>(ctx.drive->seed);
-      synth::RenderImage(world.scene, ctx.drive->look, rc.shadows, draw, MakeRenderCamera(job.pose, rig.cameras[job.camera]),
+      synth::RenderImage(world.scene, ctx.drive->look, rc.shadows, draw, synth::RenderCamera::FromPose(job.pose, rig.cameras[job.camera]),
                          sky_seed, &vis, &img);
       job.occlusion = img.occlusion;
       if (job.role == Job::kTrain) {

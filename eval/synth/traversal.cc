@@ -178,7 +178,7 @@ Traffic MakeTraffic(const World& world, const Section& sec, const Drive& drive, 
   // How far left the drive's left camera (rig y = +0.35 m) comes.
   double ego_left = -1e9;
   for (double s = a; s <= b; s += 1.0) ego_left = std::max(ego_left, drive.Lateral(s) + 0.35);
-  constexpr double kClearance = 0.8;
+  constexpr double kParkedClearance = 1.0, kPassingClearance = 1.5;
   for (float side : {1.0f, -1.0f}) {
     for (double s = a; s < b; s += 6.0) {
       if (!rng.Chance(park_p)) continue;
@@ -189,13 +189,13 @@ Traffic MakeTraffic(const World& world, const Section& sec, const Drive& drive, 
       const double lat = side * (kRoadHalfWidth - half_w - rng.Uniform(0.1, 0.3));  // at the kerb
       const int colour = rng.Int(0, 9);
       const double camera = side > 0 ? drive.Lateral(sc) + 0.35 : drive.Lateral(sc) - 0.35;
-      if (std::abs(lat) - half_w - std::abs(camera) < kClearance) continue;
+      if (std::abs(lat) - half_w - std::abs(camera) < kParkedClearance) continue;
       t.parked.push_back(MakeOccluder(world, kind, colour, Ground(world.route, sc, lat, 0), yaw));
     }
   }
   // Oncoming traffic in the left lane, kept clear of the drive; its times
   // are relative to the drive.
-  const int n_moving = static_cast<int>(density * (b - a) / 30);
+  const int n_moving = static_cast<int>(density * (b - a) / 40);
   for (int k = 0; k < n_moving; ++k) {
     const double r = rng.Unit();
     const OccluderKind kind = r < 0.6 ? OccluderKind::kCar
@@ -206,7 +206,7 @@ Traffic MakeTraffic(const World& world, const Section& sec, const Drive& drive, 
     const double s_start = rng.Uniform(a, b + 2 * (b - a));
     const double half_w = HalfWidth(kind);
     double lat = kLaneWidth / 2 + rng.Uniform(-0.2, 0.2);
-    lat = std::max(lat, ego_left + kClearance + half_w);
+    lat = std::max(lat, ego_left + kPassingClearance + half_w);
     if (lat + half_w > kLaneWidth - 0.05) continue;  // no room to pass safely
     t.moving.push_back({kind, colour, lat, s_start, speed});
   }

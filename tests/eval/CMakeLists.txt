@@ -1,4 +1,5 @@
 proca_add_test_suite(eval_tests
   SOURCES camera_list_io_test.cc cmu_dataset_test.cc pose_list_io_test.cc text_io_test.cc
-  LIBS proca_eval
+          synth/rasterizer_test.cc synth/synth_test.cc
+  LIBS proca_eval nlohmann_json::nlohmann_json
 )
