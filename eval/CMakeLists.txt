@@ -6,6 +6,8 @@ add_library(proca_eval
   cmu_dataset.cc
   pose_list_io.cc
   text_io.cc
+  synth/benchmark_files.cc
+  synth/benchmark_plan.cc
   synth/conditions.cc
   synth/image_files.cc
   synth/procedural_textures.cc

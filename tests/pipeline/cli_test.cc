@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/version.h"
+#include "support/temp_dir.h"
 
 namespace proca {
 namespace {
@@ -32,6 +33,7 @@ TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
   EXPECT_EQ(r.code, kExitOk);
   for (const char* c : kCommands) EXPECT_THAT(r.out, HasSubstr(c));
+  EXPECT_THAT(r.out, HasSubstr("synth"));
   EXPECT_THAT(r.out, HasSubstr("--log-level"));
 }
 
@@ -61,6 +63,29 @@ TEST(CliTest, UsageErrorsExitWithTwo) {
   const CliRun r = Proca({"--log-level", "loud", "map"});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_THAT(r.err, HasSubstr("--log-level"));
+}
+
+TEST(CliTest, SynthRendersTheTinyPreset) {
+  testing::TempDir dir;
+  const CliRun r = Proca({"synth", "--preset", "tiny", "--out", (dir / "b").string()});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("120 reference, 120 query"));
+  EXPECT_THAT(r.err, HasSubstr("synth ["));  // the progress bar
+  EXPECT_TRUE(std::filesystem::exists(dir / "b" / "slice3" / "ground-truth-database-images-slice3.txt"));
+  // A second run refuses to overwrite, in one line, naming the folder.
+  const CliRun again = Proca({"synth", "--preset", "tiny", "--out", (dir / "b").string()});
+  EXPECT_EQ(again.code, kExitError);
+  EXPECT_THAT(again.err, HasSubstr("proca: error: " + (dir / "b").string() + ": already holds this benchmark"));
+}
+
+TEST(CliTest, SynthBadOptions) {
+  const CliRun unknown = Proca({"synth", "--preset", "huge", "--out", "/tmp/x"});
+  EXPECT_EQ(unknown.code, kExitUsage);
+  EXPECT_THAT(unknown.err, HasSubstr("--preset"));
+  EXPECT_EQ(Proca({"synth"}).code, kExitUsage);  // --out is required
+  const CliRun unwritable = Proca({"synth", "--preset", "tiny", "--out", "/proc/proca-no"});
+  EXPECT_EQ(unwritable.code, kExitError);
+  EXPECT_THAT(unwritable.err, HasSubstr("proca: error: /proc/proca-no: cannot create folder"));
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
