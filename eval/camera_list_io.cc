@@ -11,42 +11,45 @@ namespace {
 constexpr const char* kFormat = "name MODEL WIDTH HEIGHT params...";
 }  // namespace
 
+Camera ParseCameraFields(const TextRecordReader& reader) {
+  reader.ExpectAtLeastFields(4, kFormat);
+  CameraModel model = CameraModel::kPinhole;
+  try {
+    model = CameraModelFromName(reader.Field(1));
+  } catch (const InputError& e) {
+    reader.Fail(e.what());
+  }
+  const std::size_t num_params = CameraModelNumParams(model);
+  if (reader.NumFields() != 4 + num_params) {
+    reader.Fail(std::string(CameraModelName(model)) + " takes " + std::to_string(num_params) +
+                " parameters (" + std::string(CameraModelParamNames(model)) + "), got " +
+                std::to_string(reader.NumFields() - 4));
+  }
+  const std::int64_t width = reader.Int(2, "width");
+  const std::int64_t height = reader.Int(3, "height");
+  if (width <= 0 || height <= 0 || width > 1000000 || height > 1000000) {
+    reader.Fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not valid");
+  }
+  std::vector<double> params;
+  for (std::size_t i = 0; i < num_params; ++i) {
+    params.push_back(reader.Double(4 + i, "camera parameter"));
+  }
+  try {
+    return Camera(model, static_cast<int>(width), static_cast<int>(height), std::move(params));
+  } catch (const InputError& e) {
+    reader.Fail(e.what());
+  }
+}
+
 std::vector<NamedCamera> ReadCameraList(const std::filesystem::path& path) {
   TextRecordReader reader(path);
   std::vector<NamedCamera> cameras;
   std::unordered_set<std::string> seen;
   while (reader.Next()) {
-    reader.ExpectAtLeastFields(4, kFormat);
-    CameraModel model = CameraModel::kPinhole;
-    try {
-      model = CameraModelFromName(reader.Field(1));
-    } catch (const InputError& e) {
-      reader.Fail(e.what());
-    }
-    const std::size_t num_params = CameraModelNumParams(model);
-    if (reader.NumFields() != 4 + num_params) {
-      reader.Fail(std::string(CameraModelName(model)) + " takes " + std::to_string(num_params) +
-                  " parameters (" + std::string(CameraModelParamNames(model)) + "), got " +
-                  std::to_string(reader.NumFields() - 4));
-    }
-    const std::int64_t width = reader.Int(2, "width");
-    const std::int64_t height = reader.Int(3, "height");
-    if (width <= 0 || height <= 0 || width > 1000000 || height > 1000000) {
-      reader.Fail("image size " + std::to_string(width) + "x" + std::to_string(height) +
-                  " is not valid");
-    }
-    std::vector<double> params;
-    for (std::size_t i = 0; i < num_params; ++i) {
-      params.push_back(reader.Double(4 + i, "camera parameter"));
-    }
+    Camera camera = ParseCameraFields(reader);
     std::string name(reader.Field(0));
     if (!seen.insert(name).second) reader.Fail("'" + name + "' listed twice");
-    try {
-      cameras.push_back({std::move(name), Camera(model, static_cast<int>(width),
-                                                 static_cast<int>(height), std::move(params))});
-    } catch (const InputError& e) {
-      reader.Fail(e.what());
-    }
+    cameras.push_back({std::move(name), std::move(camera)});
   }
   return cameras;
 }

@@ -12,6 +12,14 @@
 
 namespace proca {
 
+class TextRecordReader;
+
+// The camera in the current record of `reader`, fields 1.. holding
+// `MODEL WIDTH HEIGHT params...` (field 0 is the record's key). Fails with
+// the file and line for a wrong field count, an unknown model, a bad size or
+// a bad number. Shared by every format that writes cameras this way.
+Camera ParseCameraFields(const TextRecordReader& reader);
+
 struct NamedCamera {
   std::string name;
   Camera camera;

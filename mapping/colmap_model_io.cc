@@ -5,6 +5,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "eval/camera_list_io.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 
@@ -229,30 +230,9 @@ std::uint32_t ReadId32(const TextRecordReader& r, std::size_t i, const char* wha
 void ReadCamerasText(const fs::path& path, ColmapModel* model) {
   TextRecordReader r(path);
   while (r.Next()) {
-    r.ExpectAtLeastFields(4, "CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
     const std::uint32_t id = ReadId32(r, 0, "CAMERA_ID");
-    CameraModel m = CameraModel::kPinhole;
-    try {
-      m = CameraModelFromName(r.Field(1));
-    } catch (const InputError& e) {
-      r.Fail(e.what());
-    }
-    const std::size_t np = CameraModelNumParams(m);
-    if (r.NumFields() != 4 + np) {
-      r.Fail(std::string(CameraModelName(m)) + " takes " + std::to_string(np) + " parameters (" +
-             std::string(CameraModelParamNames(m)) + "), got " + std::to_string(r.NumFields() - 4));
-    }
-    const std::int64_t w = r.Int(2, "WIDTH"), h = r.Int(3, "HEIGHT");
-    if (w <= 0 || h <= 0 || w > 1000000 || h > 1000000) r.Fail("bad image size");
-    std::vector<double> params;
-    for (std::size_t k = 0; k < np; ++k) params.push_back(r.Double(4 + k, "camera parameter"));
-    try {
-      if (!model->cameras.emplace(id, Camera(m, static_cast<int>(w), static_cast<int>(h), params))
-               .second) {
-        r.Fail("camera " + std::to_string(id) + " appears twice");
-      }
-    } catch (const InputError& e) {
-      r.Fail(e.what());
+    if (!model->cameras.emplace(id, ParseCameraFields(r)).second) {
+      r.Fail("camera " + std::to_string(id) + " appears twice");
     }
   }
 }
