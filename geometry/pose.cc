@@ -1,11 +1,15 @@
 #include "geometry/pose.h"
 
+#include <cmath>
+
 namespace proca {
 
 Pose::Pose() : q_(Eigen::Quaterniond::Identity()), t_(Eigen::Vector3d::Zero()) {}
 
-Pose::Pose(const Eigen::Quaterniond& q_world_to_cam, const Eigen::Vector3d& t)
-    : q_(q_world_to_cam.normalized()), t_(t) {
+Pose::Pose(const Eigen::Quaterniond& q_world_to_cam, const Eigen::Vector3d& t) : q_(q_world_to_cam), t_(t) {
+  // Already-unit quaternions are kept bit for bit, so that reading and
+  // writing a pose file or map store does not drift in the last digit.
+  if (std::abs(q_.squaredNorm() - 1.0) > 4e-16) q_.normalize();
   // One canonical sign, so written files do not flip between q and -q.
   if (q_.w() < 0) q_.coeffs() = -q_.coeffs();
 }

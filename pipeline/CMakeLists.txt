@@ -4,13 +4,14 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 add_library(proca_pipeline
   cli.cc
+  map_command.cc
   progress_bar.cc
   synth_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline
   PUBLIC proca_retrieval
-  PRIVATE CLI11::CLI11 spdlog::spdlog
+  PRIVATE CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
 )
 
 add_executable(proca main.cc)

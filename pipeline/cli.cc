@@ -27,7 +27,6 @@ struct PlannedCommand {
 };
 
 constexpr PlannedCommand kPlannedCommands[] = {
-    {"map", "Build a geo-tagged reference map (COLMAP triangulation from poses or GPS)"},
     {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
     {"index", "Encode a map's reference images and build a FAISS retrieval index"},
     {"localize", "Localize query images coarse-to-fine: retrieval, 2D-3D matching, PnP"},
@@ -68,6 +67,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
 
   CommandAction action;
   AddSynthCommand(app, &action);
+  AddMapCommand(app, &action);
 
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {

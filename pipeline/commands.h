@@ -19,5 +19,6 @@ struct CommandIo {
 using CommandAction = std::function<int(const CommandIo&)>;
 
 void AddSynthCommand(CLI::App& app, CommandAction* run);
+void AddMapCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

@@ -2,12 +2,19 @@
 include(GoogleTest)
 set(PROCA_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# ONE_PROCESS: run the whole executable as one ctest test, for suites whose
+# fixture is expensive to set up (ctest otherwise starts one process per
+# test, and each would set the fixture up again).
 function(proca_add_test_suite name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROCA_TEST_SUPPORT_DIR})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${name} COMMAND ${name})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(geometry)

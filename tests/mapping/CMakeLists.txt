@@ -1,4 +1,11 @@
 proca_add_test_suite(mapping_tests
-  SOURCES colmap_model_io_test.cc
+  SOURCES colmap_model_io_test.cc map_store_test.cc
+  LIBS proca_mapping
+)
+
+# Drives the real colmap binary on the tiny benchmark (about a minute);
+# renders the benchmark once for all its tests.
+proca_add_test_suite(mapping_builder_tests ONE_PROCESS
+  SOURCES map_builder_test.cc
   LIBS proca_mapping
 )

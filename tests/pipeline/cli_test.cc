@@ -26,7 +26,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"map",  "train",  "index",   "localize",
+constexpr const char* kCommands[] = {  "train",  "index",   "localize",
                                      "eval",     "recall", "baseline", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
@@ -34,6 +34,7 @@ TEST(CliTest, HelpListsEveryCommand) {
   EXPECT_EQ(r.code, kExitOk);
   for (const char* c : kCommands) EXPECT_THAT(r.out, HasSubstr(c));
   EXPECT_THAT(r.out, HasSubstr("synth"));
+  EXPECT_THAT(r.out, HasSubstr("map"));
   EXPECT_THAT(r.out, HasSubstr("--log-level"));
 }
 
@@ -60,7 +61,7 @@ TEST(CliTest, CommandHelpWorks) {
 TEST(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(Proca({}).code, kExitUsage);
   EXPECT_EQ(Proca({"frobnicate"}).code, kExitUsage);
-  const CliRun r = Proca({"--log-level", "loud", "map"});
+  const CliRun r = Proca({"--log-level", "loud", "eval"});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_THAT(r.err, HasSubstr("--log-level"));
 }
@@ -86,6 +87,21 @@ TEST(CliTest, SynthBadOptions) {
   const CliRun unwritable = Proca({"synth", "--preset", "tiny", "--out", "/proc/proca-no"});
   EXPECT_EQ(unwritable.code, kExitError);
   EXPECT_THAT(unwritable.err, HasSubstr("proca: error: /proc/proca-no: cannot create folder"));
+}
+
+TEST(CliTest, MapBadInputIsOneLine) {
+  testing::TempDir dir;
+  const CliRun none = Proca({"map", "--out", (dir / "m").string()});
+  EXPECT_EQ(none.code, kExitError);
+  EXPECT_THAT(none.err, HasSubstr("proca: error: give --dataset DIR --slice N, or --images DIR --model POSES"));
+  const auto junk = dir.Write("junk.proca", "not a map");
+  const CliRun stats = Proca({"map", "--stats", junk.string()});
+  EXPECT_EQ(stats.code, kExitError);
+  EXPECT_EQ(stats.err, "proca: error: " + junk.string() + ": not a proca map store\n");
+  const CliRun missing = Proca({"map", "--dataset", (dir / "nope").string(), "--slice", "3", "--out", (dir / "m").string()});
+  EXPECT_EQ(missing.code, kExitError);
+  EXPECT_THAT(missing.err, HasSubstr("dataset folder does not exist"));
+  EXPECT_EQ(Proca({"map", "--gps", "g.txt", "--out", (dir / "m").string()}).code, kExitNotBuilt);
 }
 
 TEST(CliTest, LogLevelIsAccepted) {

@@ -1,0 +1,110 @@
+// proca map: build a reference map, or print a map's statistics.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "mapping/map_builder.h"
+#include "pipeline/cli.h"
+#include "pipeline/commands.h"
+
+namespace proca {
+namespace {
+
+struct MapCommandOptions {
+  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats;
+  int slice = -1;
+  MapBuildOptions build;
+};
+
+void PrintStats(std::ostream& out, const MapStats& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "images %zu, points %zu, observations %zu (%.1f per image), mean track length %.2f, mean "
+                "reprojection error %.3f px\n",
+                s.images, s.points, s.observations, s.observations_per_image, s.mean_track_length,
+                s.mean_reprojection_error_px);
+  out << buf;
+}
+
+int Run(const MapCommandOptions& o, const CommandIo& io) {
+  if (!o.stats.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::filesystem::path store =
+        std::filesystem::is_directory(o.stats) ? MapStorePath(o.stats) : o.stats;
+    const ReferenceMap map = LoadReferenceMap(store);
+    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    io.out << store.string() << ": ";
+    PrintStats(io.out, ComputeMapStats(map));
+    spdlog::info("map: loaded in {:.3f} s", load_s);
+    return kExitOk;
+  }
+  if (o.out.empty()) throw InputError("--out MAP is required to build a map");
+  if (!o.gps.empty()) {
+    io.err << "proca map --gps: GPS-only mapping (COLMAP mapper + model_aligner) is not built yet\n";
+    return kExitNotBuilt;
+  }
+  MapInput input;
+  if (!o.dataset.empty()) {
+    if (o.slice < 0) throw InputError("--dataset needs --slice N");
+    input = MapInputFromCmuSlice(o.dataset, o.slice);
+  } else if (!o.images.empty() && !o.model.empty()) {
+    input = MapInputFromColmapModel(o.images, o.model);
+  } else {
+    throw InputError("give --dataset DIR --slice N, or --images DIR --model POSES (or --stats MAP)");
+  }
+  MapBuildOptions build = o.build;
+  build.out = o.out;
+  spdlog::info("map: {} reference images, {} cameras, into {}", input.images.size(), input.cameras.size(),
+               o.out.string());
+  const MapBuildReport r = BuildMap(input, build, [&](int i, int n, const std::string& step) {
+    io.err << "map [" << i << "/" << n << "] " << step << "\n" << std::flush;
+  });
+  nlohmann::json steps = nlohmann::json::array();
+  for (const MapBuildStep& s : r.steps) {
+    steps.push_back({{"step", s.name}, {"seconds", s.seconds}, {"resumed", s.skipped}});
+    io.err << "map: " << s.name << (s.skipped ? " (done earlier)" : "") << " " << static_cast<int>(s.seconds * 10) / 10.0
+           << " s\n";
+  }
+  const nlohmann::json report = {
+      {"images", r.stats.images},
+      {"points", r.stats.points},
+      {"observations", r.stats.observations},
+      {"mean_track_length", r.stats.mean_track_length},
+      {"mean_reprojection_error_px", r.stats.mean_reprojection_error_px},
+      {"seconds", r.seconds},
+      {"seconds_per_image", input.images.empty() ? 0.0 : r.seconds / input.images.size()},
+      {"steps", steps}};
+  WriteFileAtomically(o.out / "report.json", report.dump(2) + "\n");
+  io.out << MapStorePath(o.out).string() << ": ";
+  PrintStats(io.out, r.stats);
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddMapCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<MapCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "map", "Build a geo-tagged reference map (COLMAP triangulation from known poses), or show its stats");
+  cmd->add_option("--dataset", o->dataset, "Extended CMU-Seasons folder (with --slice)");
+  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
+  cmd->add_option("--images", o->images, "Folder of reference images (with --model)");
+  cmd->add_option("--model", o->model, "COLMAP model with the reference poses (cameras, images)");
+  cmd->add_option("--gps", o->gps, "GPS positions per image (GPS-only mode; not built yet)");
+  cmd->add_option("--intrinsics", o->intrinsics, "Intrinsics for GPS-only mode");
+  cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
+  cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
+  cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
+      ->capture_default_str();
+  cmd->add_option("--spatial-neighbors", o->build.spatial_neighbors, "Spatial matching neighbours")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->build.threads, "COLMAP threads")->capture_default_str();
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca

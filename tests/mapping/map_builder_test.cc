@@ -1,0 +1,151 @@
+// Reference maps built by the real COLMAP 3.8 from the synthetic benchmark
+// with its ground-truth poses held fixed.
+#include "mapping/map_builder.h"
+
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "eval/synth/synth.h"
+#include "geometry/input_error.h"
+#include "mapping/colmap_database.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+int MedianFeatures(const fs::path& map_dir) {
+  const ColmapDatabase db = ColmapDatabase::Open(map_dir / "colmap" / "database.db", true);
+  std::vector<std::size_t> counts;
+  for (const ColmapDbImage& im : db.Images()) counts.push_back(db.NumKeypoints(im.id));
+  if (counts.empty()) return 0;
+  std::sort(counts.begin(), counts.end());
+  return static_cast<int>(counts[counts.size() / 2]);
+}
+
+class TinyMapTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    SynthOptions o;
+    o.preset = "tiny";
+    o.seed = 3;
+    o.out = dir_->path() / "tiny";
+    RenderSyntheticBenchmark(o);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path Dataset() { return dir_->path() / "tiny"; }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* TinyMapTest::dir_ = nullptr;
+
+TEST_F(TinyMapTest, BuildsTheSliceMapBelowOnePixel) {
+  testing::TempDir out;
+  MapBuildOptions o;
+  o.out = out / "map";
+  const MapBuildReport r = BuildMap(MapInputFromCmuSlice(Dataset(), 3), o);
+  ASSERT_TRUE(r.complete);
+  const int median = MedianFeatures(o.out);
+  std::cout << "tiny slice 3: " << r.stats.images << " images, median " << median << " features, "
+            << r.stats.points << " points, mean track " << r.stats.mean_track_length << ", reprojection "
+            << r.stats.mean_reprojection_error_px << " px, " << r.seconds << " s\n";
+  EXPECT_EQ(r.stats.images, 60u);
+  EXPECT_GT(median, 250);  // 256x192 images; the 512x384 target is measured on `small`
+  EXPECT_GT(r.stats.points, 1200u);  // >= 2,000 per 100 images
+  EXPECT_GT(r.stats.mean_track_length, 2.5);
+  EXPECT_LT(r.stats.mean_reprojection_error_px, 1.0);
+  // Every step has its log; the store loads and matches the stats.
+  for (const char* step : {"database", "features", "sequential_matching", "spatial_matching", "triangulation"}) {
+    EXPECT_TRUE(fs::exists(o.out / "logs" / (std::string(step) + ".log"))) << step;
+  }
+  const ReferenceMap map = LoadReferenceMap(MapStorePath(o.out));
+  EXPECT_EQ(map.cameras.size(), 2u);
+  std::size_t with_point = 0;
+  for (const MapImage& im : map.images) {
+    EXPECT_EQ(im.descriptors.size(), im.keypoints.size() * 128);
+    for (std::int32_t p : im.point_of_keypoint) with_point += p != kNoMapPoint;
+  }
+  EXPECT_EQ(with_point, r.stats.observations);
+}
+
+TEST_F(TinyMapTest, ResumesAfterAnInterruption) {
+  testing::TempDir out;
+  MapBuildOptions o;
+  o.out = out / "map";
+  o.stop_after = "features";  // as if killed after feature extraction
+  const MapBuildReport first = BuildMap(MapInputFromCmuSlice(Dataset(), 20), o);
+  EXPECT_FALSE(first.complete);
+  EXPECT_EQ(first.steps.size(), 2u);
+  o.stop_after.clear();
+  const MapBuildReport second = BuildMap(MapInputFromCmuSlice(Dataset(), 20), o);
+  ASSERT_TRUE(second.complete);
+  ASSERT_EQ(second.steps.size(), 6u);
+  EXPECT_TRUE(second.steps[0].skipped);
+  EXPECT_TRUE(second.steps[1].skipped);
+  EXPECT_FALSE(second.steps[2].skipped);
+  EXPECT_LT(second.stats.mean_reprojection_error_px, 1.0);
+}
+
+TEST_F(TinyMapTest, BadInputIsNamed) {
+  testing::TempDir out;
+  // An image with a pose but no file.
+  MapInput in = MapInputFromCmuSlice(Dataset(), 3);
+  in.images.push_back({"img_99999_c0_1301925321000000us.jpg", "c0", Pose()});
+  MapBuildOptions o;
+  o.out = out / "map";
+  EXPECT_THAT([&] { BuildMap(in, o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("img_99999_c0_1301925321000000us.jpg: image listed with a pose does not exist")));
+  // A missing COLMAP binary.
+  setenv("PROCA_COLMAP", "/nonexistent/colmap", 1);
+  EXPECT_THAT([&] { BuildMap(MapInputFromCmuSlice(Dataset(), 3), o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("COLMAP binary '/nonexistent/colmap' was not found")));
+  unsetenv("PROCA_COLMAP");
+  EXPECT_FALSE(fs::exists(MapStorePath(o.out)));
+}
+
+TEST(MapInputTest, ImageWithoutPoseIsNamed) {
+  testing::TempDir dir;
+  SynthOptions s;
+  s.preset = "tiny";
+  s.out = dir / "d";
+  s.reference_frames = 3;
+  s.train_frames = 2;
+  RenderSyntheticBenchmark(s);
+  fs::copy_file(dir / "d/slice3/database" / fs::directory_iterator(dir / "d/slice3/database")->path().filename(),
+                dir / "d/slice3/database/img_00777_c0_1301925321000000us.jpg");
+  EXPECT_THAT([&] { MapInputFromCmuSlice(dir / "d", 3); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("no pose for image img_00777_c0_1301925321000000us.jpg")));
+}
+
+// A measurement on a dataset you rendered, e.g. the small preset:
+//   PROCA_MAP_DATASET=DIR PROCA_MAP_SLICES="4 10 20" mapping_builder_tests
+// checks the targets at 512x384 (>= 1000 median features, <= 1 px).
+TEST(MapBuilderMeasurement, GivenDatasetMeetsTheTargets) {
+  const char* dataset = std::getenv("PROCA_MAP_DATASET");
+  if (dataset == nullptr) GTEST_SKIP() << "set PROCA_MAP_DATASET to measure a rendered dataset";
+  const char* slices_env = std::getenv("PROCA_MAP_SLICES");
+  std::istringstream slices(slices_env ? slices_env : "");
+  for (int slice; slices >> slice;) {
+    testing::TempDir out;
+    MapBuildOptions o;
+    o.out = out / "map";
+    const MapBuildReport r = BuildMap(MapInputFromCmuSlice(dataset, slice), o);
+    const int median = MedianFeatures(o.out);
+    std::cout << "slice " << slice << ": " << r.stats.images << " images, median " << median << " features, "
+              << r.stats.points << " points, mean track " << r.stats.mean_track_length << ", reprojection "
+              << r.stats.mean_reprojection_error_px << " px, " << r.seconds << " s (";
+    for (const MapBuildStep& s : r.steps) std::cout << s.name << " " << s.seconds << " s; ";
+    std::cout << ")" << std::endl;
+    EXPECT_GE(median, 1000) << "slice " << slice;
+    EXPECT_LE(r.stats.mean_reprojection_error_px, 1.0) << "slice " << slice;
+  }
+}
+
+}  // namespace
+}  // namespace proca
