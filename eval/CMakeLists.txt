@@ -16,6 +16,7 @@ add_library(proca_eval
   synth/route.cc
   synth/scene.cc
   synth/scene_export.cc
+  synth/scene_mesh.cc
   synth/synth.cc
   synth/texture.cc
   synth/traversal.cc

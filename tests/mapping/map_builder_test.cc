@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "eval/synth/scene_mesh.h"
 #include "eval/synth/synth.h"
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
@@ -19,6 +20,20 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+
+// Median distance from the map's 3D points to the true static surfaces.
+double MedianMeshDistance(const ReferenceMap& map, const fs::path& ply) {
+  const synth::TriangleMesh mesh = synth::ReadScenePly(ply);
+  const synth::MeshDistance distance(mesh);
+  std::vector<double> d;
+  for (const MapPoint& p : map.points) d.push_back(distance.Distance(p.xyz));
+  if (d.empty()) return 1e9;
+  std::sort(d.begin(), d.end());
+  std::cout << "point-to-mesh distance quantiles 10/25/50/75/90%:";
+  for (double q : {0.1, 0.25, 0.5, 0.75, 0.9}) std::cout << ' ' << d[static_cast<std::size_t>(q * (d.size() - 1))];
+  std::cout << " m\n";
+  return d[d.size() / 2];
+}
 
 int MedianFeatures(const fs::path& map_dir) {
   const ColmapDatabase db = ColmapDatabase::Open(map_dir / "colmap" / "database.db", true);
@@ -72,6 +87,11 @@ TEST_F(TinyMapTest, BuildsTheSliceMapBelowOnePixel) {
     for (std::int32_t p : im.point_of_keypoint) with_point += p != kNoMapPoint;
   }
   EXPECT_EQ(with_point, r.stats.observations);
+  // At 256x192 a pixel spans about 9 cm at 20 m, so the bound here is twice
+  // the 0.05 m asked of the 512x384 `small` preset (measured below).
+  const double mesh_m = MedianMeshDistance(map, Dataset() / "scene.ply");
+  std::cout << "median distance of the 3D points to the scene mesh: " << mesh_m << " m\n";
+  EXPECT_LE(mesh_m, 0.1);
 }
 
 TEST_F(TinyMapTest, ResumesAfterAnInterruption) {
@@ -124,26 +144,32 @@ TEST(MapInputTest, ImageWithoutPoseIsNamed) {
 }
 
 // A measurement on a dataset you rendered, e.g. the small preset:
-//   PROCA_MAP_DATASET=DIR PROCA_MAP_SLICES="4 10 20" mapping_builder_tests
-// checks the targets at 512x384 (>= 1000 median features, <= 1 px).
+//   PROCA_MAP_DATASET=DIR PROCA_MAP_SLICES="4 10 20" [PROCA_MAP_KEEP=DIR] mapping_builder_tests
+// checks the targets at 512x384: >= 1000 median features, <= 1 px, >= 2,000
+// points per 100 images, median point-to-mesh distance <= 0.05 m.
 TEST(MapBuilderMeasurement, GivenDatasetMeetsTheTargets) {
   const char* dataset = std::getenv("PROCA_MAP_DATASET");
   if (dataset == nullptr) GTEST_SKIP() << "set PROCA_MAP_DATASET to measure a rendered dataset";
   const char* slices_env = std::getenv("PROCA_MAP_SLICES");
   std::istringstream slices(slices_env ? slices_env : "");
+  const char* keep = std::getenv("PROCA_MAP_KEEP");  // a folder to keep the maps in
   for (int slice; slices >> slice;) {
     testing::TempDir out;
     MapBuildOptions o;
-    o.out = out / "map";
+    o.out = keep ? fs::path(keep) / ("slice" + std::to_string(slice)) : out / "map";
     const MapBuildReport r = BuildMap(MapInputFromCmuSlice(dataset, slice), o);
     const int median = MedianFeatures(o.out);
+    const double mesh_m = MedianMeshDistance(LoadReferenceMap(MapStorePath(o.out)), fs::path(dataset) / "scene.ply");
     std::cout << "slice " << slice << ": " << r.stats.images << " images, median " << median << " features, "
               << r.stats.points << " points, mean track " << r.stats.mean_track_length << ", reprojection "
-              << r.stats.mean_reprojection_error_px << " px, " << r.seconds << " s (";
+              << r.stats.mean_reprojection_error_px << " px, median mesh distance " << mesh_m << " m, "
+              << r.seconds << " s (";
     for (const MapBuildStep& s : r.steps) std::cout << s.name << " " << s.seconds << " s; ";
     std::cout << ")" << std::endl;
     EXPECT_GE(median, 1000) << "slice " << slice;
     EXPECT_LE(r.stats.mean_reprojection_error_px, 1.0) << "slice " << slice;
+    EXPECT_LE(mesh_m, 0.05) << "slice " << slice;
+    EXPECT_GE(r.stats.points * 100, 2000 * r.stats.images) << "slice " << slice;
   }
 }
 
