@@ -160,11 +160,13 @@ void SaveReferenceMap(const std::filesystem::path& path, const ReferenceMap& map
 
 ReferenceMap LoadReferenceMap(const std::filesystem::path& path) {
   const std::string p = path.string();
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError::InFile(p, "cannot open map store");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  // One read into one buffer: the store is tens of MB for a slice.
+  std::string bytes(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!in) throw InputError::InFile(p, "cannot read map store");
   constexpr std::size_t kHeader = sizeof(kMagic) + 4 + 8 + 8;
   if (bytes.size() < kHeader || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
     throw InputError::InFile(p, "not a proca map store");

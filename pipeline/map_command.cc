@@ -1,4 +1,5 @@
 // proca map: build a reference map, or print a map's statistics.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -6,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "eval/synth/scene_mesh.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
@@ -16,7 +18,7 @@ namespace proca {
 namespace {
 
 struct MapCommandOptions {
-  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats;
+  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh;
   int slice = -1;
   MapBuildOptions build;
 };
@@ -40,6 +42,20 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io.out << store.string() << ": ";
     PrintStats(io.out, ComputeMapStats(map));
+    if (!o.mesh.empty()) {
+      // How far the 3D points are from the true surfaces (synthetic maps).
+      const synth::TriangleMesh mesh = synth::ReadScenePly(o.mesh);
+      const synth::MeshDistance distance(mesh);
+      std::vector<double> d;
+      for (const MapPoint& p : map.points) d.push_back(distance.Distance(p.xyz));
+      std::sort(d.begin(), d.end());
+      if (!d.empty()) {
+        char buf[200];
+        std::snprintf(buf, sizeof(buf), "point-to-mesh distance: median %.4f m, 25%% %.4f m, 75%% %.4f m, 90%% %.4f m\n",
+                      d[d.size() / 2], d[d.size() / 4], d[d.size() * 3 / 4], d[d.size() * 9 / 10]);
+        io.out << buf;
+      }
+    }
     spdlog::info("map: loaded in {:.3f} s", load_s);
     return kExitOk;
   }
@@ -99,6 +115,7 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--intrinsics", o->intrinsics, "Intrinsics for GPS-only mode");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
   cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
+  cmd->add_option("--mesh", o->mesh, "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
   cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
       ->capture_default_str();
   cmd->add_option("--spatial-neighbors", o->build.spatial_neighbors, "Spatial matching neighbours")
