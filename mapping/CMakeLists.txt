@@ -1,6 +1,6 @@
 # proca_mapping: reference maps. COLMAP 3.8 sparse models (text and binary)
-# and its database (SQLite), the COLMAP subprocess runner, the map builder
-# and the map store. Depends on proca_eval for the dataset layout and text
+# and its database (SQLite), the COLMAP subprocess runner, the map builder,
+# the map store and its point cloud (PCL, private). Depends on proca_eval for the dataset layout and text
 # I/O.
 add_library(proca_mapping
   colmap_database.cc
@@ -8,8 +8,12 @@ add_library(proca_mapping
   colmap_runner.cc
   map_builder.cc
   map_store.cc
+  point_cloud.cc
 )
 target_link_libraries(proca_mapping
   PUBLIC proca_eval
-  PRIVATE SQLite::SQLite3
+  PRIVATE SQLite::SQLite3 ${PCL_LIBRARIES}
 )
+# PCL only in point_cloud.cc; its include folders stay private.
+target_include_directories(proca_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(proca_mapping PRIVATE ${PCL_DEFINITIONS})

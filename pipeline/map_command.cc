@@ -11,6 +11,7 @@
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
+#include "mapping/point_cloud.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
 
@@ -18,7 +19,8 @@ namespace proca {
 namespace {
 
 struct MapCommandOptions {
-  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh;
+  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply;
+  double voxel_m = 0;
   int slice = -1;
   MapBuildOptions build;
 };
@@ -42,6 +44,10 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io.out << store.string() << ": ";
     PrintStats(io.out, ComputeMapStats(map));
+    if (!o.export_ply.empty()) {
+      const std::size_t n = ExportPointCloudPly(map, o.export_ply, o.voxel_m);
+      io.out << "wrote " << n << " points to " << o.export_ply.string() << '\n';
+    }
     if (!o.mesh.empty()) {
       // How far the 3D points are from the true surfaces (synthetic maps).
       const synth::TriangleMesh mesh = synth::ReadScenePly(o.mesh);
@@ -115,6 +121,8 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--intrinsics", o->intrinsics, "Intrinsics for GPS-only mode");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
   cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
+  cmd->add_option("--export-ply", o->export_ply, "With --stats: write the coloured 3D points as PLY");
+  cmd->add_option("--voxel", o->voxel_m, "With --export-ply: one point per voxel of this size (m)");
   cmd->add_option("--mesh", o->mesh, "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
   cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
       ->capture_default_str();
