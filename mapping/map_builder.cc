@@ -3,6 +3,7 @@
 #include <chrono>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <unordered_map>
 
 #include "eval/cmu_dataset.h"
@@ -99,6 +100,37 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
   std::vector<const MapInputImage*> sorted;
   for (const MapInputImage& im : input.images) sorted.push_back(&im);
   std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->name < b->name; });
+
+  // A map folder belongs to one input: resuming with other images, poses
+  // or cameras would silently mix two maps.
+  {
+    std::ostringstream fp;
+    for (const auto& [key, cam] : input.cameras) {
+      fp << key << ' ' << CameraModelName(cam.model()) << ' ' << cam.width() << ' ' << cam.height();
+      for (double p : cam.params()) fp << ' ' << FormatDouble(p);
+      fp << '\n';
+    }
+    for (const MapInputImage* im : sorted) {
+      const Eigen::Quaterniond& q = im->pose.Quaternion();
+      fp << im->name << ' ' << im->camera << ' ' << FormatDouble(q.w()) << ' ' << FormatDouble(q.x()) << ' '
+         << FormatDouble(q.y()) << ' ' << FormatDouble(q.z()) << ' ' << FormatDouble(im->pose.Translation().x())
+         << ' ' << FormatDouble(im->pose.Translation().y()) << ' ' << FormatDouble(im->pose.Translation().z())
+         << '\n';
+    }
+    fp << input.image_dir.string() << '\n';
+    const fs::path input_file = logs / "input.txt";
+    if (fs::exists(input_file)) {
+      std::ifstream in(input_file);
+      std::stringstream previous;
+      previous << in.rdbuf();
+      if (previous.str() != fp.str()) {
+        throw InputError::InFile(o.out.string(), "was built from other images, poses or cameras; "
+                                                 "use a new map folder (or delete this one)");
+      }
+    } else {
+      WriteFileAtomically(input_file, fp.str());
+    }
+  }
 
   MapBuildReport report;
   const std::string threads = std::to_string(o.threads);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +49,18 @@ bool IsEmptyDir(const fs::path& dir) {
   return fs::is_directory(dir, ec) && fs::directory_iterator(dir) == fs::directory_iterator();
 }
 
+bool IsSynthOutputEntry(const std::string& name) {
+  static const std::set<std::string> kFiles = {kManifestName,  "intrinsics.txt", "conditions.json",
+                                               "gps.txt",      "gps-noiseless.txt", "scene.ply",
+                                               "contact-sheet.png", "training"};
+  if (kFiles.count(name) > 0) return true;
+  if (name.rfind("slice", 0) == 0 && name.size() > 5 &&
+      name.find_first_not_of("0123456789", 5) == std::string::npos) {
+    return true;
+  }
+  return name.find(".tmp.") != std::string::npos;  // left by an interrupted write
+}
+
 // Decides whether to start afresh, resume or refuse; returns true to resume.
 bool PrepareOutput(const SynthOptions& o, const json& options) {
   std::error_code ec;
@@ -64,6 +77,15 @@ bool PrepareOutput(const SynthOptions& o, const json& options) {
       complete = m.is_object() && m.value("complete", false);
     }
     if (o.force) {
+      // Only ever clear what looks like a benchmark proca wrote, so that a
+      // mistyped --out cannot wipe an unrelated folder.
+      for (const fs::directory_entry& e : fs::directory_iterator(o.out)) {
+        if (!IsSynthOutputEntry(e.path().filename().string())) {
+          throw InputError::InFile(o.out.string(), "holds '" + e.path().filename().string() +
+                                                       "', which proca synth did not write; --force only "
+                                                       "replaces a synth output, remove the folder yourself");
+        }
+      }
       for (const fs::directory_entry& e : fs::directory_iterator(o.out)) fs::remove_all(e.path());
       return false;
     }

@@ -110,6 +110,9 @@ TEST_F(TinyMapTest, ResumesAfterAnInterruption) {
   EXPECT_TRUE(second.steps[1].skipped);
   EXPECT_FALSE(second.steps[2].skipped);
   EXPECT_LT(second.stats.mean_reprojection_error_px, 1.0);
+  // The same folder with other input is refused, not mixed.
+  EXPECT_THAT([&] { BuildMap(MapInputFromCmuSlice(Dataset(), 3), o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("was built from other images, poses or cameras")));
 }
 
 TEST_F(TinyMapTest, BadInputIsNamed) {

@@ -77,6 +77,8 @@ TEST(CliTest, SynthRendersTheTinyPreset) {
   const CliRun again = Proca({"synth", "--preset", "tiny", "--out", (dir / "b").string()});
   EXPECT_EQ(again.code, kExitError);
   EXPECT_THAT(again.err, HasSubstr("proca: error: " + (dir / "b").string() + ": already holds this benchmark"));
+  const CliRun forced = Proca({"synth", "--preset", "tiny", "--out", (dir / "b").string(), "--force"});
+  EXPECT_EQ(forced.code, kExitOk) << forced.err;
 }
 
 TEST(CliTest, SynthBadOptions) {

@@ -267,6 +267,11 @@ TEST(SynthOptionsTest, BadOptionsAreClearErrors) {
   EXPECT_THAT([&] { RenderSyntheticBenchmark(o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("is not empty (use --force")));
   EXPECT_TRUE(fs::exists(o.out / "readme.txt"));  // nothing was touched
+  o.force = true;  // --force replaces only a synth output, never other files
+  EXPECT_THAT([&] { RenderSyntheticBenchmark(o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("holds 'readme.txt', which proca synth did not write")));
+  EXPECT_TRUE(fs::exists(o.out / "readme.txt"));
+  o.force = false;
   o.out = dir / "y";
   o.width = 100;
   EXPECT_THAT([&] { RenderSyntheticBenchmark(o); },
