@@ -91,6 +91,27 @@ TEST(CliTest, SynthBadOptions) {
   EXPECT_THAT(unwritable.err, HasSubstr("proca: error: /proc/proca-no: cannot create folder"));
 }
 
+TEST(CliTest, MapBuildsResumesAndReports) {
+  testing::TempDir dir;
+  const std::string data = (dir / "d").string(), map = (dir / "m").string();
+  ASSERT_EQ(Proca({"synth", "--preset", "tiny", "--reference-frames", "8", "--train-frames", "2", "--out", data}).code,
+            kExitOk);
+  const CliRun built = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
+  ASSERT_EQ(built.code, kExitOk) << built.err;
+  EXPECT_THAT(built.out, HasSubstr("images 16, points"));
+  EXPECT_THAT(built.err, HasSubstr("map [6/6] store"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "m" / "report.json"));
+  // A second run finds every step done.
+  const CliRun again = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
+  EXPECT_EQ(again.code, kExitOk);
+  EXPECT_THAT(again.err, HasSubstr("triangulation (done earlier)"));
+  const CliRun stats = Proca({"map", "--stats", map, "--mesh", data + "/scene.ply", "--export-ply",
+                              (dir / "cloud.ply").string(), "--voxel", "0.2"});
+  EXPECT_EQ(stats.code, kExitOk) << stats.err;
+  EXPECT_THAT(stats.out, HasSubstr("point-to-mesh distance: median"));
+  EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
+}
+
 TEST(CliTest, MapBadInputIsOneLine) {
   testing::TempDir dir;
   const CliRun none = Proca({"map", "--out", (dir / "m").string()});
