@@ -1,11 +1,14 @@
 #include "mapping/map_builder.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <unordered_map>
 
+#include "eval/camera_list_io.h"
 #include "eval/cmu_dataset.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
@@ -18,8 +21,11 @@ namespace fs = std::filesystem;
 namespace proca {
 namespace {
 
-const std::vector<std::string> kSteps = {"database", "features", "sequential_matching", "spatial_matching",
-                                         "triangulation", "store"};
+const std::vector<std::string> kPosedSteps = {"database",         "features",      "sequential_matching",
+                                              "spatial_matching", "triangulation", "store"};
+const std::vector<std::string> kGpsSteps = {"database",         "features",       "sequential_matching",
+                                            "spatial_matching", "reconstruction", "alignment",
+                                            "store"};
 
 void CheckImages(const MapInput& input) {
   if (input.images.empty()) throw InputError("no reference images to map");
@@ -40,6 +46,56 @@ bool IsImageFile(const fs::path& p) {
   std::string ext = p.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".jpg" || ext == ".jpeg" || ext == ".png";
+}
+
+// The map store's content from COLMAP models (sharing one database and one
+// frame): cameras in key order, images and points of every model.
+ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDatabase& db,
+                           const std::map<std::string, std::uint32_t>& camera_ids) {
+  ReferenceMap map;
+  std::unordered_map<std::uint32_t, std::uint32_t> camera_index;
+  std::vector<ColmapModel> models;
+  for (const fs::path& d : dirs) models.push_back(ReadColmapModel(d));
+  for (const auto& [key, id] : camera_ids) {
+    for (const ColmapModel& model : models) {
+      const auto it = model.cameras.find(id);
+      if (it == model.cameras.end()) continue;
+      camera_index.emplace(id, static_cast<std::uint32_t>(map.cameras.size()));
+      map.cameras.push_back({key, it->second});
+      break;
+    }
+  }
+  for (const ColmapModel& model : models) {
+    std::unordered_map<std::uint64_t, std::int32_t> point_index;
+    for (const auto& [id, p] : model.points3d) {
+      point_index.emplace(id, static_cast<std::int32_t>(map.points.size()));
+      map.points.push_back({p.xyz, p.rgb, static_cast<float>(p.error), {}});
+    }
+    std::unordered_map<std::uint32_t, std::uint32_t> image_index;
+    for (const auto& [id, im] : model.images) {
+      MapImage mi;
+      mi.name = im.name;
+      mi.camera = camera_index.at(im.camera_id);
+      mi.pose = im.pose;
+      mi.keypoints = db.Keypoints(id);
+      std::size_t rows = 0;
+      mi.descriptors = db.Descriptors(id, &rows);
+      if (rows != mi.keypoints.size() || im.points2d.size() != mi.keypoints.size()) {
+        throw InputError("keypoints of " + im.name + " in the COLMAP database disagree with the model");
+      }
+      mi.point_of_keypoint.assign(mi.keypoints.size(), kNoMapPoint);
+      for (std::size_t k = 0; k < im.point3d_ids.size(); ++k) {
+        if (im.point3d_ids[k] != kNoPoint3D) mi.point_of_keypoint[k] = point_index.at(im.point3d_ids[k]);
+      }
+      image_index.emplace(id, static_cast<std::uint32_t>(map.images.size()));
+      map.images.push_back(std::move(mi));
+    }
+    for (const auto& [id, p] : model.points3d) {
+      MapPoint& mp = map.points[static_cast<std::size_t>(point_index.at(id))];
+      for (const ColmapTrackElement& e : p.track) mp.track.push_back({image_index.at(e.image_id), e.point2d_idx});
+    }
+  }
+  return map;
 }
 
 }  // namespace
@@ -81,6 +137,60 @@ MapInput MapInputFromColmapModel(const fs::path& image_dir, const fs::path& mode
   return in;
 }
 
+MapInput MapInputFromGps(const fs::path& image_dir, const fs::path& gps_file, const fs::path& intrinsics) {
+  MapInput in;
+  in.image_dir = image_dir;
+  const std::vector<NamedCamera> cameras = ReadCameraList(intrinsics);
+  if (cameras.empty()) throw InputError::InFile(intrinsics.string(), "no cameras listed");
+  for (const NamedCamera& c : cameras) in.cameras.emplace(c.name, c.camera);
+  // Bare file names are looked up among the images in the folder.
+  std::map<std::string, std::string> by_basename;
+  std::error_code ec;
+  if (!fs::is_directory(image_dir, ec)) throw InputError::InFile(image_dir.string(), "image folder does not exist");
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(image_dir)) {
+    if (e.is_regular_file() && IsImageFile(e.path())) {
+      by_basename.emplace(e.path().filename().string(), fs::relative(e.path(), image_dir).string());
+    }
+  }
+  TextRecordReader r(gps_file);
+  std::optional<LocalEnuFrame> enu;
+  std::set<std::string> seen;
+  while (r.Next()) {
+    r.ExpectFields(4, "name latitude longitude altitude");
+    GeodeticPoint g{r.Double(1, "latitude"), r.Double(2, "longitude"), r.Double(3, "altitude")};
+    if (std::abs(g.latitude_deg) > 90 || std::abs(g.longitude_deg) > 180) r.Fail("latitude or longitude out of range");
+    std::string name(r.Field(0));
+    if (!fs::exists(image_dir / name, ec)) {
+      const auto it = by_basename.find(fs::path(name).filename().string());
+      if (it == by_basename.end()) r.Fail("no image '" + name + "' in " + image_dir.string());
+      name = it->second;
+    }
+    if (!seen.insert(name).second) r.Fail("image '" + name + "' listed twice");
+    if (!enu) {
+      in.gps_origin = g;
+      enu.emplace(g);
+    }
+    std::string camera;
+    if (cameras.size() == 1) {
+      camera = cameras.front().name;
+    } else {
+      try {
+        camera = CameraIdOfImage(name);
+      } catch (const InputError& e) {
+        r.Fail(std::string(e.what()) + " (with several cameras in " + intrinsics.string() +
+               ", the camera id comes from CMU-style names)");
+      }
+    }
+    in.images.push_back({name, camera, Pose(), enu->ToEnu(g)});
+  }
+  if (in.images.size() < 3) {
+    throw InputError::InFile(gps_file.string(), "needs at least 3 GPS positions to align a model, got " +
+                                                    std::to_string(in.images.size()));
+  }
+  CheckImages(in);
+  return in;
+}
+
 MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
                         const std::function<void(int, int, const std::string&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -115,7 +225,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
       fp << im->name << ' ' << im->camera << ' ' << FormatDouble(q.w()) << ' ' << FormatDouble(q.x()) << ' '
          << FormatDouble(q.y()) << ' ' << FormatDouble(q.z()) << ' ' << FormatDouble(im->pose.Translation().x())
          << ' ' << FormatDouble(im->pose.Translation().y()) << ' ' << FormatDouble(im->pose.Translation().z())
-         << '\n';
+         << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
+         << FormatDouble(im->gps_enu.z()) << '\n';
     }
     fp << input.image_dir.string() << '\n';
     const fs::path input_file = logs / "input.txt";
@@ -134,6 +245,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
 
   MapBuildReport report;
   const std::string threads = std::to_string(o.threads);
+  const std::vector<std::string>& kSteps = input.HasPoses() ? kPosedSteps : kGpsSteps;
+  const fs::path model_dir = input.HasPoses() ? sparse : work / "aligned";
   for (std::size_t si = 0; si < kSteps.size(); ++si) {
     const std::string& step = kSteps[si];
     const fs::path marker = logs / (step + ".done");
@@ -152,7 +265,7 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           for (const auto& [key, id] : camera_ids) db.AddCamera(id, input.cameras.at(key));
           for (std::size_t i = 0; i < sorted.size(); ++i) {
             db.AddImage(static_cast<std::uint32_t>(i + 1), sorted[i]->name, camera_ids.at(sorted[i]->camera),
-                        sorted[i]->pose.Center());
+                        input.HasPoses() ? sorted[i]->pose.Center() : sorted[i]->gps_enu);
           }
           db.Commit();
         }
@@ -206,43 +319,74 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
                   log);
         fs::remove_all(sparse, ec);
         fs::rename(partial, sparse);
+      } else if (step == "reconstruction") {
+        const fs::path partial = work / "mapper.partial";
+        fs::remove_all(partial, ec);
+        fs::create_directories(partial);
+        RunColmap("mapper",
+                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--output_path",
+                   partial.string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point",
+                   "0", "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", threads},
+                  log);
+        fs::remove_all(work / "mapper", ec);
+        fs::rename(partial, work / "mapper");
+      } else if (step == "alignment") {
+        // Every model of the mapper with enough images is aligned to the
+        // GPS positions; they then share the ENU frame.
+        std::ostringstream ref;
+        for (const MapInputImage* im : sorted) {
+          ref << im->name << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
+              << FormatDouble(im->gps_enu.z()) << '\n';
+        }
+        WriteFileAtomically(work / "gps-enu.txt", ref.str());
+        const fs::path partial = work / "aligned.partial";
+        fs::remove_all(partial, ec);
+        fs::create_directories(partial);
+        std::vector<fs::path> mapped;
+        for (const fs::directory_entry& e : fs::directory_iterator(work / "mapper")) {
+          if (e.is_directory()) mapped.push_back(e.path());
+        }
+        std::sort(mapped.begin(), mapped.end());
+        int aligned = 0;
+        std::ofstream(log, std::ios::trunc).close();
+        for (const fs::path& m : mapped) {
+          if (ReadColmapModel(m).images.size() < 3) continue;
+          const fs::path dst = partial / m.filename();
+          fs::create_directories(dst);
+          const fs::path one_log = logs / ("alignment-" + m.filename().string() + ".log");
+          RunColmap("model_aligner",
+                    {"--input_path", m.string(), "--output_path", dst.string(), "--ref_images_path",
+                     (work / "gps-enu.txt").string(), "--ref_is_gps", "0", "--alignment_type", "custom",
+                     "--robust_alignment", "1", "--robust_alignment_max_error",
+                     std::to_string(o.alignment_max_error_m)},
+                    one_log);
+          if (fs::exists(dst / "images.bin")) {
+            ++aligned;
+          } else {
+            fs::remove_all(dst, ec);  // too few GPS inliers: this part is left out
+          }
+        }
+        if (aligned == 0) {
+          throw InputError::InFile(logs.string(), mapped.empty()
+                                                      ? "COLMAP's mapper reconstructed nothing (too few matches?)"
+                                                      : "no reconstructed model could be aligned to the GPS positions");
+        }
+        fs::remove_all(model_dir, ec);
+        fs::rename(partial, model_dir);
       } else if (step == "store") {
-        const ColmapModel model = ReadColmapModel(sparse);
-        const ColmapDatabase db = ColmapDatabase::Open(db_path, true);
-        ReferenceMap map;
-        std::unordered_map<std::uint32_t, std::uint32_t> camera_index;
-        for (const auto& [key, id] : camera_ids) {
-          camera_index.emplace(id, static_cast<std::uint32_t>(map.cameras.size()));
-          map.cameras.push_back({key, model.cameras.at(id)});
-        }
-        std::unordered_map<std::uint64_t, std::int32_t> point_index;
-        for (const auto& [id, p] : model.points3d) {
-          point_index.emplace(id, static_cast<std::int32_t>(map.points.size()));
-          map.points.push_back({p.xyz, p.rgb, static_cast<float>(p.error), {}});
-        }
-        std::unordered_map<std::uint32_t, std::uint32_t> image_index;
-        for (const auto& [id, im] : model.images) {
-          MapImage mi;
-          mi.name = im.name;
-          mi.camera = camera_index.at(im.camera_id);
-          mi.pose = im.pose;
-          mi.keypoints = db.Keypoints(id);
-          std::size_t rows = 0;
-          mi.descriptors = db.Descriptors(id, &rows);
-          if (rows != mi.keypoints.size() || im.points2d.size() != mi.keypoints.size()) {
-            throw InputError::InFile(db_path.string(), "keypoints of " + im.name + " disagree with the model");
+        // One model when the poses are known; every aligned model in GPS
+        // mode (the two cameras of a rig often reconstruct separately).
+        std::vector<fs::path> models;
+        if (input.HasPoses()) {
+          models.push_back(model_dir);
+        } else {
+          for (const fs::directory_entry& e : fs::directory_iterator(model_dir)) {
+            if (e.is_directory()) models.push_back(e.path());
           }
-          mi.point_of_keypoint.assign(mi.keypoints.size(), kNoMapPoint);
-          for (std::size_t k = 0; k < im.point3d_ids.size(); ++k) {
-            if (im.point3d_ids[k] != kNoPoint3D) mi.point_of_keypoint[k] = point_index.at(im.point3d_ids[k]);
-          }
-          image_index.emplace(id, static_cast<std::uint32_t>(map.images.size()));
-          map.images.push_back(std::move(mi));
+          std::sort(models.begin(), models.end());
         }
-        for (const auto& [id, p] : model.points3d) {
-          MapPoint& mp = map.points[static_cast<std::size_t>(point_index.at(id))];
-          for (const ColmapTrackElement& e : p.track) mp.track.push_back({image_index.at(e.image_id), e.point2d_idx});
-        }
+        ReferenceMap map = MapFromModels(models, ColmapDatabase::Open(db_path, true), camera_ids);
+        map.enu_origin = input.gps_origin;
         SaveReferenceMap(MapStorePath(o.out), map);
       }
       WriteFileAtomically(marker, step + "\n");
@@ -252,7 +396,22 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
     if (step == o.stop_after) break;
   }
   report.complete = fs::exists(logs / "store.done");
-  if (report.complete) report.stats = ComputeMapStats(LoadReferenceMap(MapStorePath(o.out)));
+  if (report.complete) {
+    const ReferenceMap map = LoadReferenceMap(MapStorePath(o.out));
+    report.stats = ComputeMapStats(map);
+    report.registered_images = map.images.size();
+    if (!input.HasPoses()) {
+      std::unordered_map<std::string, Eigen::Vector3d> gps;
+      for (const MapInputImage& im : input.images) gps.emplace(im.name, im.gps_enu);
+      std::vector<double> d;
+      for (const MapImage& im : map.images) d.push_back((im.pose.Center() - gps.at(im.name)).norm());
+      if (!d.empty()) {
+        std::sort(d.begin(), d.end());
+        report.gps_median_m = d[d.size() / 2];
+        report.gps_max_m = d.back();
+      }
+    }
+  }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "geometry/camera.h"
+#include "geometry/geodetic.h"
 #include "geometry/pose.h"
 #include "mapping/map_store.h"
 
@@ -19,13 +21,18 @@ namespace proca {
 struct MapInputImage {
   std::string name;    // relative to MapInput::image_dir
   std::string camera;  // key into MapInput::cameras
-  Pose pose;           // world to camera
+  Pose pose;           // world to camera (known-pose maps)
+  Eigen::Vector3d gps_enu = Eigen::Vector3d::Zero();  // GPS position in the ENU frame (GPS maps)
 };
 
 struct MapInput {
   std::filesystem::path image_dir;
   std::map<std::string, Camera> cameras;
   std::vector<MapInputImage> images;
+  // GPS-only maps: no poses; COLMAP's incremental mapper reconstructs and
+  // model_aligner brings the model into the ENU frame at this origin.
+  std::optional<GeodeticPoint> gps_origin;
+  bool HasPoses() const { return !gps_origin.has_value(); }
 };
 
 // A CMU-Seasons slice: database/ images, their ground-truth poses, the
@@ -35,12 +42,20 @@ MapInput MapInputFromCmuSlice(const std::filesystem::path& dataset, int slice);
 // A generic traversal: images in `image_dir` with poses from a COLMAP text
 // or binary model (cameras, images; points3D may be absent or empty).
 MapInput MapInputFromColmapModel(const std::filesystem::path& image_dir, const std::filesystem::path& model);
+// GPS only: `gps` lines `name latitude longitude altitude` ('#' comments;
+// names relative to image_dir, or bare file names found in it), cameras
+// from `intrinsics` (`key MODEL W H params`: one line for all images, or
+// CMU camera ids c0/c1 taken from the image names). The ENU origin is the
+// first listed position. Throws InputError naming file and line.
+MapInput MapInputFromGps(const std::filesystem::path& image_dir, const std::filesystem::path& gps,
+                         const std::filesystem::path& intrinsics);
 
 struct MapBuildOptions {
   std::filesystem::path out;
   int sequential_overlap = 10;
   int spatial_neighbors = 20;
   double spatial_max_distance_m = 25;
+  double alignment_max_error_m = 10;  // GPS maps: RANSAC threshold of model_aligner
   int threads = 2;
   std::string stop_after;  // for tests and debugging: a step name, or empty
 };
@@ -54,6 +69,9 @@ struct MapBuildStep {
 struct MapBuildReport {
   std::vector<MapBuildStep> steps;
   MapStats stats;
+  // GPS maps: distances from the aligned camera centres to the GPS positions.
+  double gps_median_m = 0, gps_max_m = 0;
+  std::size_t registered_images = 0;
   double seconds = 0;
   bool complete = false;
 };

@@ -66,18 +66,17 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
     return kExitOk;
   }
   if (o.out.empty()) throw InputError("--out MAP is required to build a map");
-  if (!o.gps.empty()) {
-    io.err << "proca map --gps: GPS-only mapping (COLMAP mapper + model_aligner) is not built yet\n";
-    return kExitNotBuilt;
-  }
   MapInput input;
-  if (!o.dataset.empty()) {
+  if (!o.gps.empty()) {
+    if (o.images.empty() || o.intrinsics.empty()) throw InputError("--gps needs --images DIR and --intrinsics FILE");
+    input = MapInputFromGps(o.images, o.gps, o.intrinsics);
+  } else if (!o.dataset.empty()) {
     if (o.slice < 0) throw InputError("--dataset needs --slice N");
     input = MapInputFromCmuSlice(o.dataset, o.slice);
   } else if (!o.images.empty() && !o.model.empty()) {
     input = MapInputFromColmapModel(o.images, o.model);
   } else {
-    throw InputError("give --dataset DIR --slice N, or --images DIR --model POSES (or --stats MAP)");
+    throw InputError("give --dataset DIR --slice N, --images DIR --model POSES, or --images DIR --gps FILE --intrinsics FILE (or --stats MAP)");
   }
   MapBuildOptions build = o.build;
   build.out = o.out;
@@ -100,8 +99,20 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
       {"mean_reprojection_error_px", r.stats.mean_reprojection_error_px},
       {"seconds", r.seconds},
       {"seconds_per_image", input.images.empty() ? 0.0 : r.seconds / input.images.size()},
+      {"registered_images", r.registered_images},
+      {"input_images", input.images.size()},
       {"steps", steps}};
-  WriteFileAtomically(o.out / "report.json", report.dump(2) + "\n");
+  nlohmann::json full = report;
+  if (!input.HasPoses()) {
+    full["gps_origin"] = {input.gps_origin->latitude_deg, input.gps_origin->longitude_deg, input.gps_origin->altitude_m};
+    full["gps_median_distance_m"] = r.gps_median_m;
+    full["gps_max_distance_m"] = r.gps_max_m;
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "map: %zu of %zu images registered; aligned centres to GPS: median %.2f m, max %.2f m\n",
+                  r.registered_images, input.images.size(), r.gps_median_m, r.gps_max_m);
+    io.err << buf;
+  }
+  WriteFileAtomically(o.out / "report.json", full.dump(2) + "\n");
   io.out << MapStorePath(o.out).string() << ": ";
   PrintStats(io.out, r.stats);
   return kExitOk;
@@ -117,8 +128,11 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--slice", o->slice, "Slice number in the dataset");
   cmd->add_option("--images", o->images, "Folder of reference images (with --model)");
   cmd->add_option("--model", o->model, "COLMAP model with the reference poses (cameras, images)");
-  cmd->add_option("--gps", o->gps, "GPS positions per image (GPS-only mode; not built yet)");
-  cmd->add_option("--intrinsics", o->intrinsics, "Intrinsics for GPS-only mode");
+  cmd->add_option("--gps", o->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)");
+  cmd->add_option("--intrinsics", o->intrinsics, "GPS-only mode: cameras as 'key MODEL W H params'");
+  cmd->add_option("--alignment-max-error", o->build.alignment_max_error_m,
+                  "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
   cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
   cmd->add_option("--export-ply", o->export_ply, "With --stats: write the coloured 3D points as PLY");

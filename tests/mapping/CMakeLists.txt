@@ -7,5 +7,5 @@ proca_add_test_suite(mapping_tests
 # renders the benchmark once for all its tests.
 proca_add_test_suite(mapping_builder_tests ONE_PROCESS
   SOURCES map_builder_test.cc
-  LIBS proca_mapping
+  LIBS proca_mapping nlohmann_json::nlohmann_json
 )

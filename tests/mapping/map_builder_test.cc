@@ -3,13 +3,18 @@
 #include "mapping/map_builder.h"
 
 #include <cstdlib>
+#include <fstream>
+#include <map>
 #include <iostream>
 #include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include "eval/cmu_dataset.h"
 #include "eval/synth/scene_mesh.h"
+#include "geometry/geodetic.h"
 #include "eval/synth/synth.h"
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
@@ -130,6 +135,64 @@ TEST_F(TinyMapTest, BadInputIsNamed) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("COLMAP binary '/nonexistent/colmap' was not found")));
   unsetenv("PROCA_COLMAP");
   EXPECT_FALSE(fs::exists(MapStorePath(o.out)));
+}
+
+// The tiny slice is only 30 m long, so its GPS noise is kept at 0.5 m; the
+// 2 m case is measured on `small` (118 m slices), see the README.
+TEST(GpsMapTest, TinySliceAlignsToNoisyGpsWithinAMetre) {
+  testing::TempDir dir;
+  SynthOptions so;
+  so.preset = "tiny";
+  so.seed = 5;
+  so.out = dir / "d";
+  so.gps_noise_m = 0.5;
+  RenderSyntheticBenchmark(so);
+  // The slice's reference images from gps.txt (which lists every image).
+  {
+    std::ifstream in(so.out / "gps.txt");
+    std::ofstream out(dir / "gps3.txt");
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("slice3/database/", 0) == 0) out << line << "\n";
+    }
+  }
+  MapBuildOptions o;
+  o.out = dir / "map";
+  const MapInput input = MapInputFromGps(so.out / "slice3/database", dir / "gps3.txt", so.out / "intrinsics.txt");
+  ASSERT_TRUE(input.gps_origin.has_value());
+  const MapBuildReport r = BuildMap(input, o);
+  ASSERT_TRUE(r.complete);
+  EXPECT_GE(r.registered_images, 25u);  // the two cameras often reconstruct apart; at least one must
+  // Against the ground truth, moved from the benchmark's ENU frame into the map's.
+  std::ifstream cin(so.out / "conditions.json");
+  const auto origin = nlohmann::json::parse(cin)["origin"];
+  const LocalEnuFrame truth_frame({origin["latitude"], origin["longitude"], origin["altitude"]});
+  const LocalEnuFrame map_frame(*input.gps_origin);
+  std::map<std::string, Eigen::Vector3d> truth;
+  for (const NamedPose& p : CmuDataset::Open(so.out).DatabasePoses(3)) {
+    truth[p.name] = map_frame.ToEnu(truth_frame.ToGeodetic(p.pose.Center()));
+  }
+  const ReferenceMap map = LoadReferenceMap(MapStorePath(o.out));
+  ASSERT_TRUE(map.enu_origin.has_value());
+  std::vector<double> d;
+  for (const MapImage& im : map.images) d.push_back((im.pose.Center() - truth.at(im.name)).norm());
+  std::sort(d.begin(), d.end());
+  std::cout << "GPS map: " << r.registered_images << " of " << input.images.size() << " registered, "
+            << r.stats.points << " points, " << r.stats.mean_reprojection_error_px << " px; centres to ground truth: median "
+            << d[d.size() / 2] << " m, max " << d.back() << " m; to GPS: median " << r.gps_median_m << " m\n";
+  EXPECT_LE(d[d.size() / 2], 1.0);
+  EXPECT_LT(r.stats.mean_reprojection_error_px, 1.0);
+}
+
+TEST(GpsMapTest, TooFewPositionsAreRefused) {
+  testing::TempDir dir;
+  dir.Write("imgs/a.jpg", "x");
+  const auto gps = dir.Write("gps.txt", "a.jpg 40.44 -79.99 230\n");
+  const auto intr = dir.Write("intrinsics.txt", "cam PINHOLE 100 100 50 50 50 50\n");
+  EXPECT_THAT([&] { MapInputFromGps(dir / "imgs", gps, intr); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("needs at least 3 GPS positions")));
+  dir.Write("gps2.txt", "b.jpg 40.44 -79.99 230\n");
+  EXPECT_THAT([&] { MapInputFromGps(dir / "imgs", dir / "gps2.txt", intr); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("gps2.txt:1: no image 'b.jpg'")));
 }
 
 TEST(MapInputTest, ImageWithoutPoseIsNamed) {

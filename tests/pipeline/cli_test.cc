@@ -116,7 +116,7 @@ TEST(CliTest, MapBadInputIsOneLine) {
   testing::TempDir dir;
   const CliRun none = Proca({"map", "--out", (dir / "m").string()});
   EXPECT_EQ(none.code, kExitError);
-  EXPECT_THAT(none.err, HasSubstr("proca: error: give --dataset DIR --slice N, or --images DIR --model POSES"));
+  EXPECT_THAT(none.err, HasSubstr("proca: error: give --dataset DIR --slice N, --images DIR --model POSES, or --images DIR --gps FILE"));
   const auto junk = dir.Write("junk.proca", "not a map");
   const CliRun stats = Proca({"map", "--stats", junk.string()});
   EXPECT_EQ(stats.code, kExitError);
@@ -124,7 +124,9 @@ TEST(CliTest, MapBadInputIsOneLine) {
   const CliRun missing = Proca({"map", "--dataset", (dir / "nope").string(), "--slice", "3", "--out", (dir / "m").string()});
   EXPECT_EQ(missing.code, kExitError);
   EXPECT_THAT(missing.err, HasSubstr("dataset folder does not exist"));
-  EXPECT_EQ(Proca({"map", "--gps", "g.txt", "--out", (dir / "m").string()}).code, kExitNotBuilt);
+  const CliRun gps = Proca({"map", "--gps", "g.txt", "--out", (dir / "m").string()});
+  EXPECT_EQ(gps.code, kExitError);
+  EXPECT_THAT(gps.err, HasSubstr("--gps needs --images DIR and --intrinsics FILE"));
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
