@@ -51,10 +51,9 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
     if (!o.mesh.empty()) {
       // How far the 3D points are from the true surfaces (synthetic maps).
       const synth::TriangleMesh mesh = synth::ReadScenePly(o.mesh);
-      const synth::MeshDistance distance(mesh);
-      std::vector<double> d;
-      for (const MapPoint& p : map.points) d.push_back(distance.Distance(p.xyz));
-      std::sort(d.begin(), d.end());
+      std::vector<Eigen::Vector3d> xyz;
+      for (const MapPoint& p : map.points) xyz.push_back(p.xyz);
+      const std::vector<double> d = synth::MeshDistance(mesh).SortedDistances(xyz);
       if (!d.empty()) {
         char buf[200];
         std::snprintf(buf, sizeof(buf), "point-to-mesh distance: median %.4f m, 25%% %.4f m, 75%% %.4f m, 90%% %.4f m\n",

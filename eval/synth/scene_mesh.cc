@@ -111,4 +111,12 @@ double MeshDistance::Distance(const Eigen::Vector3d& p, double max_m) const {
   return best;
 }
 
+std::vector<double> MeshDistance::SortedDistances(const std::vector<Eigen::Vector3d>& points, double max_m) const {
+  std::vector<double> d;
+  d.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) d.push_back(Distance(p, max_m));
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
 }  // namespace proca::synth

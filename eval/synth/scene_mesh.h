@@ -28,6 +28,8 @@ class MeshDistance {
   // Distance from p to the nearest triangle, searching up to `max_m` away
   // horizontally; returns max_m when nothing is that close.
   double Distance(const Eigen::Vector3d& p, double max_m = 1.0) const;
+  // Distance of every point, sorted ascending (for medians and quantiles).
+  std::vector<double> SortedDistances(const std::vector<Eigen::Vector3d>& points, double max_m = 1.0) const;
 
  private:
   long long Key(int x, int y) const { return (static_cast<long long>(x) << 32) ^ static_cast<unsigned>(y); }

@@ -29,11 +29,10 @@ using ::testing::HasSubstr;
 // Median distance from the map's 3D points to the true static surfaces.
 double MedianMeshDistance(const ReferenceMap& map, const fs::path& ply) {
   const synth::TriangleMesh mesh = synth::ReadScenePly(ply);
-  const synth::MeshDistance distance(mesh);
-  std::vector<double> d;
-  for (const MapPoint& p : map.points) d.push_back(distance.Distance(p.xyz));
+  std::vector<Eigen::Vector3d> xyz;
+  for (const MapPoint& p : map.points) xyz.push_back(p.xyz);
+  const std::vector<double> d = synth::MeshDistance(mesh).SortedDistances(xyz);
   if (d.empty()) return 1e9;
-  std::sort(d.begin(), d.end());
   std::cout << "point-to-mesh distance quantiles 10/25/50/75/90%:";
   for (double q : {0.1, 0.25, 0.5, 0.75, 0.9}) std::cout << ' ' << d[static_cast<std::size_t>(q * (d.size() - 1))];
   std::cout << " m\n";
