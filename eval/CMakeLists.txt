@@ -4,6 +4,7 @@
 add_library(proca_eval
   camera_list_io.cc
   cmu_dataset.cc
+  image_header.cc
   pose_list_io.cc
   text_io.cc
   synth/benchmark_files.cc

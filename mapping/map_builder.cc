@@ -10,6 +10,7 @@
 
 #include "eval/camera_list_io.h"
 #include "eval/cmu_dataset.h"
+#include "eval/image_header.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
@@ -36,8 +37,15 @@ void CheckImages(const MapInput& input) {
       throw InputError::InFile(p.string(), "image listed with a pose does not exist");
     }
     if (fs::file_size(p, ec) == 0) throw InputError::InFile(p.string(), "image file is empty");
-    if (input.cameras.count(im.camera) == 0) {
-      throw InputError("image " + im.name + " has no camera '" + im.camera + "'");
+    const auto cam = input.cameras.find(im.camera);
+    if (cam == input.cameras.end()) throw InputError("image " + im.name + " has no camera '" + im.camera + "'");
+    const std::optional<ImageSize> size = ReadImageSize(p);
+    if (!size) throw InputError::InFile(p.string(), "not a readable JPEG or PNG image");
+    if (size->width != cam->second.width() || size->height != cam->second.height()) {
+      throw InputError::InFile(p.string(), "image is " + std::to_string(size->width) + "x" +
+                                               std::to_string(size->height) + " but its camera '" + im.camera +
+                                               "' is " + std::to_string(cam->second.width()) + "x" +
+                                               std::to_string(cam->second.height()) + " (wrong intrinsics?)");
     }
   }
 }

@@ -128,6 +128,20 @@ TEST_F(TinyMapTest, BadInputIsNamed) {
   o.out = out / "map";
   EXPECT_THAT([&] { BuildMap(in, o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("img_99999_c0_1301925321000000us.jpg: image listed with a pose does not exist")));
+  // Intrinsics for another image size.
+  MapInput wrong = MapInputFromCmuSlice(Dataset(), 3);
+  wrong.cameras.at("c0") = wrong.cameras.at("c0").Rescaled(2 * wrong.cameras.at("c0").width(),
+                                                           2 * wrong.cameras.at("c0").height());
+  EXPECT_THAT([&] { BuildMap(wrong, o); }, ::testing::ThrowsMessage<InputError>(HasSubstr("(wrong intrinsics?)")));
+  // A file that is not an image.
+  testing::TempDir bad;
+  MapInput garbage = MapInputFromCmuSlice(Dataset(), 3);
+  fs::create_directories(bad / "db");
+  for (const MapInputImage& im : garbage.images) fs::copy_file(garbage.image_dir / im.name, bad / "db" / im.name);
+  garbage.image_dir = bad / "db";
+  bad.Write("db/" + garbage.images.front().name, "garbage");
+  EXPECT_THAT([&] { BuildMap(garbage, o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(garbage.images.front().name + ": not a readable JPEG or PNG image")));
   // A missing COLMAP binary.
   setenv("PROCA_COLMAP", "/nonexistent/colmap", 1);
   EXPECT_THAT([&] { BuildMap(MapInputFromCmuSlice(Dataset(), 3), o); },
