@@ -7,6 +7,7 @@ add_library(proca_mapping
   colmap_model_io.cc
   colmap_runner.cc
   map_builder.cc
+  map_candidates.cc
   map_store.cc
   point_cloud.cc
 )
