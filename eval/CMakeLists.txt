@@ -2,7 +2,9 @@
 # and the embedded synthetic benchmark (eval/synth). Depends on
 # proca_geometry; OpenCV is private (image files only).
 add_library(proca_eval
+  accuracy_table.cc
   camera_list_io.cc
+  cmu_conditions.cc
   cmu_dataset.cc
   image_header.cc
   pose_list_io.cc

@@ -4,8 +4,10 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 add_library(proca_pipeline
   cli.cc
+  localize_command.cc
   map_command.cc
   progress_bar.cc
+  query_set.cc
   synth_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )

@@ -29,7 +29,6 @@ struct PlannedCommand {
 constexpr PlannedCommand kPlannedCommands[] = {
     {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
     {"index", "Encode a map's reference images and build a FAISS retrieval index"},
-    {"localize", "Localize query images coarse-to-fine: retrieval, 2D-3D matching, PnP"},
     {"eval", "Score poses against ground truth: the benchmark's accuracy tables"},
     {"recall", "Retrieval Recall@K against ground-truth positions"},
     {"baseline", "Run a peer method (COLMAP vocabulary tree + image_registrator)"},
@@ -68,6 +67,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   CommandAction action;
   AddSynthCommand(app, &action);
   AddMapCommand(app, &action);
+  AddLocalizeCommand(app, &action);
 
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {

@@ -20,5 +20,6 @@ using CommandAction = std::function<int(const CommandIo&)>;
 
 void AddSynthCommand(CLI::App& app, CommandAction* run);
 void AddMapCommand(CLI::App& app, CommandAction* run);
+void AddLocalizeCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

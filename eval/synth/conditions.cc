@@ -8,47 +8,6 @@
 
 namespace proca::synth {
 
-std::string FoliageName(Foliage f) {
-  switch (f) {
-    case Foliage::kFoliage:
-      return "Foliage";
-    case Foliage::kMixed:
-      return "Mixed Foliage";
-    case Foliage::kNone:
-      return "No Foliage";
-  }
-  return "?";
-}
-
-std::string Condition::Label() const {
-  return weather + " + " + FoliageName(foliage) + (snow ? " + Snow" : "");
-}
-
-const std::vector<Condition>& AllConditions() {
-  static const std::vector<Condition> kConditions = {
-      {'A', "2011-04-04", "Sunny", Foliage::kNone, false},
-      {'B', "2010-09-01", "Sunny", Foliage::kFoliage, false},
-      {'C', "2010-09-15", "Sunny", Foliage::kFoliage, false},
-      {'D', "2010-10-01", "Cloudy", Foliage::kFoliage, false},
-      {'E', "2010-10-19", "Sunny", Foliage::kFoliage, false},
-      {'F', "2010-10-28", "Overcast", Foliage::kMixed, false},
-      {'G', "2010-11-03", "Low Sun", Foliage::kMixed, false},
-      {'H', "2010-11-12", "Low Sun", Foliage::kMixed, false},
-      {'I', "2010-11-22", "Cloudy", Foliage::kMixed, false},
-      {'J', "2010-12-21", "Low Sun", Foliage::kNone, true},
-      {'K', "2011-03-04", "Low Sun", Foliage::kFoliage, false},
-      {'L', "2011-07-28", "Overcast", Foliage::kFoliage, false},
-  };
-  return kConditions;
-}
-
-const Condition& ConditionByDate(const std::string& date) {
-  for (const Condition& c : AllConditions()) {
-    if (c.date == date) return c;
-  }
-  throw std::out_of_range("no CMU-Seasons condition on " + date);
-}
-
 namespace {
 
 long long UnixTimeUtc(const std::string& date, int hour, int minute) {

@@ -7,27 +7,17 @@
 
 #include <Eigen/Core>
 
+#include "eval/cmu_conditions.h"
 #include "eval/synth/texture.h"
 
 namespace proca::synth {
 
-enum class Foliage { kFoliage, kMixed, kNone };
-
-struct Condition {
-  char domain;               // PROCA training domain letter, 'A'..'L'
-  std::string date;          // YYYY-MM-DD, as in CMU-Seasons
-  std::string weather;       // "Sunny", "Cloudy", "Overcast", "Low Sun"
-  Foliage foliage;
-  bool snow;
-  std::string Label() const; // e.g. "Low Sun + No Foliage + Snow"
-  bool IsReference() const { return domain == 'A'; }
-};
-
-// Reference first ('A', 2011-04-04, Sunny + No Foliage), then the eleven
-// query conditions in date order ('B'..'L').
-const std::vector<Condition>& AllConditions();
-const Condition& ConditionByDate(const std::string& date);
-std::string FoliageName(Foliage f);  // "Foliage", "Mixed Foliage", "No Foliage"
+// The conditions themselves are CMU-Seasons facts (eval/cmu_conditions.h).
+using proca::AllConditions;
+using proca::Condition;
+using proca::ConditionByDate;
+using proca::Foliage;
+using proca::FoliageName;
 
 // Everything the renderer needs to know about a condition's look.
 struct Look {

@@ -6,6 +6,6 @@ proca_add_test_suite(mapping_tests
 # Drives the real colmap binary on the tiny benchmark (about a minute);
 # renders the benchmark once for all its tests.
 proca_add_test_suite(mapping_builder_tests ONE_PROCESS
-  SOURCES map_builder_test.cc
+  SOURCES map_builder_test.cc map_localization_test.cc
   LIBS proca_mapping nlohmann_json::nlohmann_json
 )

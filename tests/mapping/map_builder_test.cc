@@ -19,6 +19,7 @@
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
 #include "support/temp_dir.h"
+#include "tiny_map_fixture.h"
 
 namespace proca {
 namespace {
@@ -48,27 +49,11 @@ int MedianFeatures(const fs::path& map_dir) {
   return static_cast<int>(counts[counts.size() / 2]);
 }
 
-class TinyMapTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::TempDir();
-    SynthOptions o;
-    o.preset = "tiny";
-    o.seed = 3;
-    o.out = dir_->path() / "tiny";
-    RenderSyntheticBenchmark(o);
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static fs::path Dataset() { return dir_->path() / "tiny"; }
-  static testing::TempDir* dir_;
-};
-testing::TempDir* TinyMapTest::dir_ = nullptr;
 
 TEST_F(TinyMapTest, BuildsTheSliceMapBelowOnePixel) {
-  testing::TempDir out;
+  const MapBuildReport& r = Report();
   MapBuildOptions o;
-  o.out = out / "map";
-  const MapBuildReport r = BuildMap(MapInputFromCmuSlice(Dataset(), 3), o);
+  o.out = MapDir();
   ASSERT_TRUE(r.complete);
   const int median = MedianFeatures(o.out);
   std::cout << "tiny slice 3: " << r.stats.images << " images, median " << median << " features, "

@@ -1,5 +1,7 @@
 #include "pipeline/cli.h"
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -26,8 +28,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {  "train",  "index",   "localize",
-                                     "eval",     "recall", "baseline", "demo"};
+constexpr const char* kCommands[] = {"train", "index", "eval", "recall", "baseline", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
@@ -110,6 +111,35 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   EXPECT_EQ(stats.code, kExitOk) << stats.err;
   EXPECT_THAT(stats.out, HasSubstr("point-to-mesh distance: median"));
   EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
+
+  // Localize the slice's queries against it; one query image is broken.
+  const std::string poses = (dir / "poses.txt").string();
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::string broken;
+  std::getline(list, broken);
+  std::filesystem::copy_file(dir / "d/slice3/query" / broken, dir / "saved.jpg");
+  dir.Write("d/slice3/query/" + broken, "garbage");
+  const std::vector<std::string> localize = {"localize", "--map", map, "--dataset", data, "--slice", "3",
+                                             "--retrieval", "oracle", "--out", poses, "--limit", "6"};
+  const CliRun loc = Proca(localize);
+  ASSERT_EQ(loc.code, kExitOk) << loc.err;
+  EXPECT_THAT(loc.err, HasSubstr("localize: 6 queries: 1 failed"));
+  EXPECT_THAT(loc.err, HasSubstr("within (0.25 m, 2°)"));
+  EXPECT_THAT(loc.out, HasSubstr("wrote 5 poses to " + poses));
+  std::ifstream jsonl(poses + ".jsonl");
+  std::string first;
+  std::getline(jsonl, first);
+  EXPECT_THAT(first, HasSubstr("\"status\":\"failed\""));
+  EXPECT_THAT(first, HasSubstr("cannot read the query image"));
+  // A re-run resumes: nothing is localized again, the same poses come out.
+  const CliRun again_loc = Proca(localize);
+  EXPECT_THAT(again_loc.err, HasSubstr("resuming, 6 queries done earlier"));
+  EXPECT_THAT(again_loc.out, HasSubstr("wrote 5 poses"));
+  // Copy mode: the top-1 reference pose for every query, broken ones too.
+  const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                             "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
+  EXPECT_EQ(copy.code, kExitOk) << copy.err;
+  EXPECT_THAT(copy.err, HasSubstr("6 copied"));
 }
 
 TEST(CliTest, MapBadInputIsOneLine) {

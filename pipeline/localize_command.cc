@@ -1,0 +1,314 @@
+// proca localize: queries against a reference map, coarse to fine. The
+// candidates come from an oracle (ground truth, for diagnosis) or are every
+// reference image (small maps); an index from `proca index` comes with the
+// retrieval issue. Each query is one JSONL line, so an interrupted run
+// resumes where it stopped; the submission file is written at the end.
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/accuracy_table.h"
+#include "eval/image_header.h"
+#include "eval/pose_list_io.h"
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "geometry/pose_error.h"
+#include "geometry/query_localizer.h"
+#include "mapping/map_builder.h"
+#include "mapping/map_candidates.h"
+#include "pipeline/commands.h"
+#include "pipeline/progress_bar.h"
+#include "pipeline/query_set.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct LocalizeOptions {
+  fs::path map, dataset, queries, query_images, truth, out, log, report;
+  int slice = -1;
+  std::string retrieval = "oracle";
+  std::string mode = "refine";
+  int top_k = 10;
+  bool same_camera = false;
+  double oracle_max_angle_deg = 60;
+  std::size_t limit = 0;
+  SiftOptions sift;
+  LocalizerOptions localizer;
+};
+
+double Seconds(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The camera for the image as it is on disk: intrinsics given for another
+// resolution of the same aspect are rescaled.
+Camera CameraForImage(const QueryItem& q) {
+  const std::optional<ImageSize> size = ReadImageSize(q.image);
+  if (!size) throw InputError::InFile(q.image.string(), "cannot read the query image");
+  if (size->width == q.camera.width() && size->height == q.camera.height()) return q.camera;
+  const double ax = static_cast<double>(size->width) / q.camera.width();
+  const double ay = static_cast<double>(size->height) / q.camera.height();
+  if (std::abs(ax - ay) > 1e-3 * ax) {
+    throw InputError::InFile(q.image.string(), "image is " + std::to_string(size->width) + "x" +
+                                                   std::to_string(size->height) + " but its camera is " +
+                                                   std::to_string(q.camera.width()) + "x" +
+                                                   std::to_string(q.camera.height()) + " (another aspect ratio)");
+  }
+  return q.camera.Rescaled(size->width, size->height);
+}
+
+json PoseJson(const Pose& p) {
+  const Eigen::Quaterniond& q = p.Quaternion();
+  return {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", {p.Translation().x(), p.Translation().y(), p.Translation().z()}}};
+}
+
+std::optional<Pose> PoseFromJson(const json& j) {
+  if (!j.contains("pose")) return std::nullopt;
+  const json& p = j["pose"];
+  const Eigen::Quaterniond q(p["q"][0].get<double>(), p["q"][1].get<double>(), p["q"][2].get<double>(),
+                             p["q"][3].get<double>());
+  return Pose(q, Eigen::Vector3d(p["t"][0].get<double>(), p["t"][1].get<double>(), p["t"][2].get<double>()));
+}
+
+// Valid lines of an earlier run's log, by query name. A line cut by an
+// interruption is dropped (and the log rewritten without it).
+std::map<std::string, json> ResumeLog(const fs::path& log) {
+  std::map<std::string, json> done;
+  std::ifstream in(log);
+  if (!in) return done;
+  std::string kept;
+  bool dropped = false;
+  for (std::string line; std::getline(in, line);) {
+    json j = json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.contains("name") || !j.contains("status")) {
+      dropped = true;
+      continue;
+    }
+    done[j["name"].get<std::string>()] = j;
+    kept += line + "\n";
+  }
+  in.close();
+  if (dropped) WriteFileAtomically(log, kept);
+  return done;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+int Run(const LocalizeOptions& o, const CommandIo& io) {
+  if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
+  if (o.retrieval != "oracle" && o.retrieval != "exhaustive") {
+    throw InputError("--retrieval " + o.retrieval + " is not built yet (oracle, exhaustive)");
+  }
+  std::vector<QueryItem> queries;
+  if (!o.dataset.empty()) {
+    if (o.slice < 0) throw InputError("--dataset needs --slice N");
+    queries = QueriesFromCmuSlice(o.dataset, o.slice);
+  } else if (!o.queries.empty()) {
+    if (o.query_images.empty()) throw InputError("--queries needs --query-images DIR");
+    queries = QueriesFromList(o.queries, o.query_images, o.truth);
+  } else {
+    throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
+  }
+  if (o.limit > 0 && queries.size() > o.limit) queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(o.limit), queries.end());
+  if (o.retrieval == "oracle") {
+    for (const QueryItem& q : queries) {
+      if (!q.truth) throw InputError("--retrieval oracle needs the ground truth of query " + q.name);
+    }
+  }
+  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
+               store.string(), map.images.size(), map.points.size(), o.retrieval, o.mode);
+
+  const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
+  std::map<std::string, json> done = ResumeLog(log_path);
+  std::size_t resumed = 0;
+  for (const QueryItem& q : queries) resumed += done.count(q.name);
+  if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
+  std::ofstream log(log_path, std::ios::app);
+  if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
+
+  ProgressBar bar(io.err, "localize", "queries", io.interactive);
+  std::size_t finished = 0;
+  for (const QueryItem& q : queries) {
+    if (done.count(q.name)) {
+      bar.Update(++finished, queries.size());
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    json line = {{"name", q.name}};
+    std::vector<std::uint32_t> candidates;
+    if (o.retrieval == "oracle") {
+      OracleOptions oo;
+      oo.k = o.top_k;
+      oo.max_view_angle_deg = o.oracle_max_angle_deg;
+      if (o.same_camera) {
+        for (std::uint32_t c = 0; c < map.cameras.size(); ++c) {
+          if (map.cameras[c].key == q.camera_key) oo.camera = c;
+        }
+      }
+      candidates = OracleCandidates(map, *q.truth, oo);
+    } else {
+      for (std::uint32_t i = 0; i < map.images.size(); ++i) candidates.push_back(i);
+    }
+    json names = json::array();
+    for (std::uint32_t c : candidates) names.push_back(map.images[c].name);
+    line["candidates"] = names;
+
+    std::optional<Pose> pose;
+    std::string status;
+    json seconds;
+    if (o.mode == "copy") {
+      if (!candidates.empty()) pose = map.images[candidates.front()].pose;
+      status = pose ? "copied" : "failed";
+    } else {
+      try {
+        const auto tf = std::chrono::steady_clock::now();
+        const Camera camera = CameraForImage(q);
+        const ImageFeatures features = ExtractSiftFeatures(q.image, o.sift);
+        seconds["features"] = Seconds(tf);
+        std::vector<CandidateFeatures> cf;
+        cf.reserve(candidates.size());
+        for (std::uint32_t c : candidates) cf.push_back(CandidateFeaturesOf(map, c));
+        // An exhaustive list has no order, so no top-1 to fall back to.
+        std::optional<Pose> fallback;
+        if (o.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
+        const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, o.localizer);
+        status = std::string(LocalizationStatusName(r.status));
+        if (r.status != LocalizationStatus::kFailed) pose = r.pose;
+        line["features"] = features.size();
+        line["correspondences"] = r.correspondences;
+        line["inliers"] = r.inliers;
+        line["inlier_ratio"] = r.inlier_ratio;
+        line["mean_inlier_error_px"] = r.mean_inlier_error_px;
+        json contributing = json::array();
+        for (std::uint32_t c : r.contributing) contributing.push_back(map.images[c].name);
+        line["contributing"] = contributing;
+        if (!r.message.empty()) line["message"] = r.message;
+        seconds["matching"] = r.matching_seconds;
+        seconds["ransac"] = r.ransac_seconds;
+        seconds["refine"] = r.refine_seconds;
+      } catch (const InputError& e) {
+        // One unreadable query fails alone; the run goes on.
+        status = "failed";
+        line["message"] = e.what();
+        spdlog::warn("localize: {}", e.what());
+      }
+    }
+    line["status"] = status;
+    if (pose) line["pose"] = PoseJson(*pose);
+    if (pose && q.truth) {
+      const PoseError e = ComputePoseError(*pose, *q.truth);
+      line["position_error_m"] = e.position_m;
+      line["rotation_error_deg"] = e.rotation_deg;
+    }
+    seconds["total"] = Seconds(t0);
+    line["seconds"] = seconds;
+    log << line.dump() << '\n' << std::flush;
+    if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
+    done[q.name] = line;
+    bar.Update(++finished, queries.size());
+  }
+  bar.Finish();
+
+  // The submission, in query order; queries without a pose are left out
+  // (the benchmark counts them as failures).
+  std::vector<NamedPose> poses;
+  std::map<std::string, int> status_counts;
+  std::map<std::string, std::vector<double>> stage_seconds;
+  std::vector<GroupedOutcome> outcomes;
+  bool any_truth = false;
+  for (const QueryItem& q : queries) {
+    const json& j = done.at(q.name);
+    ++status_counts[j["status"].get<std::string>()];
+    const std::optional<Pose> pose = PoseFromJson(j);
+    if (pose) poses.push_back({q.name, *pose});
+    if (j.contains("seconds")) {
+      for (const auto& [stage, s] : j["seconds"].items()) stage_seconds[stage].push_back(s.get<double>());
+    }
+    if (q.truth) {
+      any_truth = true;
+      GroupedOutcome g{q.condition.empty() ? "-" : q.condition, std::nullopt};
+      if (pose) g.error = ComputePoseError(*pose, *q.truth);
+      outcomes.push_back(g);
+    }
+  }
+  WriteSubmission(o.out, poses);
+
+  json report = {{"queries", queries.size()}, {"map", store.string()}, {"retrieval", o.retrieval},
+                 {"mode", o.mode},            {"top_k", o.top_k},       {"status", status_counts}};
+  json medians;
+  for (const auto& [stage, v] : stage_seconds) medians[stage] = Median(v);
+  report["median_seconds"] = medians;
+  std::string summary;
+  for (const auto& [s, n] : status_counts) summary += (summary.empty() ? "" : ", ") + std::to_string(n) + " " + s;
+  io.err << "localize: " << queries.size() << " queries: " << summary << "; median "
+         << static_cast<int>(Median(stage_seconds["total"]) * 1000 + 0.5) << " ms per query\n";
+  if (any_truth) {
+    json rows = json::array();
+    for (const AccuracyRow& r : AccuracyByGroup(outcomes, {"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"})) {
+      rows.push_back({{"group", r.group},
+                      {"queries", r.accuracy.num_queries},
+                      {"within", {r.accuracy.Fraction(0), r.accuracy.Fraction(1), r.accuracy.Fraction(2)}},
+                      {"median_position_m", r.median_position_m},
+                      {"median_rotation_deg", r.median_rotation_deg}});
+      io.err << "localize: " << r.group << " (" << r.accuracy.num_queries << "): " << r.accuracy.ToString()
+             << " % within (0.25 m, 2°) / (0.5 m, 5°) / (5 m, 10°); median " << r.median_position_m << " m, "
+             << r.median_rotation_deg << "°\n";
+    }
+    report["accuracy"] = rows;
+  }
+  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
+  io.out << "wrote " << poses.size() << " poses to " << o.out.string() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<LocalizeOptions>();
+  CLI::App* cmd = app.add_subcommand("localize", "Localize query images against a reference map, coarse-to-fine: candidates, 2D-3D matching, RANSAC PnP, refinement");
+  cmd->add_option("--map", o->map, "Map folder (or its map.proca)")->required();
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout: queries of --slice");
+  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
+  cmd->add_option("--queries", o->queries, "Query list, 'name MODEL W H params' per line (hloc style)");
+  cmd->add_option("--query-images", o->query_images, "Folder the query list's names are relative to");
+  cmd->add_option("--truth", o->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
+  cmd->add_option("--retrieval", o->retrieval, "Candidates: oracle (from ground truth) or exhaustive (all)")
+      ->capture_default_str();
+  cmd->add_option("--top-k", o->top_k, "Candidates per query")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--mode", o->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"refine", "copy"}));
+  cmd->add_flag("--same-camera", o->same_camera, "Oracle: only reference images of the query's camera");
+  cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Submission file: name qw qx qy qz tx ty tz")->required();
+  cmd->add_option("--log", o->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
+  cmd->add_option("--report", o->report, "JSON report: status counts, median stage times, accuracy");
+  cmd->add_option("--limit", o->limit, "Only the first N queries");
+  cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")->capture_default_str();
+  cmd->add_option("--ransac-px", o->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
+      ->capture_default_str();
+  cmd->add_option("--min-inliers", o->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")
+      ->capture_default_str();
+  cmd->add_option("--ratio", o->localizer.matching.ratio, "Matching ratio test")->capture_default_str();
+  cmd->add_option("--threads", o->localizer.threads, "Matching threads")->capture_default_str();
+  cmd->add_option("--seed", o->localizer.pose.seed, "RANSAC seed")->capture_default_str();
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca
