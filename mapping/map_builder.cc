@@ -281,9 +281,15 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
       } else if (step == "features") {
         // Images already in the database keep their ids and cameras; an
         // interrupted extraction resumes where it stopped.
+        // Only the listed images: the folder may hold others (queries, say)
+        // that COLMAP would otherwise add to the map with cameras of its own.
+        std::string list;
+        for (const MapInputImage* im : sorted) list += im->name + "\n";
+        WriteFileAtomically(work / "image-list.txt", list);
         RunColmap("feature_extractor",
-                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(),
-                   "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads},
+                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--image_list_path",
+                   (work / "image-list.txt").string(), "--SiftExtraction.use_gpu", "0",
+                   "--SiftExtraction.num_threads", threads},
                   log);
         const ColmapDatabase db = ColmapDatabase::Open(db_path, true);
         for (const ColmapDbImage& im : db.Images()) {

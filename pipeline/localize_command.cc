@@ -259,7 +259,10 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
          << static_cast<int>(Median(stage_seconds["total"]) * 1000 + 0.5) << " ms per query\n";
   if (any_truth) {
     json rows = json::array();
-    for (const AccuracyRow& r : AccuracyByGroup(outcomes, {"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"})) {
+    std::vector<AccuracyRow> table = AccuracyByGroup(outcomes, {"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"});
+    // Queries without a CMU condition form one group: the "All" row says it.
+    if (table.size() == 2 && table.front().group == "-") table.erase(table.begin());
+    for (const AccuracyRow& r : table) {
       rows.push_back({{"group", r.group},
                       {"queries", r.accuracy.num_queries},
                       {"within", {r.accuracy.Fraction(0), r.accuracy.Fraction(1), r.accuracy.Fraction(2)}},

@@ -49,7 +49,7 @@ TEST_F(TinyMapTest, ReferenceImagesLocalizeOntoTheirOwnPoses) {
   std::sort(rot.begin(), rot.end());
   std::cout << "reference images: median " << pos[pos.size() / 2] << " m, " << rot[rot.size() / 2] << " deg\n";
   EXPECT_LT(pos[pos.size() / 2], 0.02);
-  EXPECT_LT(rot[rot.size() / 2], 0.1);
+  EXPECT_LT(rot[rot.size() / 2], 0.08);  // 0.05 measured; 0.12 with OpenCV keypoints taken +0.5 px
 }
 
 TEST_F(TinyMapTest, OracleCandidatesLocalizeTheQueries) {
