@@ -71,6 +71,18 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// FNV-1a, 64 bit, continuing from `hash`: enough to catch corruption and to
+// fingerprint content, not meant against tampering.
+inline constexpr std::uint64_t kFnv1aOffset = 1469598103934665603ull;
+inline std::uint64_t Fnv1a64(const void* data, std::size_t n, std::uint64_t hash = kFnv1aOffset) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    hash ^= p[i];
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
 
 }  // namespace proca

@@ -110,6 +110,18 @@ ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDataba
 
 fs::path MapStorePath(const fs::path& map_dir) { return map_dir / "map.proca"; }
 
+fs::path MapImageDir(const fs::path& map_dir) {
+  // The last line of the input fingerprint (see BuildMap).
+  const fs::path input = map_dir / "logs" / "input.txt";
+  std::ifstream in(input);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  if (last.empty()) throw InputError::InFile(input.string(), "does not record the reference image folder (give --images DIR)");
+  return last;
+}
+
 MapInput MapInputFromCmuSlice(const fs::path& dataset, int slice_number) {
   const CmuDataset ds = CmuDataset::Open(dataset);
   const CmuSlice& slice = ds.Slice(slice_number);

@@ -78,6 +78,9 @@ struct MapBuildReport {
 
 // The path of the map store inside a map folder.
 std::filesystem::path MapStorePath(const std::filesystem::path& map_dir);
+// The folder the map's reference images were read from, as recorded by
+// BuildMap. Throws InputError if the map folder does not record it.
+std::filesystem::path MapImageDir(const std::filesystem::path& map_dir);
 
 // `progress(step_index, step_count, step_name)` before each step.
 MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,

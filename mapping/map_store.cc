@@ -1,5 +1,6 @@
 #include "mapping/map_store.h"
 
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -14,15 +15,7 @@ namespace {
 constexpr char kMagic[8] = {'P', 'R', 'O', 'C', 'A', 'M', 'A', 'P'};
 constexpr std::uint32_t kVersion = 1;
 
-// FNV-1a, 64 bit: enough to catch corruption, not meant against tampering.
-std::uint64_t Checksum(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+std::uint64_t Checksum(const char* data, std::size_t n) { return Fnv1a64(data, n); }
 
 class Writer {
  public:
@@ -241,6 +234,24 @@ ReferenceMap LoadReferenceMap(const std::filesystem::path& path) {
     r.Fail(e.what());
   }
   return map;
+}
+
+std::string MapFingerprint(const ReferenceMap& map) {
+  std::uint64_t h = kFnv1aOffset;
+  for (const MapCamera& c : map.cameras) {
+    h = Fnv1a64(c.key.data(), c.key.size(), h);
+    h = Fnv1a64(c.camera.params().data(), c.camera.params().size() * sizeof(double), h);
+  }
+  for (const MapImage& im : map.images) {
+    h = Fnv1a64(im.name.data(), im.name.size() + 1, h);
+    const Eigen::Matrix<double, 3, 4> m = im.pose.Matrix();
+    h = Fnv1a64(m.data(), sizeof(double) * 12, h);
+  }
+  const std::uint64_t points = map.points.size();
+  h = Fnv1a64(&points, sizeof points, h);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 MapStats ComputeMapStats(const ReferenceMap& map) {

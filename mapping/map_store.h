@@ -61,6 +61,11 @@ void SaveReferenceMap(const std::filesystem::path& path, const ReferenceMap& map
 // newer-version file.
 ReferenceMap LoadReferenceMap(const std::filesystem::path& path);
 
+// A short hex fingerprint of what a map is: its cameras, image names and
+// poses, and point count. Indexes built for a map record it, so that one
+// built for another map is refused.
+std::string MapFingerprint(const ReferenceMap& map);
+
 struct MapStats {
   std::size_t images = 0, points = 0, observations = 0;
   double mean_track_length = 0;

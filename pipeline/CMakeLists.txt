@@ -4,9 +4,12 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 add_library(proca_pipeline
   cli.cc
+  descriptor_cli.cc
+  index_command.cc
   localize_command.cc
   map_command.cc
   progress_bar.cc
+  recall_command.cc
   query_set.cc
   synth_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc

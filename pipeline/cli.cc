@@ -28,9 +28,7 @@ struct PlannedCommand {
 
 constexpr PlannedCommand kPlannedCommands[] = {
     {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
-    {"index", "Encode a map's reference images and build a FAISS retrieval index"},
     {"eval", "Score poses against ground truth: the benchmark's accuracy tables"},
-    {"recall", "Retrieval Recall@K against ground-truth positions"},
     {"baseline", "Run a peer method (COLMAP vocabulary tree + image_registrator)"},
     {"demo", "Run the whole pipeline on the synthetic benchmark"},
 };
@@ -68,6 +66,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddSynthCommand(app, &action);
   AddMapCommand(app, &action);
   AddLocalizeCommand(app, &action);
+  AddIndexCommand(app, &action);
+  AddRecallCommand(app, &action);
 
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {

@@ -21,5 +21,7 @@ using CommandAction = std::function<int(const CommandIo&)>;
 void AddSynthCommand(CLI::App& app, CommandAction* run);
 void AddMapCommand(CLI::App& app, CommandAction* run);
 void AddLocalizeCommand(CLI::App& app, CommandAction* run);
+void AddIndexCommand(CLI::App& app, CommandAction* run);
+void AddRecallCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

@@ -1,7 +1,6 @@
 // proca localize: queries against a reference map, coarse to fine. The
-// candidates come from an oracle (ground truth, for diagnosis) or are every
-// reference image (small maps); an index from `proca index` comes with the
-// retrieval issue. Each query is one JSONL line, so an interrupted run
+// candidates come from a retrieval index (`proca index`), from an oracle
+// (ground truth, for diagnosis) or are every reference image (small maps). Each query is one JSONL line, so an interrupted run
 // resumes where it stopped; the submission file is written at the end.
 #include <algorithm>
 #include <chrono>
@@ -25,6 +24,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
+#include "retrieval/retrieval_index.h"
 
 namespace proca {
 namespace {
@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct LocalizeOptions {
-  fs::path map, dataset, queries, query_images, truth, out, log, report;
+  fs::path map, dataset, queries, query_images, truth, out, log, report, index;
   int slice = -1;
   std::string retrieval = "oracle";
   std::string mode = "refine";
@@ -109,9 +109,7 @@ double Median(std::vector<double> v) {
 
 int Run(const LocalizeOptions& o, const CommandIo& io) {
   if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
-  if (o.retrieval != "oracle" && o.retrieval != "exhaustive") {
-    throw InputError("--retrieval " + o.retrieval + " is not built yet (oracle, exhaustive)");
-  }
+  if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
   std::vector<QueryItem> queries;
   if (!o.dataset.empty()) {
     if (o.slice < 0) throw InputError("--dataset needs --slice N");
@@ -130,6 +128,13 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
   }
   const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
   const ReferenceMap map = LoadReferenceMap(store);
+  std::optional<RetrievalIndex> index;
+  std::map<std::string, std::uint32_t> image_of_name;
+  if (o.retrieval == "index") {
+    index = RetrievalIndex::Load(o.index);
+    index->CheckBuiltFor(map, "index " + o.index.string());
+    for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name.emplace(map.images[i].name, i);
+  }
   spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
                store.string(), map.images.size(), map.points.size(), o.retrieval, o.mode);
 
@@ -151,7 +156,22 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
     const auto t0 = std::chrono::steady_clock::now();
     json line = {{"name", q.name}};
     std::vector<std::uint32_t> candidates;
-    if (o.retrieval == "oracle") {
+    json seconds;
+    if (o.retrieval == "index") {
+      const auto tr = std::chrono::steady_clock::now();
+      try {
+        const std::vector<float> d = index->descriptor().Encode(q.image);
+        json scores = json::array();
+        for (const RetrievalHit& h : index->Search(d, o.top_k, o.same_camera ? q.camera_key : "")) {
+          candidates.push_back(image_of_name.at(h.name));
+          scores.push_back(h.score);
+        }
+        line["scores"] = scores;
+      } catch (const InputError& e) {
+        line["message"] = e.what();  // the query fails below, with no candidates
+      }
+      seconds["retrieval"] = Seconds(tr);
+    } else if (o.retrieval == "oracle") {
       OracleOptions oo;
       oo.k = o.top_k;
       oo.max_view_angle_deg = o.oracle_max_angle_deg;
@@ -170,7 +190,6 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
 
     std::optional<Pose> pose;
     std::string status;
-    json seconds;
     if (o.mode == "copy") {
       if (!candidates.empty()) pose = map.images[candidates.front()].pose;
       status = pose ? "copied" : "failed";
@@ -290,13 +309,16 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--queries", o->queries, "Query list, 'name MODEL W H params' per line (hloc style)");
   cmd->add_option("--query-images", o->query_images, "Folder the query list's names are relative to");
   cmd->add_option("--truth", o->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
-  cmd->add_option("--retrieval", o->retrieval, "Candidates: oracle (from ground truth) or exhaustive (all)")
-      ->capture_default_str();
+  cmd->add_option("--retrieval", o->retrieval,
+                  "Candidates: index (top-k of --index), oracle (from ground truth) or exhaustive (all)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"index", "oracle", "exhaustive"}));
+  cmd->add_option("--index", o->index, "Retrieval index (from proca index) for --retrieval index");
   cmd->add_option("--top-k", o->top_k, "Candidates per query")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--mode", o->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
-  cmd->add_flag("--same-camera", o->same_camera, "Oracle: only reference images of the query's camera");
+  cmd->add_flag("--same-camera", o->same_camera, "Index and oracle: only reference images of the query's camera");
   cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Submission file: name qw qx qy qz tx ty tz")->required();

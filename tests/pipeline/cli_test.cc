@@ -28,7 +28,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"train", "index", "eval", "recall", "baseline", "demo"};
+constexpr const char* kCommands[] = {"train", "eval", "baseline", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});

@@ -1,0 +1,27 @@
+#include "pipeline/descriptor_cli.h"
+
+namespace proca {
+
+void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
+  cmd->add_option("--retrieval", o->method, "Descriptor method: " + KnownRetrievalMethods())
+      ->capture_default_str()
+      ->check(CLI::IsMember({"tiny", "densevlad"}));
+  cmd->add_option("--tiny-width", o->tiny_width, "tiny: thumbnail width")->capture_default_str();
+  cmd->add_option("--tiny-height", o->tiny_height, "tiny: thumbnail height")->capture_default_str();
+  cmd->add_option("--tiny-patch", o->tiny_patch, "tiny: normalisation patch size")->capture_default_str();
+  cmd->add_option("--max-side", o->max_side, "densevlad: shrink images to this longer side first")
+      ->capture_default_str();
+  cmd->add_option("--grid-step", o->grid_step, "densevlad: px between dense keypoints")->capture_default_str();
+  cmd->add_option("--sift-sizes", o->sift_sizes, "densevlad: keypoint diameters (px), one per scale")
+      ->capture_default_str()
+      ->delimiter(',');
+  cmd->add_option("--words", o->words, "densevlad: vocabulary size")->capture_default_str();
+  cmd->add_option("--pca-dimension", o->pca_dimension, "densevlad: output size after PCA-whitening")
+      ->capture_default_str();
+  cmd->add_option("--whitening-shrinkage", o->whitening_shrinkage,
+                  "densevlad: whiten by 1/sqrt(lambda + s*mean lambda)")
+      ->capture_default_str();
+  cmd->add_option("--encode-threads", o->threads, "Images encoded in parallel")->capture_default_str();
+}
+
+}  // namespace proca

@@ -1,0 +1,53 @@
+// proca index: encode a map's reference images and save the retrieval index.
+#include <memory>
+
+#include <spdlog/spdlog.h>
+
+#include "geometry/input_error.h"
+#include "mapping/map_builder.h"
+#include "pipeline/commands.h"
+#include "pipeline/descriptor_cli.h"
+#include "pipeline/progress_bar.h"
+#include "retrieval/retrieval_index.h"
+
+namespace proca {
+namespace {
+
+struct IndexOptions {
+  std::filesystem::path map, images, out;
+  DescriptorOptions descriptor;
+};
+
+int Run(const IndexOptions& o, const CommandIo& io) {
+  const std::filesystem::path store = std::filesystem::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  const std::filesystem::path images = o.images.empty() ? MapImageDir(o.map) : o.images;
+  spdlog::info("index: {} reference images from {}, method {}", map.images.size(), images.string(),
+               o.descriptor.method);
+  ProgressBar bar(io.err, "index", "images", io.interactive);
+  const RetrievalIndex index =
+      RetrievalIndex::Build(map, images, o.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); });
+  bar.Finish();
+  index.Save(o.out);
+  char line[256];
+  std::snprintf(line, sizeof line, "index: %zu images, %d floats (%zu bytes) per image, %.1f images/s\n",
+                index.size(), index.descriptor().Dimension(), index.BytesPerImage(),
+                index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
+  io.err << line;
+  io.out << "wrote " << o.out.string() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+void AddIndexCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<IndexOptions>();
+  CLI::App* cmd = app.add_subcommand("index", "Encode a map's reference images and build the retrieval index");
+  cmd->add_option("--map", o->map, "Map folder (from proca map)")->required();
+  cmd->add_option("--images", o->images, "Reference image folder (default: the one the map was built from)");
+  cmd->add_option("--out", o->out, "Index folder")->required();
+  AddDescriptorOptions(cmd, &o->descriptor);
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca

@@ -1,0 +1,237 @@
+// proca recall: retrieval Recall@K. Positives are the reference images
+// within --max-distance metres and --max-angle degrees of a query's true
+// pose (a map and a CMU-layout slice), or within --tolerance frames for
+// frame-aligned folders (Nordland style: reference frame k shows the place
+// of query frame k).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "mapping/map_builder.h"
+#include "pipeline/commands.h"
+#include "pipeline/descriptor_cli.h"
+#include "pipeline/progress_bar.h"
+#include "pipeline/query_set.h"
+#include "retrieval/place_index.h"
+#include "retrieval/retrieval_index.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RecallOptions {
+  fs::path index, map, dataset, reference, queries, report;
+  int slice = -1;
+  std::vector<int> ks = {1, 5, 10, 20};
+  double max_distance_m = 5, max_angle_deg = 30;
+  int tolerance = 2;
+  bool same_camera = false;
+  DescriptorOptions descriptor;
+};
+
+struct QueryRanking {
+  std::string group;
+  std::vector<std::size_t> ranked;  // reference positions, best first
+  std::vector<char> positive;       // per reference position
+};
+
+std::vector<fs::path> ImagesIn(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError::InFile(dir.string(), "image folder does not exist");
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg")) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError::InFile(dir.string(), "holds no JPEG or PNG images");
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, const nlohmann::json& extra,
+           const CommandIo& io) {
+  std::vector<std::string> groups = {"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"};
+  for (const QueryRanking& q : rankings) {
+    if (std::find(groups.begin(), groups.end(), q.group) == groups.end()) groups.push_back(q.group);
+  }
+  groups.push_back("All");
+  nlohmann::json rows = nlohmann::json::array();
+  std::string header = "group | queries";
+  for (int k : o.ks) header += " | R@" + std::to_string(k);
+  io.out << header << '\n';
+  for (const std::string& g : groups) {
+    std::size_t n = 0, without = 0;
+    std::vector<std::size_t> hits(o.ks.size(), 0);
+    for (const QueryRanking& q : rankings) {
+      if (g != "All" && q.group != g) continue;
+      if (std::find(q.positive.begin(), q.positive.end(), 1) == q.positive.end()) {
+        ++without;  // no reference image can be right: left out, as is usual
+        continue;
+      }
+      ++n;
+      for (std::size_t ki = 0; ki < o.ks.size(); ++ki) {
+        const std::size_t top = std::min<std::size_t>(static_cast<std::size_t>(o.ks[ki]), q.ranked.size());
+        for (std::size_t r = 0; r < top; ++r) {
+          if (q.positive[q.ranked[r]]) {
+            ++hits[ki];
+            break;
+          }
+        }
+      }
+    }
+    if (n == 0 && without == 0) continue;
+    nlohmann::json recall;
+    std::string line = g + " | " + std::to_string(n);
+    for (std::size_t ki = 0; ki < o.ks.size(); ++ki) {
+      const double r = n ? 100.0 * hits[ki] / n : 0.0;
+      recall["R@" + std::to_string(o.ks[ki])] = r;
+      char buf[32];
+      std::snprintf(buf, sizeof buf, " | %.1f", r);
+      line += buf;
+    }
+    io.out << line << '\n';
+    rows.push_back({{"group", g}, {"queries", n}, {"queries_without_positive", without}, {"recall", recall}});
+  }
+  nlohmann::json report = extra;
+  report["rows"] = rows;
+  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
+  return 0;
+}
+
+int RunMapped(const RecallOptions& o, const CommandIo& io) {
+  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  const RetrievalIndex index = RetrievalIndex::Load(o.index);
+  index.CheckBuiltFor(map, "index " + o.index.string());
+  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
+  std::map<std::string, std::size_t> position;
+  for (std::size_t i = 0; i < index.names().size(); ++i) position[index.names()[i]] = i;
+  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  const double min_cos = std::cos(o.max_angle_deg * M_PI / 180);
+  std::vector<QueryRanking> rankings;
+  std::vector<double> encode_s, search_s;
+  ProgressBar bar(io.err, "recall", "queries", io.interactive);
+  std::size_t seen = 0;
+  for (const QueryItem& q : queries) {
+    bar.Update(seen++, queries.size());
+    if (!q.truth) continue;
+    QueryRanking r;
+    r.group = q.condition.empty() ? "-" : q.condition;
+    r.positive.assign(index.size(), 0);
+    const Eigen::Vector3d axis = q.truth->Rotation().row(2).transpose();
+    for (const MapImage& im : map.images) {
+      const bool near = (im.pose.Center() - q.truth->Center()).norm() <= o.max_distance_m;
+      const bool facing = im.pose.Rotation().row(2).dot(axis.transpose()) >= min_cos;
+      if (near && facing) r.positive[position.at(im.name)] = 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<float> d = index.descriptor().Encode(q.image);
+    const auto t1 = std::chrono::steady_clock::now();
+    for (const RetrievalHit& h : index.Search(d, kmax, o.same_camera ? q.camera_key : "")) r.ranked.push_back(h.reference);
+    search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    rankings.push_back(std::move(r));
+  }
+  bar.Update(queries.size(), queries.size());
+  bar.Finish();
+  if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
+  const nlohmann::json extra = {{"method", index.method()}, {"queries", rankings.size()},
+                                {"bytes_per_image", index.BytesPerImage()},
+                                {"median_encode_seconds", Median(encode_s)}, {"median_search_seconds", Median(search_s)},
+                                {"max_distance_m", o.max_distance_m}, {"max_angle_deg", o.max_angle_deg}};
+  io.err << "recall: " << index.method() << ", " << rankings.size() << " queries, " << index.BytesPerImage()
+         << " bytes per reference image, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5)
+         << " ms, search " << Median(search_s) * 1000 << " ms per query\n";
+  return Report(o, rankings, extra, io);
+}
+
+int RunAligned(const RecallOptions& o, const CommandIo& io) {
+  const std::vector<fs::path> refs = ImagesIn(o.reference), queries = ImagesIn(o.queries);
+  std::vector<std::vector<float>> ref_desc;
+  ProgressBar bar(io.err, "recall: references", "images", io.interactive);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::unique_ptr<GlobalDescriptor> d =
+      TrainGlobalDescriptor(o.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
+  bar.Finish();
+  const double ref_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  PlaceIndex index(d->Dimension());
+  for (std::size_t i = 0; i < refs.size(); ++i) index.Add(refs[i].filename().string(), "", ref_desc[i].data());
+  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  std::vector<QueryRanking> rankings;
+  ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
+  const auto t1 = std::chrono::steady_clock::now();
+  for (std::size_t qi = 0; qi < queries.size(); ++qi) {
+    QueryRanking r;
+    r.group = "-";
+    r.positive.assign(refs.size(), 0);
+    for (std::size_t k = qi >= static_cast<std::size_t>(o.tolerance) ? qi - o.tolerance : 0;
+         k <= qi + static_cast<std::size_t>(o.tolerance) && k < refs.size(); ++k) {
+      r.positive[k] = 1;
+    }
+    const std::vector<float> q = d->Encode(queries[qi]);
+    for (const RetrievalHit& h : index.Search(q.data(), kmax)) r.ranked.push_back(h.reference);
+    rankings.push_back(std::move(r));
+    qbar.Update(qi + 1, queries.size());
+  }
+  qbar.Finish();
+  const double q_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  io.err << "recall: " << d->Method() << ", " << refs.size() << " references (" << refs.size() / ref_s
+         << " images/s with training), " << queries.size() << " queries (" << queries.size() / q_s
+         << " images/s), " << d->Dimension() * sizeof(float) << " bytes per image\n";
+  const nlohmann::json extra = {{"method", d->Method()}, {"references", refs.size()}, {"queries", queries.size()},
+                                {"tolerance", o.tolerance}, {"bytes_per_image", d->Dimension() * sizeof(float)},
+                                {"query_images_per_second", queries.size() / q_s}};
+  return Report(o, rankings, extra, io);
+}
+
+int Run(const RecallOptions& o, const CommandIo& io) {
+  if (o.ks.empty() || *std::min_element(o.ks.begin(), o.ks.end()) <= 0) throw InputError("--ks must be positive");
+  if (!o.reference.empty() || !o.queries.empty()) {
+    if (o.reference.empty() || o.queries.empty()) throw InputError("frame-aligned recall needs --reference and --queries");
+    return RunAligned(o, io);
+  }
+  if (o.index.empty() || o.map.empty() || o.dataset.empty() || o.slice < 0) {
+    throw InputError("give --index INDEX --map MAP --dataset DIR --slice N, or --reference DIR --queries DIR");
+  }
+  return RunMapped(o, io);
+}
+
+}  // namespace
+
+void AddRecallCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<RecallOptions>();
+  CLI::App* cmd = app.add_subcommand("recall", "Retrieval Recall@K against ground-truth positions");
+  cmd->add_option("--index", o->index, "Index folder (from proca index)");
+  cmd->add_option("--map", o->map, "The map the index was built for");
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout with the queries (with --slice)");
+  cmd->add_option("--slice", o->slice, "Slice number");
+  cmd->add_option("--max-distance", o->max_distance_m, "Positives: within this many metres")->capture_default_str();
+  cmd->add_option("--max-angle", o->max_angle_deg, "Positives: viewing directions within this angle (deg)")
+      ->capture_default_str();
+  cmd->add_flag("--same-camera", o->same_camera, "Search only reference images of the query's camera");
+  cmd->add_option("--reference", o->reference, "Frame-aligned mode: folder of reference frames");
+  cmd->add_option("--queries", o->queries, "Frame-aligned mode: folder of query frames (frame k shows reference k)");
+  cmd->add_option("--tolerance", o->tolerance, "Frame-aligned mode: positives within this many frames")
+      ->capture_default_str();
+  cmd->add_option("--ks", o->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
+  cmd->add_option("--report", o->report, "JSON report");
+  AddDescriptorOptions(cmd, &o->descriptor);
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca

@@ -1,0 +1,70 @@
+// Whole-image place descriptors for retrieval, one interface for every
+// method (`--retrieval`):
+//   tiny       a downsampled, patch-normalised thumbnail (SeqSLAM's
+//              single-frame matcher): the floor any learned method must beat
+//   densevlad  dense multi-scale RootSIFT, VLAD over a k-means vocabulary,
+//              signed square root, intra-normalisation, PCA-whitening
+// Descriptors are L2-normalised, so inner product is cosine similarity.
+// Methods that learn parameters (vocabulary, PCA) learn them from the
+// reference images.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "retrieval/gray_image.h"
+
+namespace proca {
+
+struct DescriptorOptions {
+  std::string method = "densevlad";
+  // tiny
+  int tiny_width = 64, tiny_height = 48, tiny_patch = 8;
+  // densevlad
+  int max_side = 640;               // images are shrunk to this longer side first
+  int grid_step = 6;                // px between dense keypoints
+  // OpenCV keypoint sizes, one per scale. OpenCV's SIFT bins are 1.5 x size
+  // wide (4 x 4 bins), so these are DenseVLAD's 4, 6, 8 and 10 px bins.
+  std::vector<float> sift_sizes = {2.667f, 4.f, 5.333f, 6.667f};
+  int words = 128;                  // vocabulary size
+  int max_training_descriptors = 150000;
+  int pca_dimension = 256;          // output size (at most the references' rank)
+  double whitening_shrinkage = 0.1; // eigenvalues + this x their mean: tempers whitening learned on few images
+  std::uint64_t seed = 1;
+  int threads = 2;
+};
+
+class GlobalDescriptor {
+ public:
+  virtual ~GlobalDescriptor() = default;
+  virtual std::string Method() const = 0;
+  virtual int Dimension() const = 0;
+  // Dimension() floats, L2-normalised. Deterministic.
+  virtual std::vector<float> Encode(const GrayImage& image) const = 0;
+  virtual std::vector<float> Encode(const std::filesystem::path& image) const = 0;
+  // Writes the method and its learned parameters into `dir` (created).
+  virtual void Save(const std::filesystem::path& dir) const = 0;
+};
+
+// progress(done, total) while the references are encoded.
+using EncodeProgress = std::function<void(std::size_t, std::size_t)>;
+
+// Learns what the method needs from the reference images and returns the
+// descriptor together with the references' descriptors (row per image).
+// Throws InputError for an unknown method, no references or an unreadable
+// image (naming it).
+std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& options,
+                                                        const std::vector<std::filesystem::path>& references,
+                                                        std::vector<std::vector<float>>* reference_descriptors,
+                                                        const EncodeProgress& progress = {});
+
+// Reads what Save wrote. Throws InputError for a missing or corrupt file.
+std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::path& dir);
+
+// "tiny, densevlad"
+std::string KnownRetrievalMethods();
+
+}  // namespace proca

@@ -1,0 +1,110 @@
+#include "retrieval/retrieval_index.h"
+
+#include <chrono>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "retrieval/float_matrix_io.h"
+
+namespace proca {
+
+namespace fs = std::filesystem;
+
+RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& image_dir, const DescriptorOptions& o,
+                                     const EncodeProgress& progress) {
+  if (map.images.empty()) throw InputError("the map has no reference images to index");
+  RetrievalIndex r;
+  std::vector<fs::path> paths;
+  for (const MapImage& im : map.images) {
+    paths.push_back(image_dir / im.name);
+    r.names_.push_back(im.name);
+    r.cameras_.push_back(map.cameras.at(im.camera).key);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  r.descriptor_ = TrainGlobalDescriptor(o, paths, &r.descriptors_, progress);
+  r.encode_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.method_ = r.descriptor_->Method();
+  r.map_fingerprint_ = MapFingerprint(map);
+  r.BuildSearch();
+  return r;
+}
+
+void RetrievalIndex::BuildSearch() {
+  index_ = std::make_shared<PlaceIndex>(descriptor_->Dimension());
+  for (std::size_t i = 0; i < names_.size(); ++i) index_->Add(names_[i], cameras_[i], descriptors_[i].data());
+}
+
+void RetrievalIndex::Save(const fs::path& dir) const {
+  const fs::path partial = dir.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial);
+  descriptor_->Save(partial / "descriptor");
+  FloatMatrix m{descriptors_.size(), static_cast<std::size_t>(descriptor_->Dimension()), {}};
+  for (const std::vector<float>& d : descriptors_) m.data.insert(m.data.end(), d.begin(), d.end());
+  WriteFloatMatrix(partial / "descriptors.f32", m);
+  nlohmann::json images = nlohmann::json::array();
+  for (std::size_t i = 0; i < names_.size(); ++i) images.push_back({{"name", names_[i]}, {"camera", cameras_[i]}});
+  const nlohmann::json manifest = {{"format", "proca-index"}, {"version", 1},
+                                   {"method", method_},        {"map_fingerprint", map_fingerprint_},
+                                   {"dimension", descriptor_->Dimension()}, {"bytes_per_image", BytesPerImage()},
+                                   {"encode_seconds", encode_seconds_}, {"images", images}};
+  WriteFileAtomically(partial / "manifest.json", manifest.dump(1) + "\n");
+  fs::remove_all(dir, ec);
+  fs::rename(partial, dir);
+}
+
+RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
+  const fs::path file = dir / "manifest.json";
+  std::ifstream in(file);
+  if (!in) throw InputError::InFile(file.string(), "cannot open (not a proca index?)");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || j.value("format", "") != "proca-index") {
+    throw InputError::InFile(file.string(), "not a proca index manifest");
+  }
+  RetrievalIndex r;
+  try {
+    r.method_ = j.at("method").get<std::string>();
+    r.map_fingerprint_ = j.at("map_fingerprint").get<std::string>();
+    r.encode_seconds_ = j.value("encode_seconds", 0.0);
+    for (const nlohmann::json& im : j.at("images")) {
+      r.names_.push_back(im.at("name").get<std::string>());
+      r.cameras_.push_back(im.at("camera").get<std::string>());
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError::InFile(file.string(), std::string("bad field: ") + e.what());
+  }
+  r.descriptor_ = LoadGlobalDescriptor(dir / "descriptor");
+  const FloatMatrix m = ReadFloatMatrix(dir / "descriptors.f32");
+  if (m.rows != r.names_.size() || m.cols != static_cast<std::size_t>(r.descriptor_->Dimension())) {
+    throw InputError::InFile((dir / "descriptors.f32").string(),
+                             "holds " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + " values, the manifest " +
+                                 std::to_string(r.names_.size()) + "x" + std::to_string(r.descriptor_->Dimension()));
+  }
+  for (std::size_t i = 0; i < m.rows; ++i) {
+    r.descriptors_.emplace_back(m.data.begin() + static_cast<std::ptrdiff_t>(i * m.cols),
+                                m.data.begin() + static_cast<std::ptrdiff_t>((i + 1) * m.cols));
+  }
+  r.BuildSearch();
+  return r;
+}
+
+void RetrievalIndex::CheckBuiltFor(const ReferenceMap& map, const std::string& what) const {
+  if (MapFingerprint(map) != map_fingerprint_) {
+    throw InputError(what + " was built for another map (fingerprint " + map_fingerprint_ + ", this map " +
+                     MapFingerprint(map) + "); rebuild it with proca index");
+  }
+}
+
+std::vector<RetrievalHit> RetrievalIndex::Search(const std::vector<float>& query, int k, const std::string& camera) const {
+  if (static_cast<int>(query.size()) != descriptor_->Dimension()) {
+    throw InputError("query descriptor has " + std::to_string(query.size()) + " values, the index " +
+                     std::to_string(descriptor_->Dimension()));
+  }
+  return index_->Search(query.data(), k, camera);
+}
+
+}  // namespace proca

@@ -1,0 +1,81 @@
+// SeqSLAM's single-frame matcher: a small thumbnail whose patches are each
+// normalised to zero mean and unit variance, which removes most of the
+// illumination change between traversals.
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "eval/text_io.h"
+#include "retrieval/descriptor_methods.h"
+
+namespace proca {
+namespace {
+
+class TinyDescriptor : public GlobalDescriptor {
+ public:
+  explicit TinyDescriptor(const DescriptorOptions& o) : o_(o) {}
+  std::string Method() const override { return "tiny"; }
+  int Dimension() const override { return o_.tiny_width * o_.tiny_height; }
+
+  std::vector<float> Encode(const GrayImage& image) const override {
+    const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+    cv::Mat small;
+    cv::resize(src, small, cv::Size(o_.tiny_width, o_.tiny_height), 0, 0, cv::INTER_AREA);
+    std::vector<float> d(static_cast<std::size_t>(Dimension()));
+    const int p = o_.tiny_patch;
+    for (int py = 0; py < o_.tiny_height; py += p) {
+      for (int px = 0; px < o_.tiny_width; px += p) {
+        const int ey = std::min(py + p, o_.tiny_height), ex = std::min(px + p, o_.tiny_width);
+        double sum = 0, sum2 = 0;
+        int n = 0;
+        for (int y = py; y < ey; ++y) {
+          for (int x = px; x < ex; ++x) {
+            const double v = small.at<std::uint8_t>(y, x);
+            sum += v;
+            sum2 += v * v;
+            ++n;
+          }
+        }
+        const double mean = sum / n;
+        // A flat patch stays zero instead of amplifying noise.
+        const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+        for (int y = py; y < ey; ++y) {
+          for (int x = px; x < ex; ++x) {
+            d[static_cast<std::size_t>(y * o_.tiny_width + x)] =
+                sd > 1.0 ? static_cast<float>((small.at<std::uint8_t>(y, x) - mean) / sd) : 0.f;
+          }
+        }
+      }
+    }
+    double norm = 0;
+    for (float v : d) norm += static_cast<double>(v) * v;
+    norm = std::sqrt(norm);
+    if (norm > 0) {
+      for (float& v : d) v = static_cast<float>(v / norm);
+    }
+    return d;
+  }
+
+  std::vector<float> Encode(const std::filesystem::path& image) const override { return Encode(ReadGrayImage(image)); }
+
+  void Save(const std::filesystem::path& dir) const override {
+    std::filesystem::create_directories(dir);
+    const nlohmann::json j = {{"method", "tiny"},
+                              {"tiny_width", o_.tiny_width},
+                              {"tiny_height", o_.tiny_height},
+                              {"tiny_patch", o_.tiny_patch}};
+    WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
+  }
+
+ private:
+  DescriptorOptions o_;
+};
+
+}  // namespace
+
+std::unique_ptr<GlobalDescriptor> MakeTinyDescriptor(const DescriptorOptions& options) {
+  return std::make_unique<TinyDescriptor>(options);
+}
+
+}  // namespace proca

@@ -1,0 +1,100 @@
+#include "retrieval/retrieval_index.h"
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "eval/synth/image_files.h"
+#include "geometry/input_error.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// A map of `n` images (no points: retrieval needs none) whose files are
+// random-noise thumbnails in `dir`.
+ReferenceMap MakeMap(const fs::path& dir, int n) {
+  ReferenceMap map;
+  map.cameras.push_back({"c0", Camera(CameraModel::kPinhole, 64, 48, {50, 50, 32, 24})});
+  map.cameras.push_back({"c1", Camera(CameraModel::kPinhole, 64, 48, {50, 50, 32, 24})});
+  std::mt19937 rng(9);
+  std::uniform_int_distribution<int> u(0, 255);
+  for (int i = 0; i < n; ++i) {
+    MapImage im;
+    im.name = "img_" + std::to_string(i) + ".png";
+    im.camera = static_cast<std::uint32_t>(i % 2);
+    im.pose = Pose::FromCenter(Eigen::Quaterniond::Identity(), Eigen::Vector3d(i, 0, 0));
+    map.images.push_back(im);
+    std::vector<std::uint8_t> rgb(64 * 48 * 3);
+    for (std::uint8_t& c : rgb) c = static_cast<std::uint8_t>(u(rng));
+    synth::WriteRgbImage(dir / im.name, 64, 48, rgb);
+  }
+  return map;
+}
+
+TEST(RetrievalIndexTest, SavedIndexSearchesLikeTheBuiltOneAndEveryImageFindsItself) {
+  testing::TempDir dir;
+  const ReferenceMap map = MakeMap(dir.path(), 12);
+  DescriptorOptions o;
+  o.method = "tiny";
+  o.tiny_width = 32;
+  o.tiny_height = 24;
+  const RetrievalIndex built = RetrievalIndex::Build(map, dir.path(), o);
+  built.Save(dir / "index");
+  EXPECT_FALSE(fs::exists(dir / "index.partial"));
+  const RetrievalIndex loaded = RetrievalIndex::Load(dir / "index");
+  loaded.CheckBuiltFor(map, "index");
+  EXPECT_EQ(loaded.size(), 12u);
+  EXPECT_EQ(loaded.BytesPerImage(), 32u * 24u * 4u);
+  for (const MapImage& im : map.images) {
+    const std::vector<float> q = loaded.descriptor().Encode(dir / im.name);
+    const std::vector<RetrievalHit> a = built.Search(q, 5), b = loaded.Search(q, 5);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].name, b[i].name);
+      EXPECT_EQ(a[i].score, b[i].score);
+    }
+    EXPECT_EQ(a.front().name, im.name);
+    // Same-camera search stays within the camera.
+    for (const RetrievalHit& h : loaded.Search(q, 5, "c1")) {
+      EXPECT_EQ(std::stoi(h.name.substr(4)) % 2, 1) << h.name;
+    }
+  }
+}
+
+TEST(RetrievalIndexTest, BadInputIsRefused) {
+  testing::TempDir dir;
+  ReferenceMap map = MakeMap(dir.path(), 4);
+  DescriptorOptions o;
+  o.method = "tiny";
+  RetrievalIndex::Build(map, dir.path(), o).Save(dir / "index");
+  // Another map.
+  ReferenceMap other = map;
+  other.images.pop_back();
+  EXPECT_THAT([&] { RetrievalIndex::Load(dir / "index").CheckBuiltFor(other, "index X"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("index X was built for another map")));
+  // A query descriptor of the wrong size.
+  EXPECT_THAT([&] { RetrievalIndex::Load(dir / "index").Search(std::vector<float>(7, 0.f), 1); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("query descriptor has 7 values")));
+  // Truncated descriptors.
+  fs::resize_file(dir / "index/descriptors.f32", 100);
+  EXPECT_THAT([&] { RetrievalIndex::Load(dir / "index"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("descriptors.f32: truncated")));
+  EXPECT_THAT([&] { RetrievalIndex::Load(dir / "nothing"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not a proca index")));
+  // An empty map, an unreadable reference image.
+  EXPECT_THAT([&] { RetrievalIndex::Build(ReferenceMap{}, dir.path(), o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("no reference images")));
+  dir.Write(map.images[2].name, "broken");
+  EXPECT_THAT([&] { RetrievalIndex::Build(map, dir.path(), o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr(map.images[2].name + ": cannot read the image")));
+}
+
+}  // namespace
+}  // namespace proca
