@@ -69,6 +69,10 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
   for (const QueryRanking& q : rankings) {
     if (std::find(groups.begin(), groups.end(), q.group) == groups.end()) groups.push_back(q.group);
   }
+  // Queries without a condition form one group; the "All" row says it.
+  bool only_unlabelled = true;
+  for (const QueryRanking& q : rankings) only_unlabelled = only_unlabelled && q.group == "-";
+  if (only_unlabelled) groups.erase(std::remove(groups.begin(), groups.end(), "-"), groups.end());
   groups.push_back("All");
   nlohmann::json rows = nlohmann::json::array();
   std::string header = "group | queries";

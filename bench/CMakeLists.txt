@@ -1,0 +1,12 @@
+# Timings live here, not in the tests: `cmake --build BUILD --target bench`
+# builds and runs them (Google Benchmark; medians of repeated runs).
+find_package(benchmark REQUIRED)
+
+add_executable(proca_bench place_index_bench.cc)
+target_link_libraries(proca_bench PRIVATE proca_retrieval benchmark::benchmark)
+
+add_custom_target(bench
+  COMMAND proca_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+  DEPENDS proca_bench
+  USES_TERMINAL
+  COMMENT "Running proca's benchmarks")
