@@ -5,6 +5,7 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 add_library(proca_pipeline
   cli.cc
   descriptor_cli.cc
+  eval_command.cc
   index_command.cc
   localize_command.cc
   map_command.cc

@@ -23,5 +23,6 @@ void AddMapCommand(CLI::App& app, CommandAction* run);
 void AddLocalizeCommand(CLI::App& app, CommandAction* run);
 void AddIndexCommand(CLI::App& app, CommandAction* run);
 void AddRecallCommand(CLI::App& app, CommandAction* run);
+void AddEvalCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

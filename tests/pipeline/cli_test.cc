@@ -28,7 +28,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"train", "eval", "baseline", "demo"};
+constexpr const char* kCommands[] = {"train", "baseline", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
@@ -140,6 +140,19 @@ TEST(CliTest, MapBuildsResumesAndReports) {
                              "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
   EXPECT_EQ(copy.code, kExitOk) << copy.err;
   EXPECT_THAT(copy.err, HasSubstr("6 copied"));
+
+  // Both pose files side by side; the queries not localized count as failures.
+  const CliRun eval = Proca({"eval", "--poses", poses, "--poses", (dir / "copy.txt").string(), "--label", "refine",
+                             "--label", "copy", "--dataset", data, "--out", (dir / "tables").string()});
+  ASSERT_EQ(eval.code, kExitOk) << eval.err;
+  EXPECT_THAT(eval.out, HasSubstr("### Table I: by condition"));
+  EXPECT_THAT(eval.out, HasSubstr("| refine |"));
+  EXPECT_THAT(eval.out, HasSubstr("| copy |"));
+  EXPECT_THAT(eval.out, HasSubstr("| Urban |"));
+  for (const char* ext : {".md", ".csv", ".json"}) EXPECT_TRUE(std::filesystem::exists(dir / ("tables" + std::string(ext))));
+  const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});
+  EXPECT_EQ(bad_labels.code, kExitError);
+  EXPECT_THAT(bad_labels.err, HasSubstr("--label must be given once per --poses"));
 }
 
 TEST(CliTest, MapBadInputIsOneLine) {

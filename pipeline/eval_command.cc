@@ -1,0 +1,171 @@
+// proca eval: pose files scored against a CMU-Seasons layout's ground truth,
+// as the paper's three tables with one row per method. Queries missing from
+// a pose file count as failures.
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/benchmark_tables.h"
+#include "eval/cmu_dataset.h"
+#include "eval/pose_list_io.h"
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "pipeline/commands.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct EvalOptions {
+  std::vector<fs::path> poses;
+  std::vector<std::string> labels;
+  fs::path dataset, out;
+  std::vector<int> slices;
+};
+
+struct TruthEntry {
+  Pose pose;
+  int slice;
+};
+
+std::string Cell(const AccuracyRow& r) { return r.accuracy.ToString(); }
+
+const AccuracyRow* Find(const std::vector<AccuracyRow>& rows, const std::string& group) {
+  for (const AccuracyRow& r : rows) {
+    if (r.group == group) return &r;
+  }
+  return nullptr;
+}
+
+int Run(const EvalOptions& o, const CommandIo& io) {
+  if (o.poses.empty()) throw InputError("give at least one --poses FILE");
+  if (!o.labels.empty() && o.labels.size() != o.poses.size()) {
+    throw InputError("--label must be given once per --poses (" + std::to_string(o.poses.size()) + ")");
+  }
+  const CmuDataset ds = CmuDataset::Open(o.dataset);
+  std::map<std::string, TruthEntry> truth;
+  const std::vector<int> slices = o.slices.empty() ? ds.SliceNumbers() : o.slices;
+  for (int s : slices) {
+    for (const NamedPose& p : ds.QueryPoses(s)) {
+      if (!truth.emplace(p.name, TruthEntry{p.pose, s}).second) {
+        throw InputError("query " + p.name + " has ground truth in two slices");
+      }
+    }
+  }
+  if (truth.empty()) throw InputError::InFile(o.dataset.string(), "has no query ground truth (camera-poses/)");
+
+  struct Method {
+    std::string label;
+    BenchmarkTables tables;
+    std::size_t submitted = 0, unknown = 0;
+  };
+  std::vector<Method> methods;
+  for (std::size_t i = 0; i < o.poses.size(); ++i) {
+    Method m;
+    m.label = o.labels.empty() ? o.poses[i].stem().string() : o.labels[i];
+    std::map<std::string, Pose> est;
+    for (const NamedPose& p : ReadSubmission(o.poses[i])) {
+      const std::string bare = fs::path(p.name).filename().string();
+      if (truth.count(bare)) {
+        est.emplace(bare, p.pose);
+      } else {
+        ++m.unknown;
+      }
+    }
+    m.submitted = est.size();
+    if (m.unknown > 0) {
+      spdlog::warn("eval: {}: {} poses for images without ground truth (ignored)", o.poses[i].string(), m.unknown);
+    }
+    std::vector<EvaluatedQuery> q;
+    for (const auto& [name, t] : truth) {
+      EvaluatedQuery e{name, t.slice, std::nullopt};
+      const auto it = est.find(name);
+      if (it != est.end()) e.error = ComputePoseError(it->second, t.pose);
+      q.push_back(e);
+    }
+    m.tables = ComputeBenchmarkTables(q);
+    methods.push_back(std::move(m));
+  }
+
+  // Markdown: one table per grouping, methods as rows.
+  std::ostringstream md, csv;
+  csv << "method,table,group,queries,within_0.25m_2deg,within_0.5m_5deg,within_5m_10deg,median_position_m,"
+         "median_rotation_deg\n";
+  nlohmann::json json_methods = nlohmann::json::array();
+  const struct {
+    const char* title;
+    const std::vector<std::string>* columns;
+    std::vector<AccuracyRow> BenchmarkTables::*rows;
+  } tables[] = {{"Table I: by condition", &ConditionColumns(), &BenchmarkTables::by_condition},
+                {"Table II: by area", &AreaColumns(), &BenchmarkTables::by_area},
+                {"Table III: by foliage", &FoliageColumns(), &BenchmarkTables::by_foliage}};
+  md << "Share of queries (%) within (0.25 m, 2°) / (0.5 m, 5°) / (5 m, 10°); " << truth.size()
+     << " queries with ground truth, missing poses count as failures.\n";
+  for (const auto& t : tables) {
+    md << "\n### " << t.title << "\n\n| method |";
+    std::vector<std::string> cols = *t.columns;
+    cols.push_back("All");
+    for (const std::string& c : cols) md << ' ' << c << " |";
+    md << "\n|---|";
+    for (std::size_t i = 0; i < cols.size(); ++i) md << "---|";
+    md << '\n';
+    for (const Method& m : methods) {
+      md << "| " << m.label << " |";
+      for (const std::string& c : cols) {
+        const AccuracyRow* r = Find(m.tables.*t.rows, c);
+        md << ' ' << (r ? Cell(*r) : "—") << " |";
+        if (r) {
+          csv << m.label << ',' << t.title << ',' << c << ',' << r->accuracy.num_queries << ','
+              << 100 * r->accuracy.Fraction(0) << ',' << 100 * r->accuracy.Fraction(1) << ','
+              << 100 * r->accuracy.Fraction(2) << ',' << r->median_position_m << ',' << r->median_rotation_deg << '\n';
+        }
+      }
+      md << '\n';
+    }
+  }
+  for (const Method& m : methods) {
+    nlohmann::json tj;
+    for (const auto& t : tables) {
+      nlohmann::json rows = nlohmann::json::array();
+      for (const AccuracyRow& r : m.tables.*t.rows) {
+        rows.push_back({{"group", r.group},
+                        {"queries", r.accuracy.num_queries},
+                        {"within", {r.accuracy.Fraction(0), r.accuracy.Fraction(1), r.accuracy.Fraction(2)}},
+                        {"median_position_m", r.median_position_m},
+                        {"median_rotation_deg", r.median_rotation_deg}});
+      }
+      tj[t.title] = rows;
+    }
+    json_methods.push_back({{"method", m.label}, {"submitted", m.submitted}, {"ignored", m.unknown}, {"tables", tj}});
+  }
+  io.out << md.str();
+  if (!o.out.empty()) {
+    WriteFileAtomically(o.out.string() + ".md", md.str());
+    WriteFileAtomically(o.out.string() + ".csv", csv.str());
+    WriteFileAtomically(o.out.string() + ".json",
+                        nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}}.dump(2) + "\n");
+    io.err << "eval: wrote " << o.out.string() << ".{md,csv,json}\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand("eval", "Score poses against ground truth: the benchmark's accuracy tables");
+  cmd->add_option("--poses", o->poses, "Submission file(s), 'name qw qx qy qz tx ty tz'; one table row each")
+      ->required();
+  cmd->add_option("--label", o->labels, "Row label per --poses (default: the file name)");
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout with camera-poses/ ground truth")->required();
+  cmd->add_option("--slices", o->slices, "Only these slices (default: every slice with ground truth)")
+      ->delimiter(',');
+  cmd->add_option("--out", o->out, "Write OUT.md, OUT.csv and OUT.json");
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca
