@@ -2,7 +2,7 @@
 # builds and runs them (Google Benchmark; medians of repeated runs).
 find_package(benchmark REQUIRED)
 
-add_executable(proca_bench place_index_bench.cc)
+add_executable(proca_bench descriptor_bench.cc place_index_bench.cc)
 target_link_libraries(proca_bench PRIVATE proca_retrieval benchmark::benchmark)
 
 add_custom_target(bench
@@ -10,3 +10,5 @@ add_custom_target(bench
   DEPENDS proca_bench
   USES_TERMINAL
   COMMENT "Running proca's benchmarks")
+# The descriptor benchmark reads the private dense-SIFT header.
+target_include_directories(proca_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -11,8 +11,8 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--tiny-patch", o->tiny_patch, "tiny: normalisation patch size")->capture_default_str();
   cmd->add_option("--max-side", o->max_side, "densevlad: shrink images to this longer side first")
       ->capture_default_str();
-  cmd->add_option("--grid-step", o->grid_step, "densevlad: px between dense keypoints")->capture_default_str();
-  cmd->add_option("--sift-sizes", o->sift_sizes, "densevlad: keypoint diameters (px), one per scale")
+  cmd->add_option("--grid-step", o->grid_step, "densevlad: px between dense descriptors")->capture_default_str();
+  cmd->add_option("--bin-sizes", o->bin_sizes, "densevlad: SIFT cell size (px), one per scale")
       ->capture_default_str()
       ->delimiter(',');
   cmd->add_option("--words", o->words, "densevlad: vocabulary size")->capture_default_str();

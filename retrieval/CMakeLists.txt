@@ -3,6 +3,7 @@
 # image index. Depends on proca_mapping for the reference images of a map;
 # FAISS and OpenCV are private (they stay out of the public headers).
 add_library(proca_retrieval
+  dense_sift.cc
   densevlad_descriptor.cc
   float_matrix_io.cc
   global_descriptor.cc

@@ -1,15 +1,15 @@
 // DenseVLAD (Torii et al., CVPR 2015), written here: upright SIFT on a
-// dense grid at several sizes, RootSIFT, hard-assigned VLAD over a k-means
+// dense grid at four cell sizes, RootSIFT, hard-assigned VLAD over a k-means
 // vocabulary, signed square root and intra-normalisation, then
 // PCA-whitening learned on the reference images.
 #include <cmath>
 
 #include <faiss/IndexFlat.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/features2d.hpp>
 
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
+#include "retrieval/dense_sift.h"
 #include "retrieval/descriptor_methods.h"
 
 namespace proca {
@@ -34,7 +34,7 @@ class DenseVladDescriptor : public GlobalDescriptor {
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);
     const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.max_side},
-                              {"grid_step", o_.grid_step},  {"sift_sizes", o_.sift_sizes},
+                              {"grid_step", o_.grid_step},  {"bin_sizes", o_.bin_sizes},
                               {"words", o_.words},          {"pca_dimension", Dimension()},
                               {"whitening_shrinkage", o_.whitening_shrinkage}};
     WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
@@ -53,29 +53,7 @@ class DenseVladDescriptor : public GlobalDescriptor {
 }  // namespace
 
 std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& o) {
-  const cv::Mat m(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
-  std::vector<cv::KeyPoint> kps;
-  for (float size : o.sift_sizes) {
-    // The descriptor spans 4 bins of 1.5 x size: keep it inside the image.
-    const float margin = 3.f * size;
-    for (float y = margin; y <= image.height - margin; y += static_cast<float>(o.grid_step)) {
-      for (float x = margin; x <= image.width - margin; x += static_cast<float>(o.grid_step)) {
-        kps.emplace_back(x, y, size, 0.f);  // upright: angle 0
-      }
-    }
-  }
-  std::vector<float> out;
-  if (kps.empty()) return out;
-  cv::Mat desc;
-  cv::SIFT::create()->compute(m, kps, desc);
-  out.reserve(static_cast<std::size_t>(desc.rows) * kSift);
-  for (int r = 0; r < desc.rows; ++r) {
-    const float* d = desc.ptr<float>(r);
-    double l1 = 0;
-    for (int k = 0; k < kSift; ++k) l1 += std::abs(d[k]);
-    for (int k = 0; k < kSift; ++k) out.push_back(l1 > 0 ? static_cast<float>(std::sqrt(std::abs(d[k]) / l1)) : 0.f);
-  }
-  return out;
+  return DenseRootSiftGrid(image, o.grid_step, o.bin_sizes);
 }
 
 std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix& vocabulary) {

@@ -137,7 +137,7 @@ std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::pa
     if (o.method == "densevlad") {
       o.max_side = j.at("max_side").get<int>();
       o.grid_step = j.at("grid_step").get<int>();
-      o.sift_sizes = j.at("sift_sizes").get<std::vector<float>>();
+      o.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
       o.words = j.at("words").get<int>();
       o.pca_dimension = j.at("pca_dimension").get<int>();
       o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();

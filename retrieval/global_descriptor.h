@@ -2,7 +2,7 @@
 // method (`--retrieval`):
 //   tiny       a downsampled, patch-normalised thumbnail (SeqSLAM's
 //              single-frame matcher): the floor any learned method must beat
-//   densevlad  dense multi-scale RootSIFT, VLAD over a k-means vocabulary,
+//   densevlad  dense multi-scale RootSIFT (dense_sift.h), VLAD over a k-means vocabulary,
 //              signed square root, intra-normalisation, PCA-whitening
 // Descriptors are L2-normalised, so inner product is cosine similarity.
 // Methods that learn parameters (vocabulary, PCA) learn them from the
@@ -25,10 +25,8 @@ struct DescriptorOptions {
   int tiny_width = 64, tiny_height = 48, tiny_patch = 8;
   // densevlad
   int max_side = 640;               // images are shrunk to this longer side first
-  int grid_step = 6;                // px between dense keypoints
-  // OpenCV keypoint sizes, one per scale. OpenCV's SIFT bins are 1.5 x size
-  // wide (4 x 4 bins), so these are DenseVLAD's 4, 6, 8 and 10 px bins.
-  std::vector<float> sift_sizes = {2.667f, 4.f, 5.333f, 6.667f};
+  int grid_step = 4;                // px between dense descriptors
+  std::vector<float> bin_sizes = {4, 6, 8, 10};  // SIFT cell size (px) of each scale, as DenseVLAD
   int words = 128;                  // vocabulary size
   int max_training_descriptors = 150000;
   int pca_dimension = 256;          // output size (at most the references' rank)

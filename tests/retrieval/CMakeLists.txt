@@ -1,4 +1,4 @@
 proca_add_test_suite(retrieval_tests
-  SOURCES global_descriptor_test.cc place_index_test.cc retrieval_index_test.cc
+  SOURCES dense_sift_test.cc global_descriptor_test.cc place_index_test.cc retrieval_index_test.cc
   LIBS proca_retrieval
 )
