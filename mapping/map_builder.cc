@@ -352,7 +352,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
         RunColmap("mapper",
                   {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--output_path",
                    partial.string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point",
-                   "0", "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", threads},
+                   "0", "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads",
+                   std::to_string(o.mapper_threads > 0 ? o.mapper_threads : o.threads)},
                   log);
         fs::remove_all(work / "mapper", ec);
         fs::rename(partial, work / "mapper");

@@ -57,6 +57,9 @@ struct MapBuildOptions {
   double spatial_max_distance_m = 25;
   double alignment_max_error_m = 10;  // GPS maps: RANSAC threshold of model_aligner
   int threads = 2;
+  // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
+  // thread makes its bundle adjustments, and so the model, repeatable.
+  int mapper_threads = 0;
   std::string stop_after;  // for tests and debugging: a step name, or empty
 };
 

@@ -155,6 +155,7 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGpsWithinAMetre) {
   }
   MapBuildOptions o;
   o.out = dir / "map";
+  o.mapper_threads = 1;  // repeatable: with two threads a loaded machine now and then grows another model
   const MapInput input = MapInputFromGps(so.out / "slice3/database", dir / "gps3.txt", so.out / "intrinsics.txt");
   ASSERT_TRUE(input.gps_origin.has_value());
   const MapBuildReport r = BuildMap(input, o);

@@ -173,7 +173,7 @@ TEST(CliTest, MapBadInputIsOneLine) {
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
-  EXPECT_EQ(Proca({"--log-level", "debug", "eval"}).code, kExitNotBuilt);
+  EXPECT_EQ(Proca({"--log-level", "debug", "demo"}).code, kExitNotBuilt);
 }
 
 }  // namespace
