@@ -110,6 +110,9 @@ double Median(std::vector<double> v) {
 int Run(const LocalizeOptions& o, const CommandIo& io) {
   if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
   if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
+  if (o.mode == "copy" && o.retrieval == "exhaustive") {
+    throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
+  }
   std::vector<QueryItem> queries;
   if (!o.dataset.empty()) {
     if (o.slice < 0) throw InputError("--dataset needs --slice N");
@@ -141,7 +144,19 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
   const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
   std::map<std::string, json> done = ResumeLog(log_path);
   std::size_t resumed = 0;
-  for (const QueryItem& q : queries) resumed += done.count(q.name);
+  for (const QueryItem& q : queries) {
+    const auto it = done.find(q.name);
+    if (it == done.end()) continue;
+    // Resuming with other settings would mix two runs in one submission.
+    const json& j = it->second;
+    if (j.value("retrieval", "") != o.retrieval || j.value("mode", "") != o.mode || j.value("top_k", -1) != o.top_k) {
+      throw InputError::InFile(log_path.string(), "was written by a run with --retrieval " + j.value("retrieval", "?") +
+                                                      " --mode " + j.value("mode", "?") + " --top-k " +
+                                                      std::to_string(j.value("top_k", -1)) +
+                                                      "; give another --log (or delete it)");
+    }
+    ++resumed;
+  }
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
@@ -154,7 +169,7 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    json line = {{"name", q.name}};
+    json line = {{"name", q.name}, {"retrieval", o.retrieval}, {"mode", o.mode}, {"top_k", o.top_k}};
     std::vector<std::uint32_t> candidates;
     json seconds;
     if (o.retrieval == "index") {

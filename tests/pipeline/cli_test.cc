@@ -135,6 +135,12 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   const CliRun again_loc = Proca(localize);
   EXPECT_THAT(again_loc.err, HasSubstr("resuming, 6 queries done earlier"));
   EXPECT_THAT(again_loc.out, HasSubstr("wrote 5 poses"));
+  // Resuming with other settings is refused rather than mixing two runs.
+  std::vector<std::string> other = localize;
+  other.insert(other.end(), {"--top-k", "3"});
+  const CliRun mixed = Proca(other);
+  EXPECT_EQ(mixed.code, kExitError);
+  EXPECT_THAT(mixed.err, HasSubstr("was written by a run with --retrieval oracle --mode refine --top-k 10"));
   // Copy mode: the top-1 reference pose for every query, broken ones too.
   const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
                              "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
