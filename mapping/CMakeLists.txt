@@ -5,6 +5,7 @@
 add_library(proca_mapping
   colmap_database.cc
   colmap_model_io.cc
+  colmap_registration.cc
   colmap_runner.cc
   map_builder.cc
   map_candidates.cc

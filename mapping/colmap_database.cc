@@ -106,6 +106,17 @@ void ColmapDatabase::AddImage(std::uint32_t id, const std::string& name, std::ui
   if (sqlite3_step(st.get()) != SQLITE_DONE) Fail("cannot add image " + name);
 }
 
+void ColmapDatabase::DeleteImage(std::uint32_t id) {
+  const std::string i = std::to_string(id);
+  Exec("DELETE FROM keypoints WHERE image_id = " + i);
+  Exec("DELETE FROM descriptors WHERE image_id = " + i);
+  // Pair ids hold both image ids (REFERENCE §4): 2147483647 * min + max.
+  const std::string pairs = "pair_id % 2147483647 = " + i + " OR pair_id / 2147483647 = " + i;
+  Exec("DELETE FROM matches WHERE " + pairs);
+  Exec("DELETE FROM two_view_geometries WHERE " + pairs);
+  Exec("DELETE FROM images WHERE image_id = " + i);
+}
+
 std::vector<ColmapDbImage> ColmapDatabase::Images() const {
   Statement st(db_, "SELECT image_id, name, camera_id FROM images ORDER BY image_id", path_);
   std::vector<ColmapDbImage> out;

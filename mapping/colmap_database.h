@@ -41,6 +41,8 @@ class ColmapDatabase {
                 const std::optional<Eigen::Vector3d>& prior_center);
 
   std::vector<ColmapDbImage> Images() const;
+  // Removes an image and its keypoints, descriptors and matches.
+  void DeleteImage(std::uint32_t id);
   std::size_t NumCameras() const;
   // Keypoints as COLMAP stores them (x, y in its pixel convention; the
   // affine shape columns are dropped). Empty when the image has none.

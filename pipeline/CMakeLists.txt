@@ -3,6 +3,7 @@
 configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 
 add_library(proca_pipeline
+  baseline_command.cc
   cli.cc
   descriptor_cli.cc
   eval_command.cc

@@ -28,7 +28,6 @@ struct PlannedCommand {
 
 constexpr PlannedCommand kPlannedCommands[] = {
     {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
-    {"baseline", "Run a peer method (COLMAP vocabulary tree + image_registrator)"},
     {"demo", "Run the whole pipeline on the synthetic benchmark"},
 };
 
@@ -68,6 +67,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddIndexCommand(app, &action);
   AddRecallCommand(app, &action);
   AddEvalCommand(app, &action);
+  AddBaselineCommand(app, &action);
 
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {

@@ -24,5 +24,6 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run);
 void AddIndexCommand(CLI::App& app, CommandAction* run);
 void AddRecallCommand(CLI::App& app, CommandAction* run);
 void AddEvalCommand(CLI::App& app, CommandAction* run);
+void AddBaselineCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

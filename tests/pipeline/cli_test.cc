@@ -28,7 +28,7 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"train", "baseline", "demo"};
+constexpr const char* kCommands[] = {"train", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
@@ -147,13 +147,24 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   EXPECT_EQ(copy.code, kExitOk) << copy.err;
   EXPECT_THAT(copy.err, HasSubstr("6 copied"));
 
+  // The COLMAP peer on the same queries (its own tree, matching, registrator).
+  const std::string peer = (dir / "colmap.txt").string();
+  const CliRun colmap = Proca({"baseline", "colmap", "--map", map, "--dataset", data, "--slice", "3", "--out", peer,
+                               "--limit", "6", "--visual-words", "256", "--report", (dir / "colmap.json").string()});
+  ASSERT_EQ(colmap.code, kExitOk) << colmap.err << colmap.out;
+  EXPECT_THAT(colmap.err, HasSubstr("of 6 queries registered"));
+  EXPECT_TRUE(std::filesystem::exists(peer));
+  EXPECT_TRUE(std::filesystem::exists(dir / "colmap.txt.colmap/logs/registration.log"));
+
   // Both pose files side by side; the queries not localized count as failures.
-  const CliRun eval = Proca({"eval", "--poses", poses, "--poses", (dir / "copy.txt").string(), "--label", "refine",
-                             "--label", "copy", "--dataset", data, "--out", (dir / "tables").string()});
+  const CliRun eval = Proca({"eval", "--poses", poses, "--poses", (dir / "copy.txt").string(), "--poses", peer,
+                             "--label", "refine", "--label", "copy", "--label", "colmap", "--dataset", data, "--out",
+                             (dir / "tables").string()});
   ASSERT_EQ(eval.code, kExitOk) << eval.err;
   EXPECT_THAT(eval.out, HasSubstr("### Table I: by condition"));
   EXPECT_THAT(eval.out, HasSubstr("| refine |"));
   EXPECT_THAT(eval.out, HasSubstr("| copy |"));
+  EXPECT_THAT(eval.out, HasSubstr("| colmap |"));
   EXPECT_THAT(eval.out, HasSubstr("| Urban |"));
   for (const char* ext : {".md", ".csv", ".json"}) EXPECT_TRUE(std::filesystem::exists(dir / ("tables" + std::string(ext))));
   const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});

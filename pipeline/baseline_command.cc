@@ -1,0 +1,89 @@
+// proca baseline colmap: the COLMAP peer's poses in the submission format,
+// so that `proca eval` shows it next to proca.
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/pose_list_io.h"
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "mapping/colmap_registration.h"
+#include "pipeline/commands.h"
+#include "pipeline/query_set.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BaselineOptions {
+  fs::path map, dataset, queries, query_images, out, work, report;
+  int slice = -1;
+  std::size_t limit = 0;
+  ColmapRegistrationOptions colmap;
+};
+
+int Run(const BaselineOptions& o, const CommandIo& io) {
+  std::vector<QueryItem> items;
+  fs::path image_dir;
+  if (!o.dataset.empty()) {
+    if (o.slice < 0) throw InputError("--dataset needs --slice N");
+    items = QueriesFromCmuSlice(o.dataset, o.slice);
+    image_dir = items.front().image.parent_path();
+  } else if (!o.queries.empty() && !o.query_images.empty()) {
+    items = QueriesFromList(o.queries, o.query_images, {});
+    image_dir = o.query_images;
+  } else {
+    throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
+  }
+  if (o.limit > 0 && items.size() > o.limit) items.erase(items.begin() + static_cast<std::ptrdiff_t>(o.limit), items.end());
+  std::vector<ColmapQuery> queries;
+  for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
+  ColmapRegistrationOptions co = o.colmap;
+  co.work = o.work.empty() ? fs::path(o.out.string() + ".colmap") : o.work;
+  const ColmapRegistrationResult r =
+      RegisterWithColmap(o.map, image_dir, queries, co, [&](const std::string& s) { io.err << "baseline colmap: " << s << "\n"; });
+  WriteSubmission(o.out, r.poses);
+  nlohmann::json steps;
+  for (const auto& [name, s] : r.step_seconds) steps[name] = s;
+  const double per_query = r.query_seconds / static_cast<double>(queries.size());
+  const nlohmann::json report = {{"queries", queries.size()},
+                                 {"registered", r.poses.size()},
+                                 {"vocabulary_seconds", r.vocabulary_seconds},
+                                 {"query_seconds", r.query_seconds},
+                                 {"seconds_per_query", per_query},
+                                 {"steps", steps}};
+  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
+  char line[200];
+  std::snprintf(line, sizeof line, "baseline colmap: %zu of %zu queries registered; %.0f ms per query (tree %.1f s)\n",
+                r.poses.size(), queries.size(), 1000 * per_query, r.vocabulary_seconds);
+  io.err << line;
+  io.out << "wrote " << r.poses.size() << " poses to " << o.out.string() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+void AddBaselineCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<BaselineOptions>();
+  CLI::App* base = app.add_subcommand("baseline", "Run a peer method for comparison");
+  base->require_subcommand(1);
+  CLI::App* cmd = base->add_subcommand(
+      "colmap", "COLMAP's own way: vocabulary tree from the map, vocab_tree_matcher, image_registrator");
+  cmd->add_option("--map", o->map, "Map folder built by proca map from known poses")->required();
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout: queries of --slice");
+  cmd->add_option("--slice", o->slice, "Slice number");
+  cmd->add_option("--queries", o->queries, "Query list, 'name MODEL W H params'");
+  cmd->add_option("--query-images", o->query_images, "Folder of the query list's images");
+  cmd->add_option("--out", o->out, "Submission file of the registered queries")->required();
+  cmd->add_option("--work", o->work, "Working folder (default OUT.colmap)");
+  cmd->add_option("--report", o->report, "JSON report: registered count, per-step and per-query seconds");
+  cmd->add_option("--limit", o->limit, "Only the first N queries");
+  cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
+  cmd->add_option("--retrieved-images", o->colmap.retrieved_images, "Reference images matched per query")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->colmap.threads, "COLMAP threads")->capture_default_str();
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca
