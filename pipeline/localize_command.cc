@@ -110,6 +110,9 @@ double Median(std::vector<double> v) {
 int Run(const LocalizeOptions& o, const CommandIo& io) {
   if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
   if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
+  if (o.same_camera && o.dataset.empty()) {
+    throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
+  }
   if (o.mode == "copy" && o.retrieval == "exhaustive") {
     throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
   }
