@@ -3,13 +3,13 @@
 #include <algorithm>
 
 namespace proca {
-namespace {
-
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
   return v[v.size() / 2];
 }
+
+namespace {
 
 AccuracyRow Row(const std::string& group, const std::vector<const GroupedOutcome*>& members) {
   AccuracyRow row;

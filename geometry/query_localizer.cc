@@ -7,15 +7,6 @@
 #include <unordered_map>
 
 namespace proca {
-namespace {
-
-struct PooledCorrespondence {
-  int query = 0;
-  std::int64_t point = 0;
-  std::vector<std::size_t> candidates;  // indices into the candidate list
-};
-
-}  // namespace
 
 std::string_view LocalizationStatusName(LocalizationStatus s) {
   switch (s) {
@@ -53,7 +44,8 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
   }
   // Pool: one correspondence per (query keypoint, 3D point); a keypoint may
   // support several 3D points, as in hloc.
-  std::vector<PooledCorrespondence> pooled;
+  // Per correspondence, the candidates (indices) whose matches gave it.
+  std::vector<std::vector<std::size_t>> sources;
   std::vector<Correspondence2d3d> corr;
   std::unordered_map<std::uint64_t, std::size_t> seen;
   for (std::size_t c = 0; c < candidates.size(); ++c) {
@@ -61,13 +53,13 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
       const std::int64_t pid = candidates[c].point_ids[static_cast<std::size_t>(m.reference)];
       // Exact key: query indices stay below 2^21 features, point ids below 2^42.
       const std::uint64_t key = (static_cast<std::uint64_t>(pid) << 21) | static_cast<std::uint64_t>(m.query);
-      const auto [it, inserted] = seen.emplace(key, pooled.size());
+      const auto [it, inserted] = seen.emplace(key, sources.size());
       if (inserted) {
-        pooled.push_back({m.query, pid, {c}});
+        sources.push_back({c});
         const Eigen::Vector2f& kp = query.keypoints[static_cast<std::size_t>(m.query)];
         corr.push_back({kp.cast<double>(), candidates[c].points[static_cast<std::size_t>(m.reference)]});
       } else {
-        pooled[it->second].candidates.push_back(c);
+        sources[it->second].push_back(c);
       }
     }
   }
@@ -85,7 +77,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
     r.mean_inlier_error_px = p.mean_inlier_error_px;
     std::vector<char> contributed(candidates.size(), 0);
     for (int i : p.inliers) {
-      for (std::size_t c : pooled[static_cast<std::size_t>(i)].candidates) contributed[c] = 1;
+      for (std::size_t c : sources[static_cast<std::size_t>(i)]) contributed[c] = 1;
     }
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       if (contributed[c]) r.contributing.push_back(candidates[c].image);

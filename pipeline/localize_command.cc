@@ -101,12 +101,6 @@ std::map<std::string, json> ResumeLog(const fs::path& log) {
   return done;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 int Run(const LocalizeOptions& o, const CommandIo& io) {
   if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
   if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "eval/accuracy_table.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
@@ -55,12 +56,6 @@ std::vector<fs::path> ImagesIn(const fs::path& dir) {
   std::sort(out.begin(), out.end());
   if (out.empty()) throw InputError::InFile(dir.string(), "holds no JPEG or PNG images");
   return out;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
 }
 
 int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, const nlohmann::json& extra,
