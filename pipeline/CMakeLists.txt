@@ -14,10 +14,11 @@ add_library(proca_pipeline
   recall_command.cc
   query_set.cc
   synth_command.cc
+  train_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline
-  PUBLIC proca_retrieval
+  PUBLIC proca_retrieval proca_learning
   PRIVATE CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
 )
 

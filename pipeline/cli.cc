@@ -27,7 +27,6 @@ struct PlannedCommand {
 };
 
 constexpr PlannedCommand kPlannedCommands[] = {
-    {"train", "Train PROCA (place, appearance and occlusion codes) with LibTorch"},
     {"demo", "Run the whole pipeline on the synthetic benchmark"},
 };
 
@@ -68,6 +67,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddRecallCommand(app, &action);
   AddEvalCommand(app, &action);
   AddBaselineCommand(app, &action);
+  AddTrainCommand(app, &action);
 
   std::string planned_command;
   for (const PlannedCommand& c : kPlannedCommands) {

@@ -25,5 +25,6 @@ void AddIndexCommand(CLI::App& app, CommandAction* run);
 void AddRecallCommand(CLI::App& app, CommandAction* run);
 void AddEvalCommand(CLI::App& app, CommandAction* run);
 void AddBaselineCommand(CLI::App& app, CommandAction* run);
+void AddTrainCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

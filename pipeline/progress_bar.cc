@@ -29,7 +29,7 @@ std::string ProgressBar::Line(std::size_t done, std::size_t total) const {
     std::snprintf(buf, sizeof(buf), "%s [%s] %zu/%zu %.1f %s/s in %d:%02d", label_.c_str(), bar.c_str(), done,
                   total, rate, unit_.c_str(), secs / 60, secs % 60);
   }
-  return buf;
+  return suffix_.empty() ? std::string(buf) : std::string(buf) + "  " + suffix_;
 }
 
 void ProgressBar::Update(std::size_t done, std::size_t total) {

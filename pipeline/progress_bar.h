@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <ostream>
 #include <string>
+#include <utility>
 
 namespace proca {
 
@@ -16,12 +17,14 @@ class ProgressBar {
   // Thread-compatible, not thread-safe: call from one thread at a time.
   void Update(std::size_t done, std::size_t total);
   void Finish();
+  // Text shown after the rate and ETA (e.g. current losses).
+  void SetSuffix(std::string suffix) { suffix_ = std::move(suffix); }
 
  private:
   std::string Line(std::size_t done, std::size_t total) const;
 
   std::ostream& out_;
-  std::string label_, unit_;
+  std::string label_, unit_, suffix_;
   bool interactive_;
   std::chrono::steady_clock::time_point start_, last_draw_;
   std::size_t last_done_ = 0, last_total_ = 0;

@@ -1,0 +1,164 @@
+// proca train: train PROCA (or an ablation) on appearance domains.
+#include <cmath>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "pipeline/commands.h"
+#include "pipeline/progress_bar.h"
+#include "retrieval/proca/proca_training.h"
+
+namespace proca {
+namespace {
+
+struct TrainCliOptions {
+  ProcaTrainOptions train;
+  std::string frames;                // "A:B"
+  std::vector<std::string> weights;  // NAME=VALUE
+  std::filesystem::path report;
+};
+
+// The loss weights a user can set by name with --weight NAME=VALUE.
+double* WeightByName(ProcaLossWeights* w, const std::string& name) {
+  const std::pair<const char*, double*> table[] = {
+      {"self_reconstruction", &w->self_reconstruction},
+      {"cross_cycle", &w->cross_cycle},
+      {"geometry", &w->geometry},
+      {"cross_cycle_geometry", &w->cross_cycle_geometry},
+      {"appearance_adversarial", &w->appearance_adversarial},
+      {"occlusion_adversarial", &w->occlusion_adversarial},
+      {"place_adversarial", &w->place_adversarial},
+      {"appearance_regression", &w->appearance_regression},
+      {"place_regression", &w->place_regression},
+      {"kl", &w->kl},
+      {"classification_generator", &w->classification_generator},
+      {"classification_discriminator", &w->classification_discriminator}};
+  for (const auto& [n, p] : table) {
+    if (name == n) return p;
+  }
+  std::string known;
+  for (const auto& [n, p] : table) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw InputError("--weight: unknown loss '" + name + "' (known: " + known + ")");
+}
+
+void ApplyCliOptions(TrainCliOptions* o) {
+  for (const std::string& kv : o->weights) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw InputError("--weight expects NAME=VALUE, got '" + kv + "'");
+    double* w = WeightByName(&o->train.weights, kv.substr(0, eq));
+    try {
+      *w = std::stod(kv.substr(eq + 1));
+    } catch (const std::exception&) {
+      throw InputError("--weight " + kv + ": not a number");
+    }
+    if (!std::isfinite(*w) || *w < 0) throw InputError("--weight " + kv + ": must be finite and >= 0");
+  }
+  if (!o->frames.empty()) {
+    const std::size_t colon = o->frames.find(':');
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument("");
+      o->train.subset.first = std::stoi(o->frames.substr(0, colon));
+      const std::string last = o->frames.substr(colon + 1);
+      o->train.subset.last = last.empty() ? -1 : std::stoi(last);
+    } catch (const std::exception&) {
+      throw InputError("--frames expects FIRST:LAST (sorted positions in each domain folder), got '" +
+                       o->frames + "'");
+    }
+  }
+}
+
+std::string LossLine(const std::map<std::string, double>& l) {
+  std::string s;
+  char buf[64];
+  for (const char* k : {"self_reconstruction", "cross_cycle", "geometry", "place_adversarial"}) {
+    const auto it = l.find(k);
+    if (it == l.end()) continue;
+    std::snprintf(buf, sizeof buf, "%s%s %.3f", s.empty() ? "" : " ", k, it->second);
+    s += buf;
+  }
+  return s;
+}
+
+int Run(TrainCliOptions& o, const CommandIo& io) {
+  ApplyCliOptions(&o);
+  const ProcaTrainOptions& t = o.train;
+  spdlog::info("train: PROCA variant {} with profile {} on {} -> {}", t.variant, t.profile, t.data.string(),
+               t.out.string());
+  ProgressBar load_bar(io.err, "read images", "images", io.interactive);
+  std::unique_ptr<ProgressBar> bar;
+  int first = -1;
+  ProcaTrainCallbacks cb;
+  cb.loading = [&](std::size_t d, std::size_t n) {
+    load_bar.Update(d, n);
+    if (d == n) load_bar.Finish();
+  };
+  cb.iteration = [&](const ProcaIteration& it) {
+    if (!bar) {
+      first = it.iteration - 1;
+      bar = std::make_unique<ProgressBar>(io.err, "train", "it", io.interactive);
+    }
+    bar->SetSuffix(LossLine(it.losses));
+    bar->Update(it.iteration - first, it.total - first);
+  };
+  const ProcaTrainSummary s = TrainProca(t, cb);
+  if (bar) bar->Finish();
+  char line[256];
+  std::snprintf(line, sizeof line, "train: iterations %d..%d in %.1f s, %.2f it/s; self-reconstruction L1 %.4f -> %.4f\n",
+                s.first_iteration + 1, s.last_iteration, s.seconds, s.iterations_per_second,
+                s.first_losses.count("self_reconstruction") ? s.first_losses.at("self_reconstruction") : 0.0,
+                s.last_losses.count("self_reconstruction") ? s.last_losses.at("self_reconstruction") : 0.0);
+  io.err << line;
+  if (!o.report.empty()) {
+    const nlohmann::json r = {{"first_iteration", s.first_iteration},
+                              {"last_iteration", s.last_iteration},
+                              {"seconds", s.seconds},
+                              {"iterations_per_second", s.iterations_per_second},
+                              {"checkpoint", s.checkpoint.string()},
+                              {"first_losses", s.first_losses},
+                              {"last_losses", s.last_losses},
+                              {"profile", t.profile},
+                              {"variant", t.variant},
+                              {"threads", t.threads}};
+    WriteFileAtomically(o.report, r.dump(1) + "\n");
+  }
+  io.out << "wrote " << s.checkpoint.string() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<TrainCliOptions>();
+  ProcaTrainOptions& t = o->train;
+  CLI::App* cmd = app.add_subcommand("train", "Train PROCA (place, appearance and occlusion codes) with LibTorch");
+  cmd->add_option("--data", t.data,
+                  "Training data: the PROCA layout (label .json + train<X>[O] folders, e.g. a synth "
+                  "output's training/) or one folder per appearance domain")
+      ->required();
+  cmd->add_option("--out", t.out, "Run folder (checkpoints, losses.jsonl, grids)")->required();
+  cmd->add_option("--profile", t.profile, "Network and input sizes")
+      ->check(CLI::IsMember({"cpu", "paper"}))
+      ->capture_default_str();
+  cmd->add_option("--variant", t.variant, "full (PROCA), A (no anti-occlusion), O (no appearance), all (no disentanglement)")
+      ->check(CLI::IsMember({"full", "A", "O", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--iters", t.iterations, "Total iterations (a resumed run continues up to this)")
+      ->capture_default_str();
+  cmd->add_flag("--resume", t.resume, "Continue the run in --out from its newest checkpoint");
+  cmd->add_option("--checkpoint-every", t.checkpoint_every, "Iterations between checkpoints")->capture_default_str();
+  cmd->add_option("--keep-checkpoints", t.keep_checkpoints, "Checkpoints kept")->capture_default_str();
+  cmd->add_option("--grid-every", t.grid_every, "Iterations between PNG grids (0: none)")->capture_default_str();
+  cmd->add_option("--device", t.device, "cpu or cuda")->capture_default_str();
+  cmd->add_option("--threads", t.threads, "CPU threads (at::set_num_threads)")->capture_default_str();
+  cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
+  cmd->add_option("--frames", o->frames,
+                  "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");
+  cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
+  cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca

@@ -1,0 +1,49 @@
+// Reading the metadata of a PROCA checkpoint (a torch archive). Private to
+// retrieval/proca: includes torch.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <torch/torch.h>
+
+#include "geometry/input_error.h"
+#include "retrieval/proca/proca_config.h"
+
+namespace proca {
+
+inline torch::Tensor TextTensor(const std::string& text) {
+  return torch::from_blob(const_cast<char*>(text.data()), {static_cast<int64_t>(text.size())}, torch::kUInt8)
+      .clone();
+}
+
+inline std::string TensorText(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous().to(torch::kUInt8);
+  return std::string(reinterpret_cast<const char*>(c.data_ptr<std::uint8_t>()), c.numel());
+}
+
+struct CheckpointHeader {
+  ProcaModelSpec spec;
+  int iteration = 0;
+};
+
+// Opens a checkpoint and reads its spec and iteration. Throws InputError
+// naming the file if it is missing, truncated or not a PROCA checkpoint.
+inline CheckpointHeader OpenCheckpoint(const std::filesystem::path& path, torch::serialize::InputArchive* archive) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": checkpoint not found");
+  CheckpointHeader h;
+  try {
+    archive->load_from(path.string());
+    torch::Tensor spec, iteration;
+    archive->read("meta/spec", spec);
+    archive->read("meta/iteration", iteration);
+    h.iteration = static_cast<int>(iteration.item<int64_t>());
+    h.spec = ProcaModelSpecFromJson(TensorText(spec), path.string());
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw InputError(path.string() + ": not a readable PROCA checkpoint (" + what.substr(0, what.find('\n')) + ")");
+  }
+  return h;
+}
+
+}  // namespace proca

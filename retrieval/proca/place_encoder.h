@@ -1,0 +1,44 @@
+// Inference with a trained PROCA run: images to place codes (and, for the
+// similarity figures, appearance and occlusion codes). Eval mode, no
+// gradients. No LibTorch in this header.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "retrieval/proca/proca_config.h"
+#include "retrieval/proca/training_data.h"
+
+namespace proca {
+
+class PlaceEncoder {
+ public:
+  // `run` is a run folder (its newest checkpoint is used) or a checkpoint
+  // file. Throws InputError for a missing or unreadable checkpoint.
+  static std::unique_ptr<PlaceEncoder> Load(const std::filesystem::path& run, int threads = 2);
+  ~PlaceEncoder();
+
+  const ProcaModelSpec& Spec() const;
+  const std::filesystem::path& Checkpoint() const;
+  // Shape of a place code: Channels() x Size() x Size().
+  int Channels() const;
+  int Size() const;
+
+  // Test images are resized straight to the crop size, as the paper does.
+  RgbImage Prepare(const std::filesystem::path& image) const;
+  // Place codes, channel-major, Channels() * Size() * Size() floats each.
+  std::vector<std::vector<float>> Encode(const std::vector<RgbImage>& images) const;
+  // The mean appearance code for images of appearance domain `domain`
+  // (empty vectors when the variant has no appearance encoder).
+  std::vector<std::vector<float>> EncodeAppearance(const std::vector<RgbImage>& images, int domain) const;
+  // Occlusion maps (empty when the variant has no occlusion encoder).
+  std::vector<std::vector<float>> EncodeOcclusion(const std::vector<RgbImage>& images) const;
+
+ private:
+  struct Impl;
+  explicit PlaceEncoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace proca

@@ -1,0 +1,97 @@
+// What a PROCA run is: the network sizes (profile), which parts of the model
+// are trained (variant), the weight of every loss term and the optimiser
+// settings. Plain data, no LibTorch, so that the command line and the
+// retrieval code can read a run's configuration without compiling torch.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace proca {
+
+// Network and input sizes. `paper` is the authors' setting; `cpu` is small
+// enough to train at >= 2 iterations/s on two cores.
+struct ProcaProfile {
+  std::string name;
+  int load_size = 0;        // images are resized to load_size x load_size
+  int crop_size = 0;        // random square crop while training; test images resized to it
+  int base_channels = 0;    // channels of the 7x7 stem; the place code has 4x this
+  int residual_blocks = 0;  // in the encoders and in the generator
+  int appearance_dim = 0;   // length of the appearance code
+  int discriminator_layers = 0;  // stride-2 convolutions of the image discriminators
+  int discriminator_scales = 0;  // scales of the multi-scale occlusion PatchGAN
+  int batch_pairs = 1;      // unpaired (x, y) pairs per iteration
+  bool flip = true;         // random horizontal flip while training
+
+  int PlaceChannels() const { return 4 * base_channels; }
+  int PlaceSize() const { return crop_size / 4; }
+};
+
+// "paper" or "cpu"; throws InputError for anything else.
+ProcaProfile ProcaProfileByName(const std::string& name);
+
+// Which parts of PROCA take part. The four variants of the paper's
+// evaluation are four settings of these flags on one code path.
+struct ProcaParts {
+  bool occlusion = true;    // occlusion encoder and the two occlusion discriminators
+  bool geometry = true;     // geometry (eq. 9) and cross-cycle geometry (eq. 10) consistency
+  bool appearance = true;   // appearance encoder, image discriminator + classifier, KL, latent regression
+  bool translation = true;  // cross-cycle translation, place adversarial and place regression
+};
+
+// "full", "A" (no anti-occlusion parts), "O" (no appearance handling),
+// "all" (place encoder trained for self-reconstruction only).
+ProcaParts ProcaPartsOfVariant(const std::string& variant);
+bool IsProcaVariant(const std::string& variant);
+
+// Weights of eq. 11 and eq. 15, one per logged term.
+struct ProcaLossWeights {
+  double self_reconstruction = 10;  // L1 recon
+  double cross_cycle = 10;          // eq. 4
+  double geometry = 10;             // eq. 9
+  double cross_cycle_geometry = 10; // eq. 10
+  double appearance_adversarial = 1;  // eq. 6, image discriminator
+  double occlusion_adversarial = 1;   // eq. 6, occlusion discriminators
+  double place_adversarial = 1;       // eq. 7
+  double appearance_regression = 10;  // L1 on a sampled appearance code
+  double place_regression = 1;        // L1 between place codes (not given by the authors)
+  double kl = 0.01;
+  double classification_generator = 5;      // eq. 14, generator side
+  double classification_discriminator = 1;  // eq. 14, discriminator side
+};
+
+struct ProcaOptimiser {
+  double lr = 1e-4, beta1 = 0.5, beta2 = 0.999, weight_decay = 1e-4;
+  double place_discriminator_lr = 4e-5;
+  int place_discriminator_steps = 3;  // D_p updates per generator update
+};
+
+// One domain of the training data: an appearance (e.g. "A" or "summer")
+// with or without occlusion.
+struct ProcaDomain {
+  std::string folder;  // as listed in the label file, e.g. "CMU_urban/trainAO"
+  int appearance = 0;  // index into the appearance list
+  bool occluded = false;
+};
+
+// Everything a checkpoint must agree on to be loaded into a network.
+struct ProcaModelSpec {
+  ProcaProfile profile;
+  std::string variant = "full";
+  ProcaParts parts;                       // after the data's limits (no labels: no occlusion parts)
+  std::vector<std::string> appearances;   // appearance domain names, one-hot order
+  bool occlusion_labels = true;           // the data says which images are occluded
+
+  int Appearances() const { return static_cast<int>(appearances.size()); }
+  // D_p's classes: appearance x occlusion when labelled, else appearance.
+  int PlaceClasses() const { return occlusion_labels ? 2 * Appearances() : Appearances(); }
+};
+
+// JSON text of a spec, and back. FromJson throws InputError naming `origin`.
+std::string ProcaModelSpecToJson(const ProcaModelSpec& spec);
+ProcaModelSpec ProcaModelSpecFromJson(const std::string& json, const std::string& origin);
+
+// Empty if `have` can load weights saved as `want`; else what differs.
+std::string ProcaSpecMismatch(const ProcaModelSpec& want, const ProcaModelSpec& have);
+
+}  // namespace proca
