@@ -17,6 +17,9 @@ nn::LeakyReLU Leaky() { return nn::LeakyReLU(nn::LeakyReLUOptions().negative_slo
 
 nn::InstanceNorm2d Norm(int channels) { return nn::InstanceNorm2d(nn::InstanceNorm2dOptions(channels)); }
 
+// Normalisation over channels and space together, with a per-channel affine.
+nn::GroupNorm LayerNorm(int channels) { return nn::GroupNorm(nn::GroupNormOptions(1, channels)); }
+
 }  // namespace
 
 ResidualBlockImpl::ResidualBlockImpl(int c) {
@@ -62,21 +65,25 @@ AppearanceCode AppearanceEncoderImpl::forward(const torch::Tensor& image, const 
 }
 
 ConditionedResidualBlockImpl::ConditionedResidualBlockImpl(int c, int condition) {
-  conv1 = register_module("conv1", Conv(c + condition, c, 3, 1, 1));
-  conv2 = register_module("conv2", Conv(c + condition, c, 3, 1, 1));
+  conv1 = register_module("conv1", Conv(c, c, 3, 1, 1));
+  conv2 = register_module("conv2", Conv(c, c, 3, 1, 1));
+  if (condition > 0) {
+    mix1 = register_module("mix1", Conv(c + condition, c, 1, 1, 0));
+    mix2 = register_module("mix2", Conv(c + condition, c, 1, 1, 0));
+  }
   norm1 = register_module("norm1", Norm(c));
   norm2 = register_module("norm2", Norm(c));
 }
 
 torch::Tensor ConditionedResidualBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& condition) {
-  const auto with = [&](const torch::Tensor& h) {
+  const auto mix = [&](nn::Conv2d& m, const torch::Tensor& h) {
     if (!condition.defined()) return h;
     const torch::Tensor tiled = condition.view({h.size(0), condition.size(1), 1, 1})
                                     .expand({h.size(0), condition.size(1), h.size(2), h.size(3)});
-    return torch::cat({h, tiled}, 1);
+    return m->forward(torch::cat({h, tiled}, 1));
   };
-  torch::Tensor h = torch::relu(norm1->forward(conv1->forward(with(x))));
-  h = norm2->forward(conv2->forward(with(h)));
+  torch::Tensor h = torch::relu(mix(mix1, norm1->forward(conv1->forward(x))));
+  h = mix(mix2, norm2->forward(conv2->forward(h)));
   return x + h;
 }
 
@@ -96,9 +103,9 @@ GeneratorImpl::GeneratorImpl(const ProcaProfile& p, bool occlusion, int conditio
       "decoder",
       nn::Sequential(
           nn::ConvTranspose2d(nn::ConvTranspose2dOptions(c, 2 * b, 3).stride(2).padding(1).output_padding(1)),
-          Norm(2 * b), nn::ReLU(),
+          LayerNorm(2 * b), nn::ReLU(),
           nn::ConvTranspose2d(nn::ConvTranspose2dOptions(2 * b, b, 3).stride(2).padding(1).output_padding(1)),
-          Norm(b), nn::ReLU(), nn::ConvTranspose2d(nn::ConvTranspose2dOptions(b, 3, 1)), nn::Tanh()));
+          LayerNorm(b), nn::ReLU(), nn::ConvTranspose2d(nn::ConvTranspose2dOptions(b, 3, 1)), nn::Tanh()));
 }
 
 torch::Tensor GeneratorImpl::forward(const torch::Tensor& place, const torch::Tensor& occlusion,

@@ -41,18 +41,22 @@ struct AppearanceEncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(AppearanceEncoder);
 
-// A residual block whose two convolutions also see a conditioning vector,
-// tiled over the map (how DRIT conditions on the appearance code).
+// A residual block conditioned on a vector: after each normalised 3x3 conv
+// the vector, tiled over the map, is concatenated and mixed in by a 1x1
+// conv (as DRIT's generator does). Injected before the InstanceNorm, a
+// spatially constant input would be subtracted away again.
 struct ConditionedResidualBlockImpl : torch::nn::Module {
   ConditionedResidualBlockImpl(int channels, int condition);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& condition);
-  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, mix1{nullptr}, mix2{nullptr};
   torch::nn::InstanceNorm2d norm1{nullptr}, norm2{nullptr};
 };
 TORCH_MODULE(ConditionedResidualBlock);
 
 // G: [place; occlusion] maps -> fusion conv -> residual blocks conditioned on
 // an MLP of [appearance code; domain one-hot] -> transposed convs -> tanh.
+// The decoder normalises over whole layers (LayerNorm, as DRIT): an
+// InstanceNorm there would erase each image's colour balance.
 // Inputs that a variant does not have are left undefined.
 struct GeneratorImpl : torch::nn::Module {
   GeneratorImpl(const ProcaProfile& profile, bool with_occlusion, int condition_inputs);
