@@ -5,7 +5,13 @@ namespace proca {
 void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--retrieval", o->method, "Descriptor method: " + KnownRetrievalMethods())
       ->capture_default_str()
-      ->check(CLI::IsMember({"tiny", "densevlad"}));
+      ->check(CLI::IsMember({"tiny", "densevlad", "proca"}));
+  cmd->add_option("--model", o->model, "proca: a run folder (or checkpoint) from proca train");
+  cmd->add_option("--descriptor", o->proca_descriptor,
+                  "proca: full (the flattened place code, as the paper) or compact (grid-pooled, PCA-whitened)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"full", "compact"}));
+  cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side")->capture_default_str();
   cmd->add_option("--tiny-width", o->tiny_width, "tiny: thumbnail width")->capture_default_str();
   cmd->add_option("--tiny-height", o->tiny_height, "tiny: thumbnail height")->capture_default_str();
   cmd->add_option("--tiny-patch", o->tiny_patch, "tiny: normalisation patch size")->capture_default_str();
@@ -16,7 +22,7 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
       ->capture_default_str()
       ->delimiter(',');
   cmd->add_option("--words", o->words, "densevlad: vocabulary size")->capture_default_str();
-  cmd->add_option("--pca-dimension", o->pca_dimension, "densevlad: output size after PCA-whitening")
+  cmd->add_option("--pca-dimension", o->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")
       ->capture_default_str();
   cmd->add_option("--whitening-shrinkage", o->whitening_shrinkage,
                   "densevlad: whiten by 1/sqrt(lambda + s*mean lambda)")

@@ -96,9 +96,10 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
     if (d == n) load_bar.Finish();
   };
   cb.iteration = [&](const ProcaIteration& it) {
-    if (!bar) {
-      first = it.iteration - 1;
+    if (!bar) {  // timed from the end of the first iteration, so the rate is not inflated
+      first = it.iteration;
       bar = std::make_unique<ProgressBar>(io.err, "train", "it", io.interactive);
+      return;
     }
     bar->SetSuffix(LossLine(it.losses));
     bar->Update(it.iteration - first, it.total - first);

@@ -10,11 +10,12 @@ add_library(proca_retrieval
   gray_image.cc
   pca_whitening.cc
   place_index.cc
+  proca_descriptor.cc
   retrieval_index.cc
   tiny_descriptor.cc
 )
 target_link_libraries(proca_retrieval
-  PUBLIC proca_mapping
+  PUBLIC proca_mapping proca_learning
   PRIVATE faiss OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Threads::Threads
           opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d
 )

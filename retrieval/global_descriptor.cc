@@ -102,7 +102,7 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, con
 
 }  // namespace
 
-std::string KnownRetrievalMethods() { return "tiny, densevlad"; }
+std::string KnownRetrievalMethods() { return "tiny, densevlad, proca"; }
 
 std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& o,
                                                         const std::vector<std::filesystem::path>& refs,
@@ -116,6 +116,7 @@ std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions&
     return d;
   }
   if (o.method == "densevlad") return TrainDenseVlad(o, refs, out, progress);
+  if (o.method == "proca") return TrainProcaDescriptor(o, refs, out, progress);
   throw InputError("unknown retrieval method '" + o.method + "' (known: " + KnownRetrievalMethods() + ")");
 }
 
@@ -151,6 +152,7 @@ std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::pa
       }
       return MakeDenseVladDescriptor(o, std::move(vocabulary), std::move(pca));
     }
+    if (o.method == "proca") return LoadProcaDescriptor(dir, j);
   } catch (const nlohmann::json::exception& e) {
     throw InputError::InFile(file.string(), std::string("bad field: ") + e.what());
   }

@@ -4,11 +4,15 @@
 //              single-frame matcher): the floor any learned method must beat
 //   densevlad  dense multi-scale RootSIFT (dense_sift.h), VLAD over a k-means vocabulary,
 //              signed square root, intra-normalisation, PCA-whitening
+//   proca      a trained run's place code (retrieval/proca/place_encoder.h):
+//              `full` keeps the flattened code as the paper does; `compact`
+//              average-pools it on a grid, L2-normalises, PCA-whitens
 // Descriptors are L2-normalised, so inner product is cosine similarity.
 // Methods that learn parameters (vocabulary, PCA) learn them from the
 // reference images.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -31,6 +35,10 @@ struct DescriptorOptions {
   int max_training_descriptors = 150000;
   int pca_dimension = 256;          // output size (at most the references' rank)
   double whitening_shrinkage = 0.1; // eigenvalues + this x their mean: tempers whitening learned on few images
+  // proca
+  std::filesystem::path model;      // run folder or checkpoint (proca train)
+  std::string proca_descriptor = "compact";  // full or compact
+  int proca_grid = 4;               // compact: pooling cells per side
   std::uint64_t seed = 1;
   int threads = 2;
 };
@@ -62,7 +70,7 @@ std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions&
 // Reads what Save wrote. Throws InputError for a missing or corrupt file.
 std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::path& dir);
 
-// "tiny, densevlad"
+// "tiny, densevlad, proca"
 std::string KnownRetrievalMethods();
 
 }  // namespace proca

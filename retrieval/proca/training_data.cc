@@ -149,17 +149,30 @@ TrainingSet LoadTrainingSet(const fs::path& dir, const TrainingSetOptions& optio
   return set;
 }
 
+namespace {
+
+RgbImage Square(const cv::Mat& rgb, int size) {
+  cv::Mat resized;
+  cv::resize(rgb, resized, cv::Size(size, size), 0, 0, rgb.cols > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  RgbImage out;
+  out.size = size;
+  out.rgb.assign(resized.data, resized.data + static_cast<std::size_t>(size) * size * 3);
+  return out;
+}
+
+}  // namespace
+
 RgbImage ReadTrainingImage(const fs::path& path, int size) {
   const cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
   if (bgr.empty()) throw InputError(path.string() + ": cannot read image");
-  cv::Mat resized, rgb;
-  cv::resize(bgr, resized, cv::Size(size, size), 0, 0,
-             bgr.cols > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
-  RgbImage out;
-  out.size = size;
-  out.rgb.assign(rgb.data, rgb.data + static_cast<std::size_t>(size) * size * 3);
-  return out;
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return Square(rgb, size);
+}
+
+RgbImage ResizeRgb(const std::uint8_t* rgb, int width, int height, int size) {
+  const cv::Mat m(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb));
+  return Square(m, size);
 }
 
 std::vector<std::vector<RgbImage>> ReadTrainingImages(

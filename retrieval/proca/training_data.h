@@ -52,6 +52,8 @@ struct RgbImage {
 // Reads `path` and resizes it (area filter) to size x size, as the authors'
 // loader does (no aspect ratio kept). Throws InputError naming the file.
 RgbImage ReadTrainingImage(const std::filesystem::path& path, int size);
+// The same resize for an interleaved RGB image in memory.
+RgbImage ResizeRgb(const std::uint8_t* rgb, int width, int height, int size);
 
 // Every image of the set at `size`, per domain. progress(done, total).
 std::vector<std::vector<RgbImage>> ReadTrainingImages(

@@ -1,0 +1,182 @@
+// The PROCA place code as a retrieval descriptor. `full` is the paper's
+// test-time descriptor: the flattened place code (256 x 54 x 54 floats at
+// the paper profile), L2-normalised. `compact` average-pools the code on a
+// grid x grid layout, L2-normalises, PCA-whitens (learned on the
+// references) and L2-normalises again.
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "retrieval/descriptor_methods.h"
+#include "retrieval/proca/place_encoder.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+
+void Normalise(std::vector<float>* v) {
+  double s = 0;
+  for (float x : *v) s += static_cast<double>(x) * x;
+  const float inv = s > 0 ? static_cast<float>(1.0 / std::sqrt(s)) : 0.f;
+  for (float& x : *v) x *= inv;
+}
+
+// Mean of each channel over each of grid x grid cells: C * grid^2 floats.
+std::vector<float> GridPool(const std::vector<float>& code, int channels, int size, int grid) {
+  std::vector<float> out;
+  out.reserve(static_cast<std::size_t>(channels) * grid * grid);
+  for (int gy = 0; gy < grid; ++gy) {
+    const int y0 = gy * size / grid, y1 = (gy + 1) * size / grid;
+    for (int gx = 0; gx < grid; ++gx) {
+      const int x0 = gx * size / grid, x1 = (gx + 1) * size / grid;
+      for (int c = 0; c < channels; ++c) {
+        double s = 0;
+        for (int y = y0; y < y1; ++y) {
+          for (int x = x0; x < x1; ++x) s += code[(static_cast<std::size_t>(c) * size + y) * size + x];
+        }
+        out.push_back(static_cast<float>(s / std::max(1, (y1 - y0) * (x1 - x0))));
+      }
+    }
+  }
+  return out;
+}
+
+std::uint64_t FileFingerprint(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::uint64_t h = kFnv1aOffset;
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h = Fnv1a64(buf.data(), static_cast<std::size_t>(in.gcount()), h);
+  }
+  return h;
+}
+
+class ProcaDescriptor : public GlobalDescriptor {
+ public:
+  ProcaDescriptor(const DescriptorOptions& o, std::shared_ptr<PlaceEncoder> encoder)
+      : o_(o), encoder_(std::move(encoder)) {}
+
+  std::string Method() const override { return "proca"; }
+  int Dimension() const override {
+    if (o_.proca_descriptor == "full") return encoder_->Channels() * encoder_->Size() * encoder_->Size();
+    return pca_.OutputDimension();
+  }
+
+  // Before PCA: the normalised full code or the normalised pooled code.
+  std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images) const {
+    std::vector<std::vector<float>> codes = encoder_->Encode(images);
+    for (std::vector<float>& c : codes) {
+      if (o_.proca_descriptor == "compact") c = GridPool(c, encoder_->Channels(), encoder_->Size(), o_.proca_grid);
+      Normalise(&c);
+    }
+    return codes;
+  }
+  std::vector<float> Finish(std::vector<float> raw) const {
+    return o_.proca_descriptor == "full" ? raw : pca_.Apply(raw);
+  }
+
+  std::vector<float> Encode(const GrayImage& image) const override {
+    // The network sees colour; a grey image is given as three equal channels.
+    std::vector<std::uint8_t> rgb;
+    rgb.reserve(image.pixels.size() * 3);
+    for (std::uint8_t v : image.pixels) rgb.insert(rgb.end(), {v, v, v});
+    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, encoder_->Spec().profile.crop_size);
+    return Finish(Raw({square}).front());
+  }
+  std::vector<float> Encode(const fs::path& image) const override {
+    return Finish(Raw({encoder_->Prepare(image)}).front());
+  }
+
+  void Save(const fs::path& dir) const override {
+    fs::create_directories(dir);
+    const fs::path ckpt = fs::absolute(encoder_->Checkpoint());
+    nlohmann::json j = {{"method", "proca"},
+                        {"descriptor", o_.proca_descriptor},
+                        {"grid", o_.proca_grid},
+                        {"pca_dimension", o_.proca_descriptor == "full" ? 0 : pca_.OutputDimension()},
+                        {"whitening_shrinkage", o_.whitening_shrinkage},
+                        {"checkpoint", ckpt.string()},
+                        {"checkpoint_fingerprint", std::to_string(FileFingerprint(ckpt))},
+                        {"variant", encoder_->Spec().variant},
+                        {"profile", encoder_->Spec().profile.name}};
+    if (o_.proca_descriptor == "compact") {
+      FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
+      WriteFloatMatrix(dir / "pca-mean.f32", mean);
+      WriteFloatMatrix(dir / "pca-projection.f32", pca_.projection);
+    }
+    WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
+  }
+
+  DescriptorOptions o_;
+  std::shared_ptr<PlaceEncoder> encoder_;
+  PcaWhitening pca_;
+};
+
+void CheckProcaOptions(const DescriptorOptions& o) {
+  if (o.proca_descriptor != "full" && o.proca_descriptor != "compact") {
+    throw InputError("--descriptor must be full or compact, got '" + o.proca_descriptor + "'");
+  }
+  if (o.proca_grid < 1) throw InputError("--proca-grid must be at least 1");
+}
+
+}  // namespace
+
+std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& o, const std::vector<fs::path>& refs,
+                                                       std::vector<std::vector<float>>* out,
+                                                       const EncodeProgress& progress) {
+  CheckProcaOptions(o);
+  if (o.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
+  auto d = std::make_unique<ProcaDescriptor>(o, std::shared_ptr<PlaceEncoder>(PlaceEncoder::Load(o.model, o.threads)));
+  if (o.proca_grid > d->encoder_->Size()) {
+    throw InputError("--proca-grid " + std::to_string(o.proca_grid) + " exceeds the place code's " +
+                     std::to_string(d->encoder_->Size()) + " cells per side");
+  }
+  // Batches of images through the network (torch parallelises inside).
+  constexpr std::size_t kBatch = 8;
+  std::vector<std::vector<float>> raw;
+  for (std::size_t i = 0; i < refs.size(); i += kBatch) {
+    std::vector<RgbImage> batch;
+    for (std::size_t k = i; k < std::min(refs.size(), i + kBatch); ++k) batch.push_back(d->encoder_->Prepare(refs[k]));
+    for (std::vector<float>& r : d->Raw(batch)) raw.push_back(std::move(r));
+    if (progress) progress(raw.size(), refs.size());
+  }
+  if (o.proca_descriptor == "compact") d->pca_ = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage);
+  out->clear();
+  for (std::vector<float>& r : raw) out->push_back(d->Finish(std::move(r)));
+  return d;
+}
+
+std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const nlohmann::json& j) {
+  DescriptorOptions o;
+  o.method = "proca";
+  o.proca_descriptor = j.at("descriptor").get<std::string>();
+  o.proca_grid = j.at("grid").get<int>();
+  o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  o.model = j.at("checkpoint").get<std::string>();
+  CheckProcaOptions(o);
+  const fs::path file = dir / "descriptor.json";
+  if (!fs::is_regular_file(o.model)) {
+    throw InputError::InFile(file.string(), "the PROCA checkpoint it was built with is gone: " + o.model.string());
+  }
+  if (std::to_string(FileFingerprint(o.model)) != j.at("checkpoint_fingerprint").get<std::string>()) {
+    throw InputError::InFile(file.string(), "built with another model: " + o.model.string() +
+                                                " has changed since; rebuild the index");
+  }
+  auto d = std::make_unique<ProcaDescriptor>(o, std::shared_ptr<PlaceEncoder>(PlaceEncoder::Load(o.model)));
+  if (o.proca_descriptor == "compact") {
+    d->pca_.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
+    d->pca_.projection = ReadFloatMatrix(dir / "pca-projection.f32");
+    const std::size_t pooled = static_cast<std::size_t>(d->encoder_->Channels()) * o.proca_grid * o.proca_grid;
+    if (d->pca_.projection.cols != pooled || d->pca_.mean.size() != pooled) {
+      throw InputError::InFile(dir.string(), "PCA parameters do not fit the model's pooled code");
+    }
+  }
+  return d;
+}
+
+}  // namespace proca

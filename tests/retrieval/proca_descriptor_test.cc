@@ -1,0 +1,89 @@
+// The PROCA place code as a retrieval descriptor, from a run trained for a
+// few iterations on images the test writes.
+#include <cmath>
+#include <fstream>
+#include <numeric>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "geometry/input_error.h"
+#include "retrieval/global_descriptor.h"
+#include "retrieval/place_index.h"
+#include "retrieval/proca/proca_training.h"
+#include "retrieval/proca/training_fixture.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class ProcaDescriptorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::WriteDomainFolders(dir_ / "data", 6);
+    ProcaTrainOptions t;
+    t.data = dir_ / "data";
+    t.out = dir_ / "run";
+    t.iterations = 3;
+    t.grid_every = 0;
+    TrainProca(t);
+    for (int i = 0; i < 6; ++i) refs_.push_back(dir_ / "data" / (i % 2 ? "winter" : "summer") / ("frame" + std::to_string(i) + ".png"));
+  }
+  DescriptorOptions Options(const std::string& kind) const {
+    DescriptorOptions o;
+    o.method = "proca";
+    o.model = dir_ / "run";
+    o.proca_descriptor = kind;
+    o.proca_grid = 2;
+    return o;
+  }
+  testing::TempDir dir_;
+  std::vector<fs::path> refs_;
+};
+
+TEST_F(ProcaDescriptorTest, FullAndCompactAreDeterministicNormalisedAndFindEachImageFirst) {
+  for (const std::string kind : {"full", "compact"}) {
+    SCOPED_TRACE(kind);
+    std::vector<std::vector<float>> descriptors;
+    const auto d = TrainGlobalDescriptor(Options(kind), refs_, &descriptors);
+    EXPECT_EQ(d->Method(), "proca");
+    // full: 64 channels x 16 x 16 at the cpu profile; compact: PCA of 6 references.
+    EXPECT_EQ(d->Dimension(), kind == "full" ? 64 * 16 * 16 : 5);
+    PlaceIndex index(d->Dimension());
+    for (std::size_t i = 0; i < refs_.size(); ++i) {
+      const std::vector<float>& v = descriptors[i];
+      EXPECT_NEAR(std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0)), 1.0, 1e-5);
+      EXPECT_EQ(d->Encode(refs_[i]), v);
+      index.Add(refs_[i].filename().string(), "", v.data());
+    }
+    for (std::size_t i = 0; i < refs_.size(); ++i) EXPECT_EQ(index.Search(descriptors[i].data(), 1).front().reference, i);
+    d->Save(dir_ / kind);
+    EXPECT_EQ(LoadGlobalDescriptor(dir_ / kind)->Encode(refs_[2]), descriptors[2]);
+  }
+}
+
+TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
+  std::vector<std::vector<float>> out;
+  DescriptorOptions o = Options("compact");
+  TrainGlobalDescriptor(o, refs_, &out)->Save(dir_ / "saved");
+  // Training on changes the checkpoint the descriptor was built with.
+  ProcaTrainOptions t;
+  t.data = dir_ / "data";
+  t.out = dir_ / "run";
+  t.iterations = 4;
+  t.grid_every = 0;
+  t.keep_checkpoints = 1;
+  t.resume = true;
+  TrainProca(t);
+  EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "saved"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("checkpoint it was built with is gone")));
+  o.model.clear();
+  EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs_, &out); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("needs --model")));
+}
+
+}  // namespace
+}  // namespace proca
