@@ -18,6 +18,7 @@
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
+#include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
 #include "retrieval/place_index.h"
@@ -34,6 +35,7 @@ struct RecallOptions {
   std::vector<int> ks = {1, 5, 10, 20};
   double max_distance_m = 5, max_angle_deg = 30;
   int tolerance = 2;
+  std::string frames;  // frame-aligned mode: FIRST:LAST
   bool same_camera = false;
   DescriptorOptions descriptor;
 };
@@ -160,7 +162,10 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
 }
 
 int RunAligned(const RecallOptions& o, const CommandIo& io) {
-  const std::vector<fs::path> refs = ImagesIn(o.reference), queries = ImagesIn(o.queries);
+  // Both folders cut to the same positions: frame k still shows reference k.
+  const FrameRange range = o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames, "--frames");
+  const std::vector<fs::path> refs = range.Apply(ImagesIn(o.reference)), queries = range.Apply(ImagesIn(o.queries));
+  if (refs.empty() || queries.empty()) throw InputError("--frames " + o.frames + " leaves no frames");
   std::vector<std::vector<float>> ref_desc;
   ProgressBar bar(io.err, "recall: references", "images", io.interactive);
   const auto t0 = std::chrono::steady_clock::now();
@@ -225,6 +230,9 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("--same-camera", o->same_camera, "Search only reference images of the query's camera");
   cmd->add_option("--reference", o->reference, "Frame-aligned mode: folder of reference frames");
   cmd->add_option("--queries", o->queries, "Frame-aligned mode: folder of query frames (frame k shows reference k)");
+  cmd->add_option("--frames", o->frames,
+                  "Frame-aligned mode: FIRST:LAST, only these sorted positions of both folders (e.g. the "
+                  "frames held out of proca train --frames)");
   cmd->add_option("--tolerance", o->tolerance, "Frame-aligned mode: positives within this many frames")
       ->capture_default_str();
   cmd->add_option("--ks", o->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');

@@ -8,6 +8,7 @@
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "retrieval/proca/proca_training.h"
 
@@ -57,16 +58,9 @@ void ApplyCliOptions(TrainCliOptions* o) {
     if (!std::isfinite(*w) || *w < 0) throw InputError("--weight " + kv + ": must be finite and >= 0");
   }
   if (!o->frames.empty()) {
-    const std::size_t colon = o->frames.find(':');
-    try {
-      if (colon == std::string::npos) throw std::invalid_argument("");
-      o->train.subset.first = std::stoi(o->frames.substr(0, colon));
-      const std::string last = o->frames.substr(colon + 1);
-      o->train.subset.last = last.empty() ? -1 : std::stoi(last);
-    } catch (const std::exception&) {
-      throw InputError("--frames expects FIRST:LAST (sorted positions in each domain folder), got '" +
-                       o->frames + "'");
-    }
+    const FrameRange r = FrameRange::Parse(o->frames, "--frames");
+    o->train.subset.first = r.first;
+    o->train.subset.last = r.last;
   }
 }
 
