@@ -38,7 +38,7 @@ struct DescriptorOptions {
   // proca
   std::filesystem::path model;      // run folder or checkpoint (proca train)
   std::string proca_descriptor = "compact";  // full or compact
-  int proca_grid = 4;               // compact: pooling cells per side
+  int proca_grid = 16;              // compact: pooling cells per side (16 = the cpu code unpooled)
   std::uint64_t seed = 1;
   int threads = 2;
 };
