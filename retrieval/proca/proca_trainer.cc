@@ -185,7 +185,7 @@ ProcaTrainer::Forward ProcaTrainer::Run(const ProcaBatch& in) {
   return f;
 }
 
-std::map<std::string, Tensor> ProcaTrainer::Losses(const ProcaBatch& batch, const Forward& f) {
+std::map<std::string, Tensor> ProcaTrainer::Losses(const Forward& f) {
   const ProcaParts& parts = spec_.parts;
   auto& n = nets_;
   const ProcaLossWeights& w = weights_;
@@ -240,14 +240,6 @@ std::map<std::string, Tensor> ProcaTrainer::Losses(const ProcaBatch& batch, cons
   Tensor total = torch::zeros({}, f.images.options());
   for (const auto& [name, value] : l) total = total + weight.at(name) * value;
   l["generator_total"] = total;
-  (void)batch;
-  return l;
-}
-
-std::map<std::string, Tensor> ProcaTrainer::GeneratorLosses(const ProcaBatch& batch, Tensor* total) {
-  const Forward f = Run(batch);
-  std::map<std::string, Tensor> l = Losses(batch, f);
-  if (total) *total = l.at("generator_total");
   return l;
 }
 
@@ -295,7 +287,7 @@ std::map<std::string, double> ProcaTrainer::Step(const ProcaBatch& batch) {
   }
 
   generator_opt_->zero_grad();
-  const std::map<std::string, Tensor> g = Losses(batch, f);
+  const std::map<std::string, Tensor> g = Losses(f);
   g.at("generator_total").backward();
   generator_opt_->step();
   for (const auto& [name, value] : g) log[name] = value.item<double>();

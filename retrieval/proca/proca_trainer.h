@@ -44,10 +44,6 @@ class ProcaTrainer {
   // encoders and the generator. Returns every term (unweighted) by name.
   std::map<std::string, double> Step(const ProcaBatch& batch);
 
-  // The encoder/generator terms for a batch, unweighted, with their graph;
-  // `total` is the weighted sum. Nothing is updated (tests use this).
-  std::map<std::string, torch::Tensor> GeneratorLosses(const ProcaBatch& batch, torch::Tensor* total);
-
   const ProcaTranslations& LastTranslations() const { return last_; }
   nets::ProcaNetworks& Networks() { return nets_; }
   const ProcaModelSpec& Spec() const { return spec_; }
@@ -58,7 +54,7 @@ class ProcaTrainer {
  private:
   struct Forward;
   Forward Run(const ProcaBatch& batch);
-  std::map<std::string, torch::Tensor> Losses(const ProcaBatch& batch, const Forward& f);
+  std::map<std::string, torch::Tensor> Losses(const Forward& f);
 
   ProcaModelSpec spec_;
   ProcaLossWeights weights_;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -27,7 +26,7 @@ namespace {
 bool IsImageFile(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".jpg" || ext == ".jpeg" || ext == ".png";
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".ppm" || ext == ".bmp";
 }
 
 // "CMU_urban/trainAO" -> appearance "A", occluded.
@@ -70,7 +69,6 @@ void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSet
   if (!j.is_object() || j.empty()) {
     throw InputError::InFile(labels.string(), "expected an object {\"folder\": [image names]}");
   }
-  std::map<std::string, std::pair<std::string, bool>> order;  // sorted by appearance, then occlusion
   for (const auto& [folder, names] : j.items()) {
     if (!names.is_array()) throw InputError::InFile(labels.string(), "\"" + folder + "\" is not a list of names");
     std::vector<fs::path> paths;

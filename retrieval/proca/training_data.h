@@ -5,7 +5,7 @@
 //                  {"CMU_urban/trainA": [names...], "CMU_urban/trainAO": [...]},
 //                  with the images at DIR/CMU_urban/trainA/NAME. A folder
 //                  "train<X>O" is appearance <X> with occlusion.
-//   domain folders DIR/<domain>/*.{jpg,png} and no label file (Nordland
+//   domain folders DIR/<domain>/*.{jpg,png,ppm,bmp} and no label file (Nordland
 //                  summer/winter): every folder is an appearance without
 //                  occlusion, so the occlusion parts of PROCA stay inactive.
 #pragma once

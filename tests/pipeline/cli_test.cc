@@ -28,12 +28,13 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"train", "demo"};
+constexpr const char* kCommands[] = {"demo"};  // registered, not built yet
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
   EXPECT_EQ(r.code, kExitOk);
   for (const char* c : kCommands) EXPECT_THAT(r.out, HasSubstr(c));
+  EXPECT_THAT(r.out, HasSubstr("train"));
   EXPECT_THAT(r.out, HasSubstr("synth"));
   EXPECT_THAT(r.out, HasSubstr("map"));
   EXPECT_THAT(r.out, HasSubstr("--log-level"));
@@ -187,6 +188,40 @@ TEST(CliTest, MapBadInputIsOneLine) {
   const CliRun gps = Proca({"map", "--gps", "g.txt", "--out", (dir / "m").string()});
   EXPECT_EQ(gps.code, kExitError);
   EXPECT_THAT(gps.err, HasSubstr("--gps needs --images DIR and --intrinsics FILE"));
+}
+
+TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
+  testing::TempDir dir;
+  // Two appearance domains as plain folders, eight tiny frames each.
+  for (const char* domain : {"summer", "winter"}) {
+    for (int i = 0; i < 8; ++i) {
+      const std::string name = std::string("data/") + domain + "/f" + std::to_string(i) + ".ppm";
+      std::string ppm = "P6 40 30 255\n";
+      for (int p = 0; p < 40 * 30; ++p) {
+        ppm += static_cast<char>((p * (i + 3)) % 256);
+        ppm += static_cast<char>(domain[0] == 's' ? 200 : 40);
+        ppm += static_cast<char>((p / 40) * 8);
+      }
+      dir.Write(name, ppm);
+    }
+  }
+  const std::string data = (dir / "data").string(), run = (dir / "run").string();
+  CliRun r = Proca({"train", "--data", data, "--out", run, "--iters", "2", "--report", (dir / "r.json").string()});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("iter-00000002.pt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "r.json"));
+  r = Proca({"train", "--data", data, "--out", run, "--iters", "3", "--resume"});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("iterations 3..3"));
+  r = Proca({"train", "--data", data, "--out", run, "--iters", "4"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("pass --resume"));
+  r = Proca({"train", "--data", (dir / "none").string(), "--out", (dir / "r2").string()});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("proca: error: " + (dir / "none").string() + ": training data folder not found\n"));
+  r = Proca({"train", "--data", data, "--out", (dir / "r3").string(), "--weight", "sharpness=2"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("unknown loss 'sharpness'"));
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
