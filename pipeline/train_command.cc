@@ -151,6 +151,12 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
   cmd->add_option("--frames", o->frames,
                   "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");
+  cmd->add_option("--lr", t.optimiser.lr, "Adam learning rate of the encoders, generator and image discriminators")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--place-lr", t.optimiser.place_discriminator_lr, "Adam learning rate of D_p")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
