@@ -22,26 +22,13 @@ struct TrainCliOptions {
   std::filesystem::path report;
 };
 
-// The loss weights a user can set by name with --weight NAME=VALUE.
+// The loss weight a user sets with --weight NAME=VALUE.
 double* WeightByName(ProcaLossWeights* w, const std::string& name) {
-  const std::pair<const char*, double*> table[] = {
-      {"self_reconstruction", &w->self_reconstruction},
-      {"cross_cycle", &w->cross_cycle},
-      {"geometry", &w->geometry},
-      {"cross_cycle_geometry", &w->cross_cycle_geometry},
-      {"appearance_adversarial", &w->appearance_adversarial},
-      {"occlusion_adversarial", &w->occlusion_adversarial},
-      {"place_adversarial", &w->place_adversarial},
-      {"appearance_regression", &w->appearance_regression},
-      {"place_regression", &w->place_regression},
-      {"kl", &w->kl},
-      {"classification_generator", &w->classification_generator},
-      {"classification_discriminator", &w->classification_discriminator}};
-  for (const auto& [n, p] : table) {
-    if (name == n) return p;
-  }
   std::string known;
-  for (const auto& [n, p] : table) known += (known.empty() ? "" : ", ") + std::string(n);
+  for (const auto& [n, p] : w->Named()) {
+    if (name == n) return p;
+    known += (known.empty() ? "" : ", ") + n;
+  }
   throw InputError("--weight: unknown loss '" + name + "' (known: " + known + ")");
 }
 

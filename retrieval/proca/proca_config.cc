@@ -26,6 +26,28 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
   return p;
 }
 
+std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {
+  return {{"self_reconstruction", &self_reconstruction},
+          {"cross_cycle", &cross_cycle},
+          {"geometry", &geometry},
+          {"cross_cycle_geometry", &cross_cycle_geometry},
+          {"appearance_adversarial", &appearance_adversarial},
+          {"occlusion_adversarial", &occlusion_adversarial},
+          {"place_adversarial", &place_adversarial},
+          {"appearance_regression", &appearance_regression},
+          {"place_regression", &place_regression},
+          {"kl", &kl},
+          {"classification_generator", &classification_generator},
+          {"classification_discriminator", &classification_discriminator}};
+}
+
+std::vector<std::pair<std::string, double>> ProcaLossWeights::Named() const {
+  ProcaLossWeights copy = *this;  // the one list of names lives in the mutable overload
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [name, p] : copy.Named()) out.emplace_back(name, *p);
+  return out;
+}
+
 bool IsProcaVariant(const std::string& v) { return v == "full" || v == "A" || v == "O" || v == "all"; }
 
 ProcaParts ProcaPartsOfVariant(const std::string& variant) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace proca {
@@ -58,6 +59,11 @@ struct ProcaLossWeights {
   double kl = 0.01;
   double classification_generator = 5;      // eq. 14, generator side
   double classification_discriminator = 1;  // eq. 14, discriminator side
+
+  // Every weight by the name its term is logged under, in one place for
+  // the trainer, the run's model.json and `--weight NAME=VALUE`.
+  std::vector<std::pair<std::string, double*>> Named();
+  std::vector<std::pair<std::string, double>> Named() const;
 };
 
 struct ProcaOptimiser {

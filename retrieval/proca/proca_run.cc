@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -120,26 +121,14 @@ void TruncateLossLog(const fs::path& log, int iteration) {
 }
 
 json OptionsJson(const ProcaTrainOptions& o) {
-  const ProcaLossWeights& w = o.weights;
+  const std::vector<std::pair<std::string, double>> weights = o.weights.Named();
   return {{"data", o.data.string()},
           {"iterations", o.iterations},
           {"seed", o.seed},
           {"threads", o.threads},
           {"device", o.device},
           {"subset", {{"first", o.subset.first}, {"last", o.subset.last}}},
-          {"weights",
-           {{"self_reconstruction", w.self_reconstruction},
-            {"cross_cycle", w.cross_cycle},
-            {"geometry", w.geometry},
-            {"cross_cycle_geometry", w.cross_cycle_geometry},
-            {"appearance_adversarial", w.appearance_adversarial},
-            {"occlusion_adversarial", w.occlusion_adversarial},
-            {"place_adversarial", w.place_adversarial},
-            {"appearance_regression", w.appearance_regression},
-            {"place_regression", w.place_regression},
-            {"kl", w.kl},
-            {"classification_generator", w.classification_generator},
-            {"classification_discriminator", w.classification_discriminator}}},
+          {"weights", json(std::map<std::string, double>(weights.begin(), weights.end()))},
           {"optimiser",
            {{"lr", o.optimiser.lr},
             {"betas", {o.optimiser.beta1, o.optimiser.beta2}},

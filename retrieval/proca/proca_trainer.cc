@@ -225,18 +225,8 @@ std::map<std::string, Tensor> ProcaTrainer::Losses(const Forward& f) {
     const Tensor both = halves[0] * halves[1];
     l["cross_cycle_geometry"] = Masked(L1PerSample(f.cycle_rotated, f.rotated), torch::cat({both, both}, 0));
   }
-  const std::map<std::string, double> weight = {
-      {"self_reconstruction", w.self_reconstruction},
-      {"cross_cycle", w.cross_cycle},
-      {"geometry", w.geometry},
-      {"cross_cycle_geometry", w.cross_cycle_geometry},
-      {"appearance_adversarial", w.appearance_adversarial},
-      {"occlusion_adversarial", w.occlusion_adversarial},
-      {"place_adversarial", w.place_adversarial},
-      {"appearance_regression", w.appearance_regression},
-      {"place_regression", w.place_regression},
-      {"kl", w.kl},
-      {"classification_generator", w.classification_generator}};
+  std::map<std::string, double> weight;
+  for (const auto& [name, value] : w.Named()) weight[name] = value;
   Tensor total = torch::zeros({}, f.images.options());
   for (const auto& [name, value] : l) total = total + weight.at(name) * value;
   l["generator_total"] = total;
