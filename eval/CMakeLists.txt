@@ -3,6 +3,7 @@
 # proca_geometry; OpenCV is private (image files only).
 add_library(proca_eval
   accuracy_table.cc
+  figure_images.cc
   benchmark_tables.cc
   camera_list_io.cc
   cmu_conditions.cc

@@ -39,4 +39,19 @@ inline const std::vector<std::string>& FoliageColumns() {
   return k;
 }
 
+// The three tables in the paper's order: a title (also the JSON key proca
+// eval writes), the columns before "All", and the rows in BenchmarkTables.
+struct BenchmarkTableKind {
+  const char* title;
+  const std::vector<std::string>* columns;
+  std::vector<AccuracyRow> BenchmarkTables::*rows;
+};
+inline const std::vector<BenchmarkTableKind>& BenchmarkTableKinds() {
+  static const std::vector<BenchmarkTableKind> k = {
+      {"Table I: by condition", &ConditionColumns(), &BenchmarkTables::by_condition},
+      {"Table II: by area", &AreaColumns(), &BenchmarkTables::by_area},
+      {"Table III: by foliage", &FoliageColumns(), &BenchmarkTables::by_foliage}};
+  return k;
+}
+
 }  // namespace proca

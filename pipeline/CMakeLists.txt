@@ -5,8 +5,11 @@ configure_file(version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 add_library(proca_pipeline
   baseline_command.cc
   cli.cc
+  demo_command.cc
   descriptor_cli.cc
   eval_command.cc
+  figures_command.cc
+  html_report.cc
   index_command.cc
   localize_command.cc
   map_command.cc

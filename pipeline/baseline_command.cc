@@ -10,6 +10,7 @@
 #include "mapping/colmap_registration.h"
 #include "pipeline/commands.h"
 #include "pipeline/query_set.h"
+#include "pipeline/query_subset.h"
 
 namespace proca {
 namespace {
@@ -20,6 +21,7 @@ struct BaselineOptions {
   fs::path map, dataset, queries, query_images, out, work, report;
   int slice = -1;
   std::size_t limit = 0;
+  int query_stride = 1;
   ColmapRegistrationOptions colmap;
 };
 
@@ -36,6 +38,7 @@ int Run(const BaselineOptions& o, const CommandIo& io) {
   } else {
     throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
   }
+  KeepEveryNth(items, o.query_stride);
   if (o.limit > 0 && items.size() > o.limit) items.erase(items.begin() + static_cast<std::ptrdiff_t>(o.limit), items.end());
   std::vector<ColmapQuery> queries;
   for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
@@ -79,6 +82,9 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--work", o->work, "Working folder (default OUT.colmap)");
   cmd->add_option("--report", o->report, "JSON report: registered count, per-step and per-query seconds");
   cmd->add_option("--limit", o->limit, "Only the first N queries");
+  cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
   cmd->add_option("--retrieved-images", o->colmap.retrieved_images, "Reference images matched per query")
       ->capture_default_str();

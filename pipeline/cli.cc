@@ -18,18 +18,6 @@
 namespace proca {
 namespace {
 
-// A command that a later part of the pipeline will provide. Until then it is
-// listed in --help, accepts any arguments, and says plainly that it does not
-// exist yet.
-struct PlannedCommand {
-  const char* name;
-  const char* summary;
-};
-
-constexpr PlannedCommand kPlannedCommands[] = {
-    {"demo", "Run the whole pipeline on the synthetic benchmark"},
-};
-
 const std::map<std::string, spdlog::level::level_enum> kLogLevels = {
     {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug},
     {"info", spdlog::level::info},   {"warn", spdlog::level::warn},
@@ -68,13 +56,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddEvalCommand(app, &action);
   AddBaselineCommand(app, &action);
   AddTrainCommand(app, &action);
-
-  std::string planned_command;
-  for (const PlannedCommand& c : kPlannedCommands) {
-    CLI::App* sub = app.add_subcommand(c.name, std::string(c.summary) + " [not built yet]");
-    sub->allow_extras();
-    sub->callback([&planned_command, name = c.name] { planned_command = name; });
-  }
+  AddFiguresCommand(app, &action);
+  AddDemoCommand(app, &action);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));
   try {
@@ -87,10 +70,6 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
 
   InstallLogger(err, kLogLevels.at(log_level));
   try {
-    if (!planned_command.empty()) {
-      err << "proca " << planned_command << ": not built yet\n";
-      return kExitNotBuilt;
-    }
     if (action) return action({out, err, &err == &std::cerr && ::isatty(STDERR_FILENO) == 1});
     return kExitOk;
   } catch (const InputError& e) {

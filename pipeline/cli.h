@@ -13,7 +13,6 @@ enum ExitCode : int {
   kExitOk = 0,
   kExitError = 1,        // bad input or a failed stage; one line on stderr
   kExitUsage = 2,        // unknown command or option
-  kExitNotBuilt = 3,     // the command is registered but not implemented yet
 };
 
 // args[0] is the program name. Normal output goes to `out`, errors and

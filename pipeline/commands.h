@@ -26,5 +26,7 @@ void AddRecallCommand(CLI::App& app, CommandAction* run);
 void AddEvalCommand(CLI::App& app, CommandAction* run);
 void AddBaselineCommand(CLI::App& app, CommandAction* run);
 void AddTrainCommand(CLI::App& app, CommandAction* run);
+void AddFiguresCommand(CLI::App& app, CommandAction* run);
+void AddDemoCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

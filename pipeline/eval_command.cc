@@ -14,6 +14,9 @@
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/figures.h"
+#include "pipeline/html_report.h"
+#include "pipeline/query_subset.h"
 
 namespace proca {
 namespace {
@@ -23,8 +26,9 @@ namespace fs = std::filesystem;
 struct EvalOptions {
   std::vector<fs::path> poses;
   std::vector<std::string> labels;
-  fs::path dataset, out;
+  fs::path dataset, out, html, figures;
   std::vector<int> slices;
+  int query_stride = 1;
 };
 
 struct TruthEntry {
@@ -43,6 +47,7 @@ const AccuracyRow* Find(const std::vector<AccuracyRow>& rows, const std::string&
 
 int Run(const EvalOptions& o, const CommandIo& io) {
   if (o.poses.empty()) throw InputError("give at least one --poses FILE");
+  if (!o.html.empty() && o.out.empty()) throw InputError("--html needs --out (the page shows OUT.json's tables)");
   if (!o.labels.empty() && o.labels.size() != o.poses.size()) {
     throw InputError("--label must be given once per --poses (" + std::to_string(o.poses.size()) + ")");
   }
@@ -50,7 +55,10 @@ int Run(const EvalOptions& o, const CommandIo& io) {
   std::map<std::string, TruthEntry> truth;
   const std::vector<int> slices = o.slices.empty() ? ds.SliceNumbers() : o.slices;
   for (int s : slices) {
+    // The subset is taken from the test list, as localize takes it.
+    const std::set<std::string> subset = EveryNthName(ds.TestImages(s), o.query_stride);
     for (const NamedPose& p : ds.QueryPoses(s)) {
+      if (!subset.count(p.name)) continue;
       if (!truth.emplace(p.name, TruthEntry{p.pose, s}).second) {
         throw InputError("query " + p.name + " has ground truth in two slices");
       }
@@ -96,13 +104,7 @@ int Run(const EvalOptions& o, const CommandIo& io) {
   csv << "method,table,group,queries,within_0.25m_2deg,within_0.5m_5deg,within_5m_10deg,median_position_m,"
          "median_rotation_deg\n";
   nlohmann::json json_methods = nlohmann::json::array();
-  const struct {
-    const char* title;
-    const std::vector<std::string>* columns;
-    std::vector<AccuracyRow> BenchmarkTables::*rows;
-  } tables[] = {{"Table I: by condition", &ConditionColumns(), &BenchmarkTables::by_condition},
-                {"Table II: by area", &AreaColumns(), &BenchmarkTables::by_area},
-                {"Table III: by foliage", &FoliageColumns(), &BenchmarkTables::by_foliage}};
+  const std::vector<BenchmarkTableKind>& tables = BenchmarkTableKinds();
   md << "Share of queries (%) within (0.25 m, 2°) / (0.5 m, 5°) / (5 m, 10°); " << truth.size()
      << " queries with ground truth, missing poses count as failures.\n";
   for (const auto& t : tables) {
@@ -150,6 +152,19 @@ int Run(const EvalOptions& o, const CommandIo& io) {
                         nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}}.dump(2) + "\n");
     io.err << "eval: wrote " << o.out.string() << ".{md,csv,json}\n";
   }
+  if (!o.html.empty()) {
+    std::vector<HtmlFigure> figures;
+    if (!o.figures.empty()) {
+      const fs::path page_dir = fs::absolute(o.html).parent_path();
+      for (HtmlFigure f : ReadFigureList(o.figures)) {
+        f.file = fs::relative(fs::absolute(o.figures / f.file), page_dir).generic_string();
+        figures.push_back(f);
+      }
+    }
+    WriteHtmlReport(o.html, "proca: localization accuracy", "Scored against " + o.dataset.string() + ".",
+                    o.out.string() + ".json", {}, figures);
+    io.err << "eval: wrote " << o.html.string() << '\n';
+  }
   return 0;
 }
 
@@ -164,7 +179,13 @@ void AddEvalCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout with camera-poses/ ground truth")->required();
   cmd->add_option("--slices", o->slices, "Only these slices (default: every slice with ground truth)")
       ->delimiter(',');
+  cmd->add_option("--query-stride", o->query_stride,
+                  "Score only every Nth query name (sorted) of each slice, as localize --query-stride did")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "Write OUT.md, OUT.csv and OUT.json");
+  cmd->add_option("--html", o->html, "Also write an HTML page of the tables (needs --out)");
+  cmd->add_option("--figures", o->figures, "With --html: a proca figures folder to show on the page");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }
 

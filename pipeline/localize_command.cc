@@ -24,6 +24,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
+#include "pipeline/query_subset.h"
 #include "retrieval/retrieval_index.h"
 
 namespace proca {
@@ -41,6 +42,7 @@ struct LocalizeOptions {
   bool same_camera = false;
   double oracle_max_angle_deg = 60;
   std::size_t limit = 0;
+  int query_stride = 1;
   SiftOptions sift;
   LocalizerOptions localizer;
 };
@@ -120,6 +122,7 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
   } else {
     throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
   }
+  KeepEveryNth(queries, o.query_stride);
   if (o.limit > 0 && queries.size() > o.limit) queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(o.limit), queries.end());
   if (o.retrieval == "oracle") {
     for (const QueryItem& q : queries) {
@@ -155,6 +158,9 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
     ++resumed;
   }
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
+  for (const fs::path& f : {log_path, o.out}) {
+    if (f.has_parent_path()) fs::create_directories(f.parent_path());
+  }
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
@@ -337,6 +343,9 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--log", o->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
   cmd->add_option("--report", o->report, "JSON report: status counts, median stage times, accuracy");
   cmd->add_option("--limit", o->limit, "Only the first N queries");
+  cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")->capture_default_str();
   cmd->add_option("--ransac-px", o->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
       ->capture_default_str();

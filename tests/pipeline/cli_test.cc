@@ -28,15 +28,13 @@ CliRun Proca(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-constexpr const char* kCommands[] = {"demo"};  // registered, not built yet
+constexpr const char* kCommands[] = {"synth", "map", "train", "index", "recall", "localize",
+                                     "eval",  "baseline", "figures", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
   EXPECT_EQ(r.code, kExitOk);
   for (const char* c : kCommands) EXPECT_THAT(r.out, HasSubstr(c));
-  EXPECT_THAT(r.out, HasSubstr("train"));
-  EXPECT_THAT(r.out, HasSubstr("synth"));
-  EXPECT_THAT(r.out, HasSubstr("map"));
   EXPECT_THAT(r.out, HasSubstr("--log-level"));
 }
 
@@ -44,14 +42,6 @@ TEST(CliTest, VersionIsPrinted) {
   const CliRun r = Proca({"--version"});
   EXPECT_EQ(r.code, kExitOk);
   EXPECT_THAT(r.out, HasSubstr(std::string("proca ") + Version()));
-}
-
-TEST(CliTest, CommandsNotBuiltYetSaySoAndFail) {
-  for (const char* c : kCommands) {
-    const CliRun r = Proca({c, "--some-option", "value"});
-    EXPECT_EQ(r.code, kExitNotBuilt) << c;
-    EXPECT_EQ(r.err, std::string("proca ") + c + ": not built yet\n");
-  }
 }
 
 TEST(CliTest, CommandHelpWorks) {
@@ -225,7 +215,9 @@ TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
-  EXPECT_EQ(Proca({"--log-level", "debug", "demo"}).code, kExitNotBuilt);
+  const CliRun r = Proca({"--log-level", "debug", "eval", "--help"});
+  EXPECT_EQ(r.code, kExitOk);
+  EXPECT_THAT(r.out, HasSubstr("--query-stride"));
 }
 
 }  // namespace

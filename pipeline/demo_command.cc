@@ -1,0 +1,369 @@
+// proca demo: the whole pipeline on the embedded synthetic benchmark, as a
+// sequence of ordinary proca commands run in-process — synth, a map per
+// slice, PROCA and its ablations trained, indexes, localization in refine and
+// copy modes, the COLMAP peer, the three tables, figures and index.html.
+// Every stage has an output that its command writes last and atomically; a
+// re-run skips stages whose output exists, and the commands themselves
+// resume inside a stage (map steps, training checkpoints, localize logs).
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/cmu_dataset.h"
+#include "eval/pose_list_io.h"
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "pipeline/cli.h"
+#include "pipeline/commands.h"
+#include "pipeline/figures.h"
+#include "pipeline/html_report.h"
+#include "pipeline/version.h"
+#include "retrieval/proca/proca_training.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct DemoOptions {
+  fs::path out = "proca-demo";
+  std::string preset = "small";
+  int seed = 1;
+  int iters = 1500;           // PROCA and "all"
+  int ablation_iters = 500;   // PROCA-A and PROCA-O
+  double lr = 5e-4, place_lr = 2e-4;
+  int query_stride = 2;
+  std::string colmap_slice = "first";  // first | N | none
+  int colmap_retrieved = 10, colmap_words = 1024;
+  int sequential_overlap = 10;
+  int threads = 2;
+};
+
+struct Variant {
+  const char* id;     // proca train --variant
+  const char* label;  // table row
+};
+constexpr Variant kVariants[] = {{"full", "PROCA"}, {"A", "PROCA-A"}, {"O", "PROCA-O"}, {"all", "PROCA-all"}};
+
+double Seconds(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string Fixed(double v, int digits) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw InputError::InFile(p.string(), "cannot read");
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded()) throw InputError::InFile(p.string(), "is not JSON");
+  return j;
+}
+
+class Demo {
+ public:
+  Demo(const DemoOptions& o, const CommandIo& io) : o_(o), io_(io) {}
+
+  int Run();
+
+ private:
+  // Runs `proca args...` unless `done` exists; records the stage's time.
+  void Stage(const std::string& group, const std::string& name, const fs::path& done, std::vector<std::string> args) {
+    Stage(group, name, done, [&] { return fs::exists(done); }, std::move(args));
+  }
+  void Stage(const std::string& group, const std::string& name, const fs::path& output,
+             const std::function<bool()>& finished, std::vector<std::string> args);
+  void WriteStageLog() const;
+
+  fs::path Dir(const std::string& sub) const { return o_.out / sub; }
+  std::string Str(const fs::path& p) const { return p.string(); }
+
+  const DemoOptions& o_;
+  const CommandIo& io_;
+  json stages_ = json::array();
+  std::map<std::string, double> earlier_seconds_;  // by stage, from an earlier run's demo-stages.json
+  std::map<std::string, double> group_seconds_;
+  int stage_number_ = 0;
+};
+
+void Demo::Stage(const std::string& group, const std::string& name, const fs::path& done,
+                 const std::function<bool()>& finished, std::vector<std::string> args) {
+  ++stage_number_;
+  if (finished()) {
+    // A reused stage keeps the time it took when it ran, so the stage costs
+    // stay those of a whole run (0 when it ran outside the demo).
+    const auto it = earlier_seconds_.find(name);
+    const double earlier = it == earlier_seconds_.end() ? 0.0 : it->second;
+    io_.err << "demo [" << stage_number_ << "] " << name << ": reused (" << done.string() << ")\n";
+    stages_.push_back({{"group", group}, {"stage", name}, {"seconds", earlier}, {"reused", true}});
+    group_seconds_[group] += earlier;
+    return;
+  }
+  io_.err << "demo [" << stage_number_ << "] " << name << "\n";
+  args.insert(args.begin(), "proca");
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = RunCli(args, io_.out, io_.err);
+  const double s = Seconds(t0);
+  if (code != 0) {
+    std::string cmd;
+    for (const std::string& a : args) cmd += (cmd.empty() ? "" : " ") + a;
+    throw InputError("demo: stage '" + name + "' failed (exit " + std::to_string(code) + "): " + cmd +
+                     "; re-running the demo reuses the stages that finished");
+  }
+  if (!finished()) throw std::logic_error("demo: stage '" + name + "' did not write " + done.string());
+  group_seconds_[group] += s;
+  stages_.push_back({{"group", group}, {"stage", name}, {"seconds", s}, {"reused", false}});
+  io_.err << "demo [" << stage_number_ << "] " << name << ": " << Fixed(s, 1) << " s\n";
+  WriteStageLog();
+}
+
+void Demo::WriteStageLog() const {
+  WriteFileAtomically(o_.out / "demo-stages.json", json{{"stages", stages_}}.dump(1) + "\n");
+}
+
+int Demo::Run() {
+  const auto t_all = std::chrono::steady_clock::now();
+  fs::create_directories(o_.out);
+  if (fs::exists(o_.out / "demo-stages.json")) {
+    for (const json& st : ReadJson(o_.out / "demo-stages.json").value("stages", json::array())) {
+      earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
+    }
+  }
+  const std::string threads = std::to_string(o_.threads);
+  const std::string stride = std::to_string(o_.query_stride);
+  spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, ablations {} it, every {} query", o_.preset, o_.seed,
+               o_.out.string(), o_.iters, o_.ablation_iters, o_.query_stride);
+
+  // 1. The benchmark.
+  const fs::path data = Dir("data");
+  const fs::path manifest = data / "synth-manifest.json";
+  Stage("synth", "synth " + o_.preset, manifest,
+        [&] { return fs::exists(manifest) && ReadJson(manifest).value("complete", false); },
+        {"synth", "--preset", o_.preset, "--seed", std::to_string(o_.seed), "--out", Str(data), "--threads", threads});
+  const std::vector<int> slices = CmuDataset::Open(data).SliceNumbers();
+  // Checked before the long stages, not after them.
+  int colmap_slice = -1;
+  if (o_.colmap_slice == "first") {
+    colmap_slice = slices.front();
+  } else if (o_.colmap_slice != "none") {
+    try {
+      std::size_t used = 0;
+      colmap_slice = std::stoi(o_.colmap_slice, &used);
+      if (used != o_.colmap_slice.size()) colmap_slice = -1;
+    } catch (const std::exception&) {
+      colmap_slice = -1;
+    }
+    if (std::find(slices.begin(), slices.end(), colmap_slice) == slices.end()) {
+      throw InputError("--colmap-slice " + o_.colmap_slice + ": the " + o_.preset + " preset has no such slice");
+    }
+  }
+
+  // 2. A reference map per slice.
+  for (int s : slices) {
+    const fs::path map = Dir("maps") / ("slice" + std::to_string(s));
+    Stage("maps", "map slice " + std::to_string(s), map / "report.json",
+          {"map", "--dataset", Str(data), "--slice", std::to_string(s), "--out", Str(map), "--threads", threads,
+           "--sequential-overlap", std::to_string(o_.sequential_overlap)});
+  }
+
+  // 3. PROCA and its ablations.
+  for (const Variant& v : kVariants) {
+    const bool ablation = std::string(v.id) == "A" || std::string(v.id) == "O";
+    const int iters = ablation ? o_.ablation_iters : o_.iters;
+    const fs::path run = Dir("runs") / v.id;
+    const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
+    if (fs::exists(report) && ReadJson(report).value("last_iteration", -1) != iters) fs::remove(report);
+    std::vector<std::string> args = {"train",   "--data",     Str(data / "training"),   "--out",
+                                     Str(run),  "--variant",  v.id,                     "--iters",
+                                     std::to_string(iters),   "--lr",                   Fixed(o_.lr, 6),
+                                     "--place-lr", Fixed(o_.place_lr, 6), "--threads", threads,
+                                     "--seed",  std::to_string(o_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
+                                     "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
+    if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
+    Stage("training", std::string("train ") + v.label + " (" + std::to_string(iters) + " it)", report, args);
+  }
+
+  // 4. Indexes: each run's compact place codes, and DenseVLAD.
+  struct Method {
+    std::string id, label;
+    std::vector<std::string> index_args;
+  };
+  std::vector<Method> methods;
+  for (const Variant& v : kVariants) {
+    methods.push_back({std::string("proca-") + v.id, v.label,
+                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}});
+  }
+  methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}});
+  for (const Method& m : methods) {
+    for (int s : slices) {
+      const fs::path idx = Dir("indexes") / (m.id + "-slice" + std::to_string(s));
+      std::vector<std::string> args = {"index", "--map", Str(Dir("maps") / ("slice" + std::to_string(s))), "--out",
+                                       Str(idx)};
+      args.insert(args.end(), m.index_args.begin(), m.index_args.end());
+      Stage("indexes", "index " + m.label + " slice " + std::to_string(s), idx / "manifest.json", args);
+    }
+  }
+
+  // 5. Localization, refine and copy, per method and slice; then one
+  // submission per method and mode over all slices.
+  const char* kModes[] = {"refine", "copy"};
+  std::vector<std::string> eval_args = {"eval", "--dataset", Str(data), "--query-stride", stride};
+  std::vector<std::vector<std::string>> time_rows;
+  for (const Method& m : methods) {
+    for (const char* mode : kModes) {
+      std::vector<NamedPose> all;
+      std::vector<double> medians;
+      for (int s : slices) {
+        const std::string sn = std::to_string(s);
+        const fs::path poses = Dir("poses") / (m.id + "-" + mode + "-slice" + sn + ".txt");
+        const fs::path report = Dir("poses") / (m.id + "-" + mode + "-slice" + sn + ".json");
+        Stage("localize", "localize " + m.label + " " + mode + " slice " + sn, report,
+              {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
+               "--retrieval", "index", "--index", Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", mode,
+               "--query-stride", stride, "--threads", threads, "--out", Str(poses), "--report", Str(report)});
+        const std::vector<NamedPose> p = ReadSubmission(poses);
+        all.insert(all.end(), p.begin(), p.end());
+        medians.push_back(ReadJson(report)["median_seconds"].value("total", 0.0));
+      }
+      const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
+      WriteSubmission(merged, all);
+      const std::string label = m.label + (std::string(mode) == "refine" ? " + refine" : ", copy");
+      eval_args.insert(eval_args.end(), {"--poses", Str(merged), "--label", label});
+      std::string per_slice;
+      for (double t : medians) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(1000 * t, 0);
+      time_rows.push_back({label, per_slice});
+    }
+  }
+
+  // 6. The COLMAP peer on one slice (its vocabulary tree is a per-map cost
+  // of minutes; see the README), scored beside proca on the same queries.
+  const fs::path report_dir = Dir("report");
+  fs::create_directories(report_dir);
+  std::vector<HtmlSection> sections;
+  json colmap_report;
+  if (colmap_slice >= 0) {
+    const std::string sn = std::to_string(colmap_slice);
+    const fs::path poses = Dir("colmap") / ("slice" + sn + ".txt");
+    const fs::path report = Dir("colmap") / ("slice" + sn + ".json");
+    Stage("colmap", "COLMAP peer slice " + sn, report,
+          {"baseline", "colmap", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
+           "--query-stride", stride, "--retrieved-images", std::to_string(o_.colmap_retrieved), "--visual-words",
+           std::to_string(o_.colmap_words), "--threads", threads, "--out", Str(poses), "--report", Str(report)});
+    colmap_report = ReadJson(report);
+    Stage("report", "eval COLMAP peer beside proca, slice " + sn, report_dir / "colmap-tables.json",
+          {"eval", "--dataset", Str(data), "--slices", sn, "--query-stride", stride, "--poses", Str(poses), "--label",
+           "COLMAP (vocab tree + image_registrator)", "--poses",
+           Str(Dir("poses") / ("proca-full-refine-slice" + sn + ".txt")), "--label", "PROCA + refine", "--poses",
+           Str(Dir("poses") / ("densevlad-refine-slice" + sn + ".txt")), "--label", "DenseVLAD + refine", "--out",
+           Str(report_dir / "colmap-tables")});
+    time_rows.push_back({"COLMAP peer (slice " + sn + ")",
+                         Fixed(1000 * colmap_report.value("seconds_per_query", 0.0), 0) + " (+ " +
+                             Fixed(colmap_report.value("vocabulary_seconds", 0.0), 0) + " s tree)"});
+    sections.push_back({"The COLMAP peer, slice " + sn,
+                        "<p>" + std::to_string(colmap_report.value("registered", 0)) + " of " +
+                            std::to_string(colmap_report.value("queries", 0)) +
+                            " queries registered. Same queries, proca's rows from the runs above.</p>\n" +
+                            EvalTablesHtml(report_dir / "colmap-tables.json")});
+  }
+
+  // 7. The tables (always recomputed: they are cheap and follow the poses).
+  eval_args.insert(eval_args.end(), {"--out", Str(report_dir / "tables")});
+  eval_args.insert(eval_args.begin(), "proca");
+  io_.err << "demo: the paper's three tables\n";
+  if (RunCli(eval_args, io_.out, io_.err) != 0) throw InputError("demo: eval failed");
+
+  // 8. Figures and the page.
+  FiguresOptions fo;
+  fo.dataset = data;
+  fo.slice = slices.front();
+  fo.model = Dir("runs") / "full";
+  fo.model_all = Dir("runs") / "all";
+  fo.log = Dir("poses") / ("proca-full-copy-slice" + std::to_string(slices.front()) + ".txt.jsonl");
+  fo.out = report_dir;
+  fo.threads = o_.threads;
+  const FiguresResult figures = WriteFigures(fo);
+
+  std::vector<std::vector<std::string>> stage_rows;
+  double total = 0;
+  for (const auto& [g, s] : group_seconds_) {
+    stage_rows.push_back({g, Fixed(s / 60, 1)});
+    total += s;
+  }
+  stage_rows.push_back({"all stages", Fixed(total / 60, 1)});
+  stage_rows.push_back({"this invocation", Fixed(Seconds(t_all) / 60, 1)});
+  sections.push_back({"Time per query", "<p>Median milliseconds per query, per slice (" +
+                                            [&] {
+                                              std::string s;
+                                              for (int n : slices) s += (s.empty() ? "" : ", ") + std::to_string(n);
+                                              return s;
+                                            }() +
+                                            ").</p>\n" + HtmlTable({"method", "ms per query"}, time_rows)});
+  sections.push_back({"Stage costs", "<p>Minutes per stage group, as measured when each stage ran (a re-run reuses finished stages and keeps their times).</p>\n" +
+                                         HtmlTable({"stage", "minutes"}, stage_rows)});
+  const std::string intro = "The synthetic benchmark's " + o_.preset + " preset (seed " + std::to_string(o_.seed) +
+                            "), every " + std::to_string(o_.query_stride) +
+                            " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) +
+                            " iterations, PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) +
+                            ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
+                            "the top-1 reference pose (the paper's protocol).";
+  WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections,
+                  figures.figures);
+  WriteStageLog();
+
+  // The summary on stdout.
+  io_.out << "\nTime per query (median ms, per slice):\n";
+  for (const auto& r : time_rows) io_.out << "  " << r[0] << ": " << r[1] << '\n';
+  io_.out << "Stage costs (minutes):\n";
+  for (const auto& r : stage_rows) io_.out << "  " << r[0] << ": " << r[1] << '\n';
+  io_.out << "Similarity diagonal top-1: " << figures.diagonal_top1 << '\n';
+  io_.out << "Report: " << (report_dir / "index.html").string() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+void AddDemoCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<DemoOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "Run the whole pipeline on the synthetic benchmark: tables, timings, figures and index.html");
+  cmd->add_option("--out", o->out, "Demo folder (a re-run reuses its finished stages)")->capture_default_str();
+  cmd->add_option("--preset", o->preset, "Synthetic preset")
+      ->check(CLI::IsMember({"tiny", "small", "full"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the world and the training")->capture_default_str();
+  cmd->add_option("--iters", o->iters, "Training iterations of PROCA and PROCA-all")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--ablation-iters", o->ablation_iters, "Training iterations of PROCA-A and PROCA-O")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--lr", o->lr, "Training learning rate")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--place-lr", o->place_lr, "Training learning rate of D_p")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--query-stride", o->query_stride, "Localize and score every Nth query of each slice")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--colmap-slice", o->colmap_slice, "Slice for the COLMAP peer: first, a number, or none")
+      ->capture_default_str();
+  cmd->add_option("--colmap-retrieved", o->colmap_retrieved, "COLMAP peer: reference images matched per query")
+      ->capture_default_str();
+  cmd->add_option("--colmap-words", o->colmap_words, "COLMAP peer: vocabulary tree size")->capture_default_str();
+  cmd->add_option("--sequential-overlap", o->sequential_overlap, "Maps: COLMAP sequential matching overlap")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads of every stage")->capture_default_str();
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Demo(*o, io).Run(); }; });
+}
+
+}  // namespace proca

@@ -1,0 +1,247 @@
+// proca figures: the report's PNGs for a trained run on a CMU-layout slice —
+// similarity matrices of place, appearance and occlusion codes (and of the
+// "all" run's codes) over a sequence of places, query / retrieved pairs from
+// a localize log, and the run's translation grids. figures.json lists them
+// with captions for `proca eval --html`.
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "eval/benchmark_tables.h"
+#include "eval/cmu_conditions.h"
+#include "eval/cmu_dataset.h"
+#include "eval/figure_images.h"
+#include "eval/text_io.h"
+#include "geometry/input_error.h"
+#include "geometry/pose_error.h"
+#include "pipeline/commands.h"
+#include "pipeline/figures.h"
+#include "retrieval/proca/place_encoder.h"
+#include "retrieval/proca/proca_training.h"
+
+namespace proca {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Place {
+  std::string query, reference;  // image names
+  fs::path query_image, reference_image;
+};
+
+// `count` queries of one condition and camera spread along the slice, each
+// with the reference image of the same camera nearest to its true position.
+std::vector<Place> PlaceSequence(const CmuDataset& ds, int slice, const std::string& condition,
+                                 const std::string& camera, int count) {
+  std::vector<NamedPose> refs;
+  for (const NamedPose& r : ds.DatabasePoses(slice)) {
+    if (CameraIdOfImage(r.name) == camera) refs.push_back(r);
+  }
+  std::vector<NamedPose> queries;
+  for (const NamedPose& q : ds.QueryPoses(slice)) {
+    const std::optional<Condition> c = ConditionOfImage(q.name);
+    if (c && c->WeatherColumn() == condition && CameraIdOfImage(q.name) == camera) queries.push_back(q);
+  }
+  if (refs.empty() || queries.empty()) {
+    throw InputError("figures: slice " + std::to_string(slice) + " has no " + condition + " queries of camera " +
+                     camera + " with ground truth, or no reference images of it");
+  }
+  std::sort(queries.begin(), queries.end(), [](const NamedPose& a, const NamedPose& b) { return a.name < b.name; });
+  const CmuSlice& s = ds.Slice(slice);
+  std::vector<Place> out;
+  const std::size_t n = std::min<std::size_t>(static_cast<std::size_t>(count), queries.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const NamedPose& q = queries[i * queries.size() / n];
+    const auto nearest = std::min_element(refs.begin(), refs.end(), [&](const NamedPose& a, const NamedPose& b) {
+      return (a.pose.Center() - q.pose.Center()).norm() < (b.pose.Center() - q.pose.Center()).norm();
+    });
+    out.push_back({q.name, nearest->name, s.QueryDir() / q.name, s.DatabaseDir() / nearest->name});
+  }
+  return out;
+}
+
+int AppearanceIndex(const ProcaModelSpec& spec, char domain) {
+  const auto it = std::find(spec.appearances.begin(), spec.appearances.end(), std::string(1, domain));
+  return it == spec.appearances.end() ? -1 : static_cast<int>(it - spec.appearances.begin());
+}
+
+std::string Percent(double v) { return std::to_string(static_cast<int>(100 * v + 0.5)) + " %"; }
+
+}  // namespace
+
+FiguresResult WriteFigures(const FiguresOptions& o) {
+  if (o.model.empty()) throw InputError("figures: give --model RUN");
+  const CmuDataset ds = CmuDataset::Open(o.dataset);
+  const int slice = o.slice >= 0 ? o.slice : ds.SliceNumbers().front();
+  fs::create_directories(o.out);
+  FiguresResult result;
+
+  // Similarity matrices over a sequence of places.
+  const std::vector<Place> places = PlaceSequence(ds, slice, o.condition, o.camera, o.places);
+  std::vector<fs::path> qpaths, rpaths;
+  for (const Place& p : places) {
+    qpaths.push_back(p.query_image);
+    rpaths.push_back(p.reference_image);
+  }
+  const char query_domain = ConditionOfImage(places.front().query)->domain;
+  std::vector<SimilarityPanel> panels;
+  auto encode = [&](const PlaceEncoder& enc, const std::string& title, const std::string& kind) {
+    std::vector<RgbImage> qi, ri;
+    for (const fs::path& p : qpaths) qi.push_back(enc.Prepare(p));
+    for (const fs::path& p : rpaths) ri.push_back(enc.Prepare(p));
+    SimilarityPanel panel{title, {}, {}};
+    if (kind == "place") {
+      panel.rows = enc.Encode(qi);
+      panel.columns = enc.Encode(ri);
+    } else if (kind == "appearance") {
+      const int qd = AppearanceIndex(enc.Spec(), query_domain), rd = AppearanceIndex(enc.Spec(), 'A');
+      if (qd < 0 || rd < 0) return;  // a run trained on other domains
+      panel.rows = enc.EncodeAppearance(qi, qd);
+      panel.columns = enc.EncodeAppearance(ri, rd);
+    } else {
+      panel.rows = enc.EncodeOcclusion(qi);
+      panel.columns = enc.EncodeOcclusion(ri);
+    }
+    if (panel.rows.empty() || panel.rows.front().empty()) return;  // the variant has no such encoder
+    panels.push_back(std::move(panel));
+  };
+  if (!o.model_all.empty()) encode(*PlaceEncoder::Load(o.model_all, o.threads), "(a) all codes (no disentangling)", "place");
+  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(o.model, o.threads);
+  encode(*enc, "(b) appearance codes", "appearance");
+  encode(*enc, "(c) occlusion codes", "occlusion");
+  encode(*enc, "(d) place codes", "place");
+  WriteSimilarityFigure(panels, o.out / "similarity.png");
+  std::string caption = "Similarity matrices: " + std::to_string(places.size()) + " " + o.condition +
+                        " queries of camera " + o.camera + " along slice " + std::to_string(slice) +
+                        " (rows) against the nearest reference image (columns); the ideal is a bright diagonal. "
+                        "Row's best column on the diagonal:";
+  json diag;
+  for (const SimilarityPanel& p : panels) {
+    const double d = DiagonalTop1(p);
+    caption += " " + p.title.substr(4) + " " + Percent(d) + ";";
+    diag[p.title] = d;
+  }
+  result.figures.push_back({"similarity.png", caption});
+  result.diagonal_top1 = diag.dump();
+
+  // Query / retrieved pairs, one per condition, from a localize log.
+  if (!o.log.empty()) {
+    std::map<std::string, Pose> truth;
+    for (const NamedPose& p : ds.QueryPoses(slice)) truth.emplace(p.name, p.pose);
+    std::map<std::string, Pose> refs;
+    for (const NamedPose& p : ds.DatabasePoses(slice)) refs.emplace(p.name, p.pose);
+    std::ifstream in(o.log);
+    if (!in) throw InputError::InFile(o.log.string(), "cannot read the localize log");
+    std::map<std::string, ImagePairExample> by_condition;
+    std::size_t line_number = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_number;
+      const json j = json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.contains("name")) {
+        throw InputError::AtLine(o.log.string(), line_number, "not a localize log line");
+      }
+      const std::string name = j["name"].get<std::string>();
+      const std::optional<Condition> c = ConditionOfImage(name);
+      if (!c || by_condition.count(c->WeatherColumn()) || !truth.count(name)) continue;
+      if (!j.contains("candidates") || j["candidates"].empty()) continue;
+      const std::string top = j["candidates"][0].get<std::string>();
+      if (!refs.count(top)) continue;
+      const PoseError e = ComputePoseError(refs.at(top), truth.at(name));
+      const bool correct = e.position_m <= 5 && e.rotation_deg <= 30;
+      char cap[160];
+      std::snprintf(cap, sizeof cap, "%s: top-1 %.1f m, %.0f deg away\n%s", c->WeatherColumn().c_str(), e.position_m,
+                    e.rotation_deg, name.c_str());
+      by_condition[c->WeatherColumn()] = {ds.Slice(slice).QueryDir() / name, ds.Slice(slice).DatabaseDir() / top,
+                                          cap, correct};
+    }
+    std::vector<ImagePairExample> pairs;
+    for (const std::string& col : ConditionColumns()) {
+      if (by_condition.count(col)) pairs.push_back(by_condition.at(col));
+    }
+    if (!pairs.empty()) {
+      WritePairFigure(pairs, o.out / "pairs.png");
+      result.figures.push_back({"pairs.png", "Query (left) and its top-1 retrieved reference image (right), one per "
+                                             "condition, from " + o.log.filename().string() +
+                                             "; green: within 5 m and 30 deg of the query, red: not."});
+    }
+  }
+
+  // PROCA translations: the run's newest training grids.
+  std::vector<fs::path> grids;
+  const fs::path grid_dir = (fs::is_directory(o.model) ? o.model : o.model.parent_path().parent_path()) / "grids";
+  if (fs::is_directory(grid_dir)) {
+    for (const auto& e : fs::directory_iterator(grid_dir)) {
+      const std::string n = e.path().filename().string();
+      if (e.path().extension() == ".png" && n.find(".partial") == std::string::npos) grids.push_back(e.path());
+    }
+  }
+  // iter-N names sort by iteration when N has the same width; sort by number.
+  auto iteration = [](const fs::path& p) {
+    const std::string s = p.stem().string();
+    const auto dash = s.rfind('-');
+    return dash == std::string::npos ? 0L : std::atol(s.c_str() + dash + 1);
+  };
+  std::sort(grids.begin(), grids.end(), [&](const fs::path& a, const fs::path& b) { return iteration(a) < iteration(b); });
+  if (grids.size() > 4) grids.erase(grids.begin(), grids.end() - 4);
+  if (!grids.empty()) {
+    WriteCaptionedStrips(grids,
+                         {"x", "y", "y in x's domain", "x in y's domain", "x cycle", "y cycle", "x self", "y self",
+                          "x->y rot. back"},
+                         o.out / "translations.png");
+    result.figures.push_back({"translations.png", "PROCA translations during training (newest " +
+                                                      std::to_string(grids.size()) + " grids of the run, iterations " +
+                                                      std::to_string(iteration(grids.front())) + " to " +
+                                                      std::to_string(iteration(grids.back())) + ")."});
+  }
+
+  json list = json::array();
+  for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});
+  WriteFileAtomically(o.out / "figures.json",
+                      json{{"figures", list}, {"similarity_diagonal_top1", diag}}.dump(2) + "\n");
+  return result;
+}
+
+std::vector<HtmlFigure> ReadFigureList(const fs::path& dir) {
+  const fs::path file = dir / "figures.json";
+  std::ifstream in(file);
+  if (!in) throw InputError::InFile(file.string(), "cannot read the figure list (run proca figures)");
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("figures")) throw InputError::InFile(file.string(), "is not a figure list");
+  std::vector<HtmlFigure> out;
+  for (const json& f : j["figures"]) out.push_back({f.value("file", ""), f.value("caption", "")});
+  return out;
+}
+
+void AddFiguresCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<FiguresOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "figures", "Report figures: code similarity matrices, query/retrieved pairs, PROCA translations");
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout with ground truth")->required();
+  cmd->add_option("--slice", o->slice, "Slice (default: the first)");
+  cmd->add_option("--model", o->model, "PROCA run (or checkpoint): appearance, occlusion and place codes")->required();
+  cmd->add_option("--model-all", o->model_all, "The \"all\" variant's run: its codes as panel (a)");
+  cmd->add_option("--condition", o->condition, "Query condition of the sequence (Table I column)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"}));
+  cmd->add_option("--camera", o->camera, "Camera of the sequence")->capture_default_str();
+  cmd->add_option("--places", o->places, "Places in the sequence")->capture_default_str()->check(CLI::Range(2, 200));
+  cmd->add_option("--log", o->log, "A proca localize JSONL log: one query / top-1 pair per condition");
+  cmd->add_option("--threads", o->threads, "Encoding threads")->capture_default_str();
+  cmd->add_option("--out", o->out, "Folder for the PNGs and figures.json")->required();
+  cmd->callback([run, o] {
+    *run = [o](const CommandIo& io) {
+      const FiguresResult r = WriteFigures(*o);
+      for (const HtmlFigure& f : r.figures) io.out << (o->out / f.file).string() << '\n';
+      spdlog::info("figures: similarity diagonal top-1 {}", r.diagonal_top1);
+      return 0;
+    };
+  });
+}
+
+}  // namespace proca

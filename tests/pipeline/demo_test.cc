@@ -1,0 +1,95 @@
+// The end-to-end test: `proca demo` on the tiny preset — synth, maps,
+// a short training of PROCA and its ablations, indexes, localization in
+// both modes, the COLMAP peer, the tables, figures and index.html — then a
+// re-run that must reuse every stage.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "pipeline/cli.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+int Proca(std::vector<std::string> args, std::string* out, std::string* err) {
+  args.insert(args.begin(), "proca");
+  std::ostringstream o, e;
+  const int code = RunCli(args, o, e);
+  *out = o.str();
+  *err = e.str();
+  return code;
+}
+
+// Share within (0.5 m, 5°) of `method` in the Table I column `group`.
+double Medium(const json& tables, const std::string& method, const std::string& group) {
+  for (const json& m : tables["methods"]) {
+    if (m["method"] != method) continue;
+    for (const json& g : m["tables"]["Table I: by condition"]) {
+      if (g["group"] == group) return g["within"][1].get<double>();
+    }
+  }
+  ADD_FAILURE() << "no row " << method << " / " << group;
+  return -1;
+}
+
+TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
+  testing::TempDir dir;
+  const fs::path demo = dir / "demo";
+  const std::vector<std::string> args = {"demo",           "--preset",       "tiny", "--out", demo.string(),
+                                         "--iters",        "40",             "--ablation-iters", "20",
+                                         "--query-stride", "1",              "--colmap-words", "256"};
+  std::string out, err;
+  ASSERT_EQ(Proca(args, &out, &err), 0) << err;
+  EXPECT_THAT(out, HasSubstr("### Table I: by condition"));
+  EXPECT_THAT(out, HasSubstr("Report: " + (demo / "report" / "index.html").string()));
+
+  std::ifstream in(demo / "report" / "tables.json");
+  const json tables = json::parse(in);
+  ASSERT_EQ(tables["methods"].size(), 10u);  // 4 PROCA variants and DenseVLAD, refine and copy
+  EXPECT_EQ(tables["queries"], 120);
+  // The fine stage must earn its keep where appearance matches the map.
+  for (const char* m : {"PROCA", "DenseVLAD"}) {
+    EXPECT_GT(Medium(tables, std::string(m) + " + refine", "Sunny"), Medium(tables, std::string(m) + ", copy", "Sunny"))
+        << m;
+  }
+  std::ifstream peer_in(demo / "report" / "colmap-tables.json");
+  const json peer = json::parse(peer_in);
+  ASSERT_EQ(peer["methods"].size(), 3u);
+  EXPECT_EQ(peer["methods"][0]["method"], "COLMAP (vocab tree + image_registrator)");
+  EXPECT_GT(peer["methods"][0]["submitted"].get<int>(), 0);
+
+  std::ifstream page_in(demo / "report" / "index.html");
+  std::stringstream page;
+  page << page_in.rdbuf();
+  for (const char* s : {"Table I: by condition", "Table III: by foliage", "The COLMAP peer", "Time per query",
+                        "similarity.png", "pairs.png", "translations.png"}) {
+    EXPECT_THAT(page.str(), HasSubstr(s));
+  }
+  for (const char* f : {"similarity.png", "pairs.png", "translations.png"}) {
+    EXPECT_GT(fs::file_size(demo / "report" / f), 1000u) << f;
+  }
+
+  // A re-run reuses everything and reports the same tables.
+  std::string out2, err2;
+  ASSERT_EQ(Proca(args, &out2, &err2), 0) << err2;
+  EXPECT_THAT(err2, ::testing::Not(HasSubstr("proca: error")));
+  EXPECT_THAT(err2, ::testing::Not(::testing::ContainsRegex("demo \\[[0-9]+\\] [^\n]*: [0-9.]+ s\n")));
+  std::ifstream in2(demo / "report" / "tables.json");
+  EXPECT_EQ(json::parse(in2), tables);
+
+  // Bad options fail with one line.
+  EXPECT_EQ(Proca({"demo", "--out", demo.string(), "--preset", "tiny", "--colmap-slice", "7"}, &out, &err), 1);
+  EXPECT_THAT(err, HasSubstr("--colmap-slice 7: the tiny preset has no such slice"));
+}
+
+}  // namespace
+}  // namespace proca
