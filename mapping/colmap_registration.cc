@@ -40,7 +40,7 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
   step("vocabulary_tree", [&] {
     RunColmap("vocab_tree_builder",
               {"--database_path", map_db.string(), "--vocab_tree_path", tree.string(), "--num_visual_words",
-               std::to_string(o.visual_words)},
+               std::to_string(o.visual_words), "--max_num_images", std::to_string(o.vocabulary_images)},
               logs / "vocabulary_tree.log");
   });
   result.vocabulary_seconds = result.step_seconds.back().second;

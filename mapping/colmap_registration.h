@@ -24,6 +24,7 @@ struct ColmapQuery {
 struct ColmapRegistrationOptions {
   std::filesystem::path work;  // created; holds the database copy, the tree, the registered model
   int visual_words = 4096;     // of the tree built from the map's descriptors
+  int vocabulary_images = -1;  // the tree's k-means sees this many reference images (-1: all)
   int retrieved_images = 20;   // reference images matched per query
   int threads = 2;
 };

@@ -86,6 +86,9 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
+  cmd->add_option("--vocabulary-images", o->colmap.vocabulary_images,
+                  "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")
+      ->capture_default_str();
   cmd->add_option("--retrieved-images", o->colmap.retrieved_images, "Reference images matched per query")
       ->capture_default_str();
   cmd->add_option("--threads", o->colmap.threads, "COLMAP threads")->capture_default_str();

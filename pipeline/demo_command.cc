@@ -5,6 +5,7 @@
 // Every stage has an output that its command writes last and atomically; a
 // re-run skips stages whose output exists, and the commands themselves
 // resume inside a stage (map steps, training checkpoints, localize logs).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -20,6 +22,8 @@
 #include "eval/pose_list_io.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
+#include "mapping/map_builder.h"
+#include "mapping/map_store.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
 #include "pipeline/figures.h"
@@ -42,7 +46,7 @@ struct DemoOptions {
   double lr = 5e-4, place_lr = 2e-4;
   int query_stride = 2;
   std::string colmap_slice = "first";  // first | N | none
-  int colmap_retrieved = 10, colmap_words = 1024;
+  int colmap_retrieved = 10, colmap_words = 1024, colmap_vocabulary_images = 100;
   int sequential_overlap = 10;
   int threads = 2;
 };
@@ -71,6 +75,26 @@ json ReadJson(const fs::path& p) {
   return j;
 }
 
+// The top-1 candidate's pose for every query of a localize log.
+std::vector<NamedPose> TopOnePoses(const fs::path& log, const ReferenceMap& map) {
+  std::map<std::string, const MapImage*> by_name;
+  for (const MapImage& im : map.images) by_name.emplace(im.name, &im);
+  std::ifstream in(log);
+  if (!in) throw InputError::InFile(log.string(), "cannot read the localize log");
+  std::vector<NamedPose> out;
+  std::size_t line_number = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.contains("name")) throw InputError::AtLine(log.string(), line_number, "not a localize log line");
+    if (!j.contains("candidates") || j["candidates"].empty()) continue;
+    const auto it = by_name.find(j["candidates"][0].get<std::string>());
+    if (it == by_name.end()) throw InputError::AtLine(log.string(), line_number, "candidate not in the map");
+    out.push_back({j["name"].get<std::string>(), it->second->pose});
+  }
+  return out;
+}
+
 class Demo {
  public:
   Demo(const DemoOptions& o, const CommandIo& io) : o_(o), io_(io) {}
@@ -85,6 +109,9 @@ class Demo {
   void Stage(const std::string& group, const std::string& name, const fs::path& output,
              const std::function<bool()>& finished, std::vector<std::string> args);
   void WriteStageLog() const;
+  // Reused stages are only valid for the options they ran with: a demo
+  // folder keeps them in demo-options.json and refuses other ones.
+  void CheckOptionsOfEarlierRun() const;
 
   fs::path Dir(const std::string& sub) const { return o_.out / sub; }
   std::string Str(const fs::path& p) const { return p.string(); }
@@ -132,9 +159,39 @@ void Demo::WriteStageLog() const {
   WriteFileAtomically(o_.out / "demo-stages.json", json{{"stages", stages_}}.dump(1) + "\n");
 }
 
+void Demo::CheckOptionsOfEarlierRun() const {
+  const json now = {{"preset", o_.preset},
+                    {"seed", o_.seed},
+                    {"iters", o_.iters},
+                    {"ablation_iters", o_.ablation_iters},
+                    {"lr", o_.lr},
+                    {"place_lr", o_.place_lr},
+                    {"query_stride", o_.query_stride},
+                    {"colmap_slice", o_.colmap_slice},
+                    {"colmap_retrieved", o_.colmap_retrieved},
+                    {"colmap_words", o_.colmap_words},
+                    {"colmap_vocabulary_images", o_.colmap_vocabulary_images},
+                    {"sequential_overlap", o_.sequential_overlap}};
+  const fs::path file = o_.out / "demo-options.json";
+  if (fs::exists(file)) {
+    const json before = ReadJson(file);
+    for (const auto& [key, value] : now.items()) {
+      if (before.contains(key) && before[key] != value) {
+        std::string option = key;
+        std::replace(option.begin(), option.end(), '_', '-');
+        throw InputError::InFile(o_.out.string(), "holds a demo run with --" + option + " " + before[key].dump() +
+                                                      " (now " + value.dump() +
+                                                      "); give another --out, or delete the folder to start afresh");
+      }
+    }
+  }
+  WriteFileAtomically(file, now.dump(1) + "\n");
+}
+
 int Demo::Run() {
   const auto t_all = std::chrono::steady_clock::now();
   fs::create_directories(o_.out);
+  CheckOptionsOfEarlierRun();
   if (fs::exists(o_.out / "demo-stages.json")) {
     for (const json& st : ReadJson(o_.out / "demo-stages.json").value("stages", json::array())) {
       earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
@@ -183,7 +240,6 @@ int Demo::Run() {
     const int iters = ablation ? o_.ablation_iters : o_.iters;
     const fs::path run = Dir("runs") / v.id;
     const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
-    if (fs::exists(report) && ReadJson(report).value("last_iteration", -1) != iters) fs::remove(report);
     std::vector<std::string> args = {"train",   "--data",     Str(data / "training"),   "--out",
                                      Str(run),  "--variant",  v.id,                     "--iters",
                                      std::to_string(iters),   "--lr",                   Fixed(o_.lr, 6),
@@ -215,33 +271,41 @@ int Demo::Run() {
     }
   }
 
-  // 5. Localization, refine and copy, per method and slice; then one
-  // submission per method and mode over all slices.
-  const char* kModes[] = {"refine", "copy"};
+  // 5. Localization per method and slice in refine mode; the copy rows take
+  // the top-1 of the same retrieval (what `localize --mode copy` computes),
+  // so the queries are not encoded twice. Then one submission per method
+  // and mode over all slices.
   std::vector<std::string> eval_args = {"eval", "--dataset", Str(data), "--query-stride", stride};
   std::vector<std::vector<std::string>> time_rows;
+  std::map<int, ReferenceMap> maps;
+  for (int s : slices) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
   for (const Method& m : methods) {
-    for (const char* mode : kModes) {
-      std::vector<NamedPose> all;
-      std::vector<double> medians;
-      for (int s : slices) {
-        const std::string sn = std::to_string(s);
-        const fs::path poses = Dir("poses") / (m.id + "-" + mode + "-slice" + sn + ".txt");
-        const fs::path report = Dir("poses") / (m.id + "-" + mode + "-slice" + sn + ".json");
-        Stage("localize", "localize " + m.label + " " + mode + " slice " + sn, report,
-              {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
-               "--retrieval", "index", "--index", Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", mode,
-               "--query-stride", stride, "--threads", threads, "--out", Str(poses), "--report", Str(report)});
-        const std::vector<NamedPose> p = ReadSubmission(poses);
-        all.insert(all.end(), p.begin(), p.end());
-        medians.push_back(ReadJson(report)["median_seconds"].value("total", 0.0));
-      }
+    std::vector<NamedPose> refined, copied;
+    std::vector<double> refine_ms, retrieval_ms;
+    for (int s : slices) {
+      const std::string sn = std::to_string(s);
+      const fs::path poses = Dir("poses") / (m.id + "-refine-slice" + sn + ".txt");
+      const fs::path report = Dir("poses") / (m.id + "-refine-slice" + sn + ".json");
+      Stage("localize", "localize " + m.label + " slice " + sn, report,
+            {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
+             "--retrieval", "index", "--index", Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", "refine",
+             "--query-stride", stride, "--threads", threads, "--out", Str(poses), "--report", Str(report)});
+      const std::vector<NamedPose> p = ReadSubmission(poses);
+      refined.insert(refined.end(), p.begin(), p.end());
+      const json medians = ReadJson(report)["median_seconds"];
+      refine_ms.push_back(1000 * medians.value("total", 0.0));
+      retrieval_ms.push_back(1000 * medians.value("retrieval", 0.0));
+      const std::vector<NamedPose> c = TopOnePoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
+      WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
+      copied.insert(copied.end(), c.begin(), c.end());
+    }
+    for (const auto& [mode, poses, ms] : {std::tuple{"refine", &refined, &refine_ms}, std::tuple{"copy", &copied, &retrieval_ms}}) {
       const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
-      WriteSubmission(merged, all);
+      WriteSubmission(merged, *poses);
       const std::string label = m.label + (std::string(mode) == "refine" ? " + refine" : ", copy");
       eval_args.insert(eval_args.end(), {"--poses", Str(merged), "--label", label});
       std::string per_slice;
-      for (double t : medians) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(1000 * t, 0);
+      for (double t : *ms) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(t, 0);
       time_rows.push_back({label, per_slice});
     }
   }
@@ -259,7 +323,8 @@ int Demo::Run() {
     Stage("colmap", "COLMAP peer slice " + sn, report,
           {"baseline", "colmap", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
            "--query-stride", stride, "--retrieved-images", std::to_string(o_.colmap_retrieved), "--visual-words",
-           std::to_string(o_.colmap_words), "--threads", threads, "--out", Str(poses), "--report", Str(report)});
+           std::to_string(o_.colmap_words), "--vocabulary-images", std::to_string(o_.colmap_vocabulary_images),
+           "--threads", threads, "--out", Str(poses), "--report", Str(report)});
     colmap_report = ReadJson(report);
     Stage("report", "eval COLMAP peer beside proca, slice " + sn, report_dir / "colmap-tables.json",
           {"eval", "--dataset", Str(data), "--slices", sn, "--query-stride", stride, "--poses", Str(poses), "--label",
@@ -289,7 +354,7 @@ int Demo::Run() {
   fo.slice = slices.front();
   fo.model = Dir("runs") / "full";
   fo.model_all = Dir("runs") / "all";
-  fo.log = Dir("poses") / ("proca-full-copy-slice" + std::to_string(slices.front()) + ".txt.jsonl");
+  fo.log = Dir("poses") / ("proca-full-refine-slice" + std::to_string(slices.front()) + ".txt.jsonl");
   fo.out = report_dir;
   fo.threads = o_.threads;
   const FiguresResult figures = WriteFigures(fo);
@@ -302,7 +367,7 @@ int Demo::Run() {
   }
   stage_rows.push_back({"all stages", Fixed(total / 60, 1)});
   stage_rows.push_back({"this invocation", Fixed(Seconds(t_all) / 60, 1)});
-  sections.push_back({"Time per query", "<p>Median milliseconds per query, per slice (" +
+  sections.push_back({"Time per query", "<p>Median milliseconds per query, per slice (copy rows: the retrieval alone; " +
                                             [&] {
                                               std::string s;
                                               for (int n : slices) s += (s.empty() ? "" : ", ") + std::to_string(n);
@@ -360,6 +425,9 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--colmap-retrieved", o->colmap_retrieved, "COLMAP peer: reference images matched per query")
       ->capture_default_str();
   cmd->add_option("--colmap-words", o->colmap_words, "COLMAP peer: vocabulary tree size")->capture_default_str();
+  cmd->add_option("--colmap-vocabulary-images", o->colmap_vocabulary_images,
+                  "COLMAP peer: reference images the tree is trained on (-1: all)")
+      ->capture_default_str();
   cmd->add_option("--sequential-overlap", o->sequential_overlap, "Maps: COLMAP sequential matching overlap")
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads of every stage")->capture_default_str();

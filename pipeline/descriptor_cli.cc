@@ -30,4 +30,18 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--encode-threads", o->threads, "Images encoded in parallel")->capture_default_str();
 }
 
+void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* o) {
+  cmd->add_option("--index-type", o->type,
+                  "Search structure: flat (exact), flat16 (exact on float16 codes), hnsw or ivfpq (approximate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"flat", "flat16", "hnsw", "ivfpq"}));
+  cmd->add_option("--hnsw-m", o->hnsw_m, "hnsw: graph degree")->capture_default_str();
+  cmd->add_option("--hnsw-ef-construction", o->hnsw_ef_construction, "hnsw: candidate list while building")
+      ->capture_default_str();
+  cmd->add_option("--hnsw-ef-search", o->hnsw_ef_search, "hnsw: candidate list while searching")->capture_default_str();
+  cmd->add_option("--ivf-lists", o->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->capture_default_str();
+  cmd->add_option("--ivf-probes", o->ivf_probes, "ivfpq: lists visited per query")->capture_default_str();
+  cmd->add_option("--pq-bytes", o->pq_bytes, "ivfpq: bytes per code (0: automatic)")->capture_default_str();
+}
+
 }  // namespace proca

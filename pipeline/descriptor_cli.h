@@ -5,9 +5,12 @@
 #include <CLI/CLI.hpp>
 
 #include "retrieval/global_descriptor.h"
+#include "retrieval/place_index.h"
 
 namespace proca {
 
 void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o);
+// --index-type and its parameters.
+void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* o);
 
 }  // namespace proca

@@ -16,6 +16,7 @@ namespace {
 struct IndexOptions {
   std::filesystem::path map, images, out;
   DescriptorOptions descriptor;
+  PlaceIndexOptions search;
 };
 
 int Run(const IndexOptions& o, const CommandIo& io) {
@@ -26,13 +27,14 @@ int Run(const IndexOptions& o, const CommandIo& io) {
                o.descriptor.method);
   ProgressBar bar(io.err, "index", "images", io.interactive);
   const RetrievalIndex index =
-      RetrievalIndex::Build(map, images, o.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); });
+      RetrievalIndex::Build(map, images, o.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); }, o.search);
   bar.Finish();
   index.Save(o.out);
   char line[256];
-  std::snprintf(line, sizeof line, "index: %zu images, %d floats (%zu bytes) per image, %.1f images/s\n",
-                index.size(), index.descriptor().Dimension(), index.BytesPerImage(),
-                index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
+  std::snprintf(line, sizeof line,
+                "index: %zu images, %d floats (%zu bytes) per image, %s index %.0f bytes per image, %.1f images/s\n",
+                index.size(), index.descriptor().Dimension(), index.BytesPerImage(), o.search.type.c_str(),
+                index.IndexBytesPerImage(), index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
   io.err << line;
   io.out << "wrote " << o.out.string() << '\n';
   return 0;
@@ -47,6 +49,7 @@ void AddIndexCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--images", o->images, "Reference image folder (default: the one the map was built from)");
   cmd->add_option("--out", o->out, "Index folder")->required();
   AddDescriptorOptions(cmd, &o->descriptor);
+  AddIndexTypeOptions(cmd, &o->search);
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }
 

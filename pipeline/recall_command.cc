@@ -38,6 +38,7 @@ struct RecallOptions {
   std::string frames;  // frame-aligned mode: FIRST:LAST
   bool same_camera = false;
   DescriptorOptions descriptor;
+  PlaceIndexOptions search;  // frame-aligned mode; an index folder keeps its own
 };
 
 struct QueryRanking {
@@ -153,6 +154,8 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
   if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
   const nlohmann::json extra = {{"method", index.method()}, {"queries", rankings.size()},
                                 {"bytes_per_image", index.BytesPerImage()},
+                                {"index_type", index.search_options().type},
+                                {"index_bytes_per_image", index.IndexBytesPerImage()},
                                 {"median_encode_seconds", Median(encode_s)}, {"median_search_seconds", Median(search_s)},
                                 {"max_distance_m", o.max_distance_m}, {"max_angle_deg", o.max_angle_deg}};
   io.err << "recall: " << index.method() << ", " << rankings.size() << " queries, " << index.BytesPerImage()
@@ -173,8 +176,9 @@ int RunAligned(const RecallOptions& o, const CommandIo& io) {
       TrainGlobalDescriptor(o.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
   bar.Finish();
   const double ref_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  PlaceIndex index(d->Dimension());
+  PlaceIndex index(d->Dimension(), o.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(refs[i].filename().string(), "", ref_desc[i].data());
+  index.Finish();
   const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
   std::vector<QueryRanking> rankings;
   ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
@@ -238,6 +242,7 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--ks", o->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
   cmd->add_option("--report", o->report, "JSON report");
   AddDescriptorOptions(cmd, &o->descriptor);
+  AddIndexTypeOptions(cmd, &o->search);
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }
 

@@ -14,7 +14,7 @@ namespace proca {
 namespace fs = std::filesystem;
 
 RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& image_dir, const DescriptorOptions& o,
-                                     const EncodeProgress& progress) {
+                                     const EncodeProgress& progress, const PlaceIndexOptions& search) {
   if (map.images.empty()) throw InputError("the map has no reference images to index");
   RetrievalIndex r;
   std::vector<fs::path> paths;
@@ -28,14 +28,37 @@ RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& im
   r.encode_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.method_ = r.descriptor_->Method();
   r.map_fingerprint_ = MapFingerprint(map);
-  r.BuildSearch();
+  r.BuildSearch(search);
   return r;
 }
 
-void RetrievalIndex::BuildSearch() {
-  index_ = std::make_shared<PlaceIndex>(descriptor_->Dimension());
+void RetrievalIndex::BuildSearch(const PlaceIndexOptions& options) {
+  index_ = std::make_shared<PlaceIndex>(descriptor_->Dimension(), options);
   for (std::size_t i = 0; i < names_.size(); ++i) index_->Add(names_[i], cameras_[i], descriptors_[i].data());
+  index_->Finish();
 }
+
+namespace {
+
+nlohmann::json SearchJson(const PlaceIndexOptions& o) {
+  return {{"type", o.type},           {"hnsw_m", o.hnsw_m},       {"hnsw_ef_construction", o.hnsw_ef_construction},
+          {"hnsw_ef_search", o.hnsw_ef_search}, {"ivf_lists", o.ivf_lists}, {"pq_bytes", o.pq_bytes},
+          {"ivf_probes", o.ivf_probes}};
+}
+
+PlaceIndexOptions SearchFromJson(const nlohmann::json& j) {
+  PlaceIndexOptions o;
+  o.type = j.value("type", o.type);
+  o.hnsw_m = j.value("hnsw_m", o.hnsw_m);
+  o.hnsw_ef_construction = j.value("hnsw_ef_construction", o.hnsw_ef_construction);
+  o.hnsw_ef_search = j.value("hnsw_ef_search", o.hnsw_ef_search);
+  o.ivf_lists = j.value("ivf_lists", o.ivf_lists);
+  o.pq_bytes = j.value("pq_bytes", o.pq_bytes);
+  o.ivf_probes = j.value("ivf_probes", o.ivf_probes);
+  return o;
+}
+
+}  // namespace
 
 void RetrievalIndex::Save(const fs::path& dir) const {
   const fs::path partial = dir.string() + ".partial";
@@ -46,12 +69,14 @@ void RetrievalIndex::Save(const fs::path& dir) const {
   FloatMatrix m{descriptors_.size(), static_cast<std::size_t>(descriptor_->Dimension()), {}};
   for (const std::vector<float>& d : descriptors_) m.data.insert(m.data.end(), d.begin(), d.end());
   WriteFloatMatrix(partial / "descriptors.f32", m);
+  if (index_->options().type != "flat") index_->Save(partial / "index.faiss");
   nlohmann::json images = nlohmann::json::array();
   for (std::size_t i = 0; i < names_.size(); ++i) images.push_back({{"name", names_[i]}, {"camera", cameras_[i]}});
   const nlohmann::json manifest = {{"format", "proca-index"}, {"version", 1},
                                    {"method", method_},        {"map_fingerprint", map_fingerprint_},
                                    {"dimension", descriptor_->Dimension()}, {"bytes_per_image", BytesPerImage()},
-                                   {"encode_seconds", encode_seconds_}, {"images", images}};
+                                   {"encode_seconds", encode_seconds_}, {"search", SearchJson(index_->options())},
+                                   {"index_bytes_per_image", IndexBytesPerImage()}, {"images", images}};
   WriteFileAtomically(partial / "manifest.json", manifest.dump(1) + "\n");
   fs::remove_all(dir, ec);
   fs::rename(partial, dir);
@@ -88,7 +113,20 @@ RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
     r.descriptors_.emplace_back(m.data.begin() + static_cast<std::ptrdiff_t>(i * m.cols),
                                 m.data.begin() + static_cast<std::ptrdiff_t>((i + 1) * m.cols));
   }
-  r.BuildSearch();
+  PlaceIndexOptions search;
+  try {
+    search = SearchFromJson(j.value("search", nlohmann::json::object()));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError::InFile(file.string(), std::string("bad search field: ") + e.what());
+  }
+  if (search.type == "flat") {
+    r.BuildSearch(search);
+  } else {
+    r.index_ = std::make_shared<PlaceIndex>(PlaceIndex::Load(dir / "index.faiss", search, r.names_, r.cameras_));
+    if (r.index_->dimension() != r.descriptor_->Dimension()) {
+      throw InputError::InFile((dir / "index.faiss").string(), "has another dimension than the descriptor");
+    }
+  }
   return r;
 }
 

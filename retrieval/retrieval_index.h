@@ -5,6 +5,8 @@
 //   INDEX/manifest.json     method, map fingerprint, dimension, images
 //   INDEX/descriptor/       the method and its learned parameters
 //   INDEX/descriptors.f32   one row per reference image
+//   INDEX/index.faiss       the FAISS index, for types other than flat
+//                           (flat is rebuilt exactly from the descriptors)
 #pragma once
 
 #include <filesystem>
@@ -22,7 +24,8 @@ class RetrievalIndex {
  public:
   // Encodes every reference image of `map`, read from `image_dir`.
   static RetrievalIndex Build(const ReferenceMap& map, const std::filesystem::path& image_dir,
-                              const DescriptorOptions& options, const EncodeProgress& progress = {});
+                              const DescriptorOptions& options, const EncodeProgress& progress = {},
+                              const PlaceIndexOptions& search = {});
   // Written next to `dir` and renamed into place: never half-written.
   void Save(const std::filesystem::path& dir) const;
   // Throws InputError for a missing or corrupt index.
@@ -35,14 +38,18 @@ class RetrievalIndex {
   const std::string& method() const { return method_; }
   std::size_t size() const { return names_.size(); }
   const std::vector<std::string>& names() const { return names_; }
+  // The descriptor as stored in descriptors.f32.
   std::size_t BytesPerImage() const { return static_cast<std::size_t>(descriptor_->Dimension()) * sizeof(float); }
+  // What the search structure holds per image (codes, links, ids).
+  double IndexBytesPerImage() const { return index_->BytesPerReference(); }
+  const PlaceIndexOptions& search_options() const { return index_->options(); }
   double encode_seconds() const { return encode_seconds_; }
 
   // Top-k reference images; `camera` non-empty keeps that camera's images.
   std::vector<RetrievalHit> Search(const std::vector<float>& query, int k, const std::string& camera = "") const;
 
  private:
-  void BuildSearch();
+  void BuildSearch(const PlaceIndexOptions& options);
 
   std::string method_, map_fingerprint_;
   std::unique_ptr<GlobalDescriptor> descriptor_;

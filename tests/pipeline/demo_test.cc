@@ -86,8 +86,14 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   std::ifstream in2(demo / "report" / "tables.json");
   EXPECT_EQ(json::parse(in2), tables);
 
-  // Bad options fail with one line.
-  EXPECT_EQ(Proca({"demo", "--out", demo.string(), "--preset", "tiny", "--colmap-slice", "7"}, &out, &err), 1);
+  // Other options would mix two runs in one folder: refused.
+  std::vector<std::string> changed = args;
+  changed[changed.size() - 3] = "2";  // --query-stride
+  EXPECT_EQ(Proca(changed, &out, &err), 1);
+  EXPECT_THAT(err, HasSubstr(demo.string() + ": holds a demo run with --query-stride 1 (now 2)"));
+  // A slice the preset lacks fails with one line (after the 3-second synth).
+  EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--colmap-slice", "7"}, &out, &err),
+            1);
   EXPECT_THAT(err, HasSubstr("--colmap-slice 7: the tiny preset has no such slice"));
 }
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/input_error.h"
+#include "support/temp_dir.h"
 
 namespace proca {
 namespace {
@@ -80,6 +81,105 @@ TEST(PlaceIndexTest, RejectsBadInput) {
   EXPECT_THROW(index.Add("b", "c0", nan), InputError);
   EXPECT_THROW(index.Search(ok, 0), InputError);
   EXPECT_THROW(PlaceIndex(0), InputError);
+}
+
+// Clustered unit vectors, as place descriptors are (many views of a few
+// places), rather than uniform ones that no approximate index can order.
+std::vector<std::vector<float>> ClusteredUnitVectors(std::mt19937& rng, int n, int d, int clusters) {
+  std::vector<std::vector<float>> centres;
+  for (int c = 0; c < clusters; ++c) centres.push_back(RandomUnitVector(rng, d));
+  std::normal_distribution<float> g(0, 0.08f);
+  std::vector<std::vector<float>> out;
+  for (int i = 0; i < n; ++i) {
+    std::vector<float> v = centres[static_cast<std::size_t>(i % clusters)];
+    for (float& x : v) x += g(rng);
+    const float norm = std::sqrt(Dot(v, v));
+    for (float& x : v) x /= norm;
+    out.push_back(v);
+  }
+  return out;
+}
+
+class PlaceIndexTypeTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PlaceIndexTypeTest, AgreesWithExactSearchSavesLoadsAndKeepsTheCamera) {
+  std::mt19937 rng(3);
+  const int d = 64, n = 2000;
+  const std::vector<std::vector<float>> refs = ClusteredUnitVectors(rng, n, d, 100);
+  PlaceIndexOptions o;
+  o.type = GetParam();
+  PlaceIndex exact(d), index(d, o);
+  for (int i = 0; i < n; ++i) {
+    exact.Add("r" + std::to_string(i), i % 2 ? "c1" : "c0", refs[static_cast<std::size_t>(i)].data());
+    index.Add("r" + std::to_string(i), i % 2 ? "c1" : "c0", refs[static_cast<std::size_t>(i)].data());
+  }
+  exact.Finish();
+  index.Finish();
+  // Recall@10 of the approximate index against the exact top-10, and every
+  // reference finding itself.
+  const std::vector<std::vector<float>> queries = ClusteredUnitVectors(rng, 100, d, 100);
+  double overlap = 0;
+  int self = 0;
+  for (std::size_t qi = 0; qi < queries.size(); ++qi) {
+    std::vector<std::string> truth;
+    for (const RetrievalHit& h : exact.Search(queries[qi].data(), 10)) truth.push_back(h.name);
+    for (const RetrievalHit& h : index.Search(queries[qi].data(), 10)) {
+      overlap += std::count(truth.begin(), truth.end(), h.name);
+    }
+    const std::size_t r = qi * 20;
+    self += index.Search(refs[r].data(), 1).front().reference == r;
+  }
+  overlap /= 10.0 * static_cast<double>(queries.size());
+  const double floor = o.type == "ivfpq" ? 0.5 : 0.95;
+  EXPECT_GE(overlap, floor) << o.type;
+  EXPECT_GE(self, o.type == "ivfpq" ? 90 : 100) << o.type;
+  EXPECT_GT(index.BytesPerReference(), 0.0);
+  if (o.type == "flat16") {
+    EXPECT_LT(index.BytesPerReference(), 0.6 * exact.BytesPerReference());
+  }
+  if (o.type == "ivfpq") {
+    // 32-byte codes and ids, plus codebooks that 2,000 entries do not amortise.
+    EXPECT_LT(index.BytesPerReference(), 0.4 * exact.BytesPerReference());
+  }
+
+  // Save and load: the same hits, scores included.
+  testing::TempDir dir;
+  index.Save(dir / "index.faiss");
+  EXPECT_FALSE(std::filesystem::exists(dir / "index.faiss.partial"));
+  std::vector<std::string> names, cameras;
+  for (int i = 0; i < n; ++i) {
+    names.push_back("r" + std::to_string(i));
+    cameras.push_back(i % 2 ? "c1" : "c0");
+  }
+  const PlaceIndex loaded = PlaceIndex::Load(dir / "index.faiss", o, names, cameras);
+  for (const std::vector<float>& q : queries) {
+    const std::vector<RetrievalHit> a = index.Search(q.data(), 10), b = loaded.Search(q.data(), 10);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].name, b[i].name);
+      EXPECT_EQ(a[i].score, b[i].score);
+    }
+    // Same camera: only that camera's references, as many as asked.
+    const std::vector<RetrievalHit> c1 = loaded.Search(q.data(), 10, "c1");
+    EXPECT_EQ(c1.size(), 10u);
+    for (const RetrievalHit& h : c1) EXPECT_EQ(h.reference % 2, 1u);
+  }
+  EXPECT_THROW(PlaceIndex::Load(dir / "index.faiss", o, {"a"}, {"c0"}), InputError);
+  dir.Write("junk.faiss", "not an index");
+  EXPECT_THROW(PlaceIndex::Load(dir / "junk.faiss", o, names, cameras), InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, PlaceIndexTypeTest, ::testing::Values("flat", "flat16", "hnsw", "ivfpq"));
+
+TEST(PlaceIndexTest, IvfpqRefusesTooFewReferencesAndUnknownTypesAreRefused) {
+  std::mt19937 rng(4);
+  PlaceIndexOptions o;
+  o.type = "ivfpq";
+  PlaceIndex index(32, o);
+  for (int i = 0; i < 100; ++i) index.Add("r" + std::to_string(i), "c0", RandomUnitVector(rng, 32).data());
+  EXPECT_THROW(index.Finish(), InputError);
+  o.type = "lsh";
+  EXPECT_THROW(PlaceIndex(32, o), InputError);
 }
 
 }  // namespace

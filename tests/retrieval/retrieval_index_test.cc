@@ -45,11 +45,18 @@ TEST(RetrievalIndexTest, SavedIndexSearchesLikeTheBuiltOneAndEveryImageFindsItse
   o.method = "tiny";
   o.tiny_width = 32;
   o.tiny_height = 24;
-  const RetrievalIndex built = RetrievalIndex::Build(map, dir.path(), o);
+  // ivfpq needs 256 images to train; PlaceIndexTypeTest covers it.
+  for (const char* type : {"flat", "flat16", "hnsw"}) {
+  SCOPED_TRACE(type);
+  PlaceIndexOptions search;
+  search.type = type;
+  const RetrievalIndex built = RetrievalIndex::Build(map, dir.path(), o, {}, search);
   built.Save(dir / "index");
   EXPECT_FALSE(fs::exists(dir / "index.partial"));
+  EXPECT_EQ(fs::exists(dir / "index" / "index.faiss"), std::string(type) != "flat");
   const RetrievalIndex loaded = RetrievalIndex::Load(dir / "index");
   loaded.CheckBuiltFor(map, "index");
+  EXPECT_EQ(loaded.search_options().type, type);
   EXPECT_EQ(loaded.size(), 12u);
   EXPECT_EQ(loaded.BytesPerImage(), 32u * 24u * 4u);
   for (const MapImage& im : map.images) {
@@ -65,6 +72,7 @@ TEST(RetrievalIndexTest, SavedIndexSearchesLikeTheBuiltOneAndEveryImageFindsItse
     for (const RetrievalHit& h : loaded.Search(q, 5, "c1")) {
       EXPECT_EQ(std::stoi(h.name.substr(4)) % 2, 1) << h.name;
     }
+  }
   }
 }
 
