@@ -36,11 +36,17 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
     result.step_seconds.emplace_back(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
 
+  // vocab_tree_builder aborts when asked for more images than the database holds.
+  int vocabulary_images = o.vocabulary_images;
+  if (vocabulary_images > 0 &&
+      static_cast<std::size_t>(vocabulary_images) >= ColmapDatabase::Open(map_db, true).Images().size()) {
+    vocabulary_images = -1;
+  }
   const fs::path tree = o.work / "vocab-tree.bin";
   step("vocabulary_tree", [&] {
     RunColmap("vocab_tree_builder",
               {"--database_path", map_db.string(), "--vocab_tree_path", tree.string(), "--num_visual_words",
-               std::to_string(o.visual_words), "--max_num_images", std::to_string(o.vocabulary_images)},
+               std::to_string(o.visual_words), "--max_num_images", std::to_string(vocabulary_images)},
               logs / "vocabulary_tree.log");
   });
   result.vocabulary_seconds = result.step_seconds.back().second;

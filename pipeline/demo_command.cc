@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -119,7 +120,8 @@ class Demo {
   const DemoOptions& o_;
   const CommandIo& io_;
   json stages_ = json::array();
-  std::map<std::string, double> earlier_seconds_;  // by stage, from an earlier run's demo-stages.json
+  json earlier_stages_ = json::array();             // an earlier run's demo-stages.json
+  std::map<std::string, double> earlier_seconds_;  // by stage, from it
   std::map<std::string, double> group_seconds_;
   int stage_number_ = 0;
 };
@@ -156,7 +158,15 @@ void Demo::Stage(const std::string& group, const std::string& name, const fs::pa
 }
 
 void Demo::WriteStageLog() const {
-  WriteFileAtomically(o_.out / "demo-stages.json", json{{"stages", stages_}}.dump(1) + "\n");
+  // Stages this run has not reached yet keep their earlier entries, so an
+  // interrupted re-run does not forget what they cost.
+  json all = stages_;
+  std::set<std::string> seen;
+  for (const json& st : stages_) seen.insert(st.value("stage", ""));
+  for (const json& st : earlier_stages_) {
+    if (!seen.count(st.value("stage", ""))) all.push_back(st);
+  }
+  WriteFileAtomically(o_.out / "demo-stages.json", json{{"stages", all}}.dump(1) + "\n");
 }
 
 void Demo::CheckOptionsOfEarlierRun() const {
@@ -193,9 +203,8 @@ int Demo::Run() {
   fs::create_directories(o_.out);
   CheckOptionsOfEarlierRun();
   if (fs::exists(o_.out / "demo-stages.json")) {
-    for (const json& st : ReadJson(o_.out / "demo-stages.json").value("stages", json::array())) {
-      earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
-    }
+    earlier_stages_ = ReadJson(o_.out / "demo-stages.json").value("stages", json::array());
+    for (const json& st : earlier_stages_) earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
   }
   const std::string threads = std::to_string(o_.threads);
   const std::string stride = std::to_string(o_.query_stride);
