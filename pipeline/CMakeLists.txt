@@ -12,6 +12,7 @@ add_library(proca_pipeline
   html_report.cc
   index_command.cc
   localize_command.cc
+  localize_log.cc
   map_command.cc
   progress_bar.cc
   recall_command.cc

@@ -29,6 +29,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
+#include "pipeline/localize_log.h"
 #include "pipeline/version.h"
 #include "retrieval/proca/proca_training.h"
 
@@ -80,18 +81,12 @@ json ReadJson(const fs::path& p) {
 std::vector<NamedPose> TopOnePoses(const fs::path& log, const ReferenceMap& map) {
   std::map<std::string, const MapImage*> by_name;
   for (const MapImage& im : map.images) by_name.emplace(im.name, &im);
-  std::ifstream in(log);
-  if (!in) throw InputError::InFile(log.string(), "cannot read the localize log");
   std::vector<NamedPose> out;
-  std::size_t line_number = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++line_number;
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("name")) throw InputError::AtLine(log.string(), line_number, "not a localize log line");
-    if (!j.contains("candidates") || j["candidates"].empty()) continue;
-    const auto it = by_name.find(j["candidates"][0].get<std::string>());
-    if (it == by_name.end()) throw InputError::AtLine(log.string(), line_number, "candidate not in the map");
-    out.push_back({j["name"].get<std::string>(), it->second->pose});
+  for (const LoggedRetrieval& r : ReadLoggedRetrievals(log)) {
+    if (r.top_candidate.empty()) continue;
+    const auto it = by_name.find(r.top_candidate);
+    if (it == by_name.end()) throw InputError::AtLine(log.string(), r.line, "candidate not in the map");
+    out.push_back({r.query, it->second->pose});
   }
   return out;
 }

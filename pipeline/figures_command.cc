@@ -20,6 +20,7 @@
 #include "geometry/pose_error.h"
 #include "pipeline/commands.h"
 #include "pipeline/figures.h"
+#include "pipeline/localize_log.h"
 #include "retrieval/proca/place_encoder.h"
 #include "retrieval/proca/proca_training.h"
 
@@ -136,22 +137,13 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
     for (const NamedPose& p : ds.QueryPoses(slice)) truth.emplace(p.name, p.pose);
     std::map<std::string, Pose> refs;
     for (const NamedPose& p : ds.DatabasePoses(slice)) refs.emplace(p.name, p.pose);
-    std::ifstream in(o.log);
-    if (!in) throw InputError::InFile(o.log.string(), "cannot read the localize log");
     std::map<std::string, ImagePairExample> by_condition;
-    std::size_t line_number = 0;
-    for (std::string line; std::getline(in, line);) {
-      ++line_number;
-      const json j = json::parse(line, nullptr, false);
-      if (j.is_discarded() || !j.contains("name")) {
-        throw InputError::AtLine(o.log.string(), line_number, "not a localize log line");
-      }
-      const std::string name = j["name"].get<std::string>();
+    for (const LoggedRetrieval& r : ReadLoggedRetrievals(o.log)) {
+      const std::string& name = r.query;
+      const std::string& top = r.top_candidate;
       const std::optional<Condition> c = ConditionOfImage(name);
       if (!c || by_condition.count(c->WeatherColumn()) || !truth.count(name)) continue;
-      if (!j.contains("candidates") || j["candidates"].empty()) continue;
-      const std::string top = j["candidates"][0].get<std::string>();
-      if (!refs.count(top)) continue;
+      if (top.empty() || !refs.count(top)) continue;
       const PoseError e = ComputePoseError(refs.at(top), truth.at(name));
       const bool correct = e.position_m <= 5 && e.rotation_deg <= 30;
       char cap[160];
