@@ -21,6 +21,7 @@
 
 #include "eval/cmu_dataset.h"
 #include "eval/pose_list_io.h"
+#include "eval/synth/synth.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
@@ -408,7 +409,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       "demo", "Run the whole pipeline on the synthetic benchmark: tables, timings, figures and index.html");
   cmd->add_option("--out", o->out, "Demo folder (a re-run reuses its finished stages)")->capture_default_str();
   cmd->add_option("--preset", o->preset, "Synthetic preset")
-      ->check(CLI::IsMember({"tiny", "small", "full"}))
+      ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the world and the training")->capture_default_str();
   cmd->add_option("--iters", o->iters, "Training iterations of PROCA and PROCA-all")
