@@ -3,7 +3,7 @@
 find_package(benchmark REQUIRED)
 
 add_executable(proca_bench descriptor_bench.cc place_index_bench.cc)
-target_link_libraries(proca_bench PRIVATE proca_retrieval benchmark::benchmark)
+target_link_libraries(proca_bench PRIVATE proca_retrieval faiss OpenMP::OpenMP_CXX benchmark::benchmark)
 
 add_custom_target(bench
   COMMAND proca_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

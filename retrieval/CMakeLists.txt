@@ -8,6 +8,7 @@ add_library(proca_retrieval
   float_matrix_io.cc
   global_descriptor.cc
   gray_image.cc
+  inner_product_scan.cc
   pca_whitening.cc
   place_index.cc
   proca_descriptor.cc

@@ -10,11 +10,11 @@
 #include <faiss/IndexIVFPQ.h>
 #include <faiss/IndexScalarQuantizer.h>
 #include <faiss/impl/FaissException.h>
-#include <faiss/impl/IDSelector.h>
 #include <faiss/impl/io.h>
 #include <faiss/index_io.h>
 
 #include "geometry/input_error.h"
+#include "retrieval/inner_product_scan.h"
 
 namespace proca {
 
@@ -107,7 +107,9 @@ void PlaceIndex::Add(const std::string& name, const std::string& camera_id, cons
     }
   }
   if (impl_->name_set.count(name)) throw InputError("reference image '" + name + "' added twice");
-  if (impl_->index && impl_->index->is_trained) {
+  // HNSW inserts a batch in parallel and one vector at a time serially:
+  // keep its descriptors for Finish() like the types that train.
+  if (impl_->index && impl_->index->is_trained && impl_->options.type != "hnsw") {
     impl_->index->add(1, descriptor);
   } else {
     impl_->pending.insert(impl_->pending.end(), descriptor, descriptor + dimension());
@@ -119,8 +121,8 @@ void PlaceIndex::Finish() {
   if (impl_->pending.empty()) return;
   const auto n = static_cast<idx_t>(impl_->pending.size() / static_cast<std::size_t>(impl_->d));
   const PlaceIndexOptions& o = impl_->options;
-  if (impl_->index) {  // a type that trains without parameters of ours
-    impl_->index->train(n, impl_->pending.data());
+  if (impl_->index) {  // hnsw, or a type that trains without parameters of ours
+    if (!impl_->index->is_trained) impl_->index->train(n, impl_->pending.data());
     impl_->index->add(n, impl_->pending.data());
     impl_->pending.clear();
     return;
@@ -185,15 +187,22 @@ std::vector<RetrievalHit> PlaceIndex::Search(const float* query, int k, const st
     return hits;
   };
 
-  if (impl_->options.type == "flat") {
-    // Exact and filtered inside FAISS: the selector takes the bitmap's size in bytes.
-    faiss::SearchParameters params;
-    std::unique_ptr<faiss::IDSelectorBitmap> selector;
-    if (bits) {
-      selector = std::make_unique<faiss::IDSelectorBitmap>(bits->size(), bits->data());
-      params.sel = selector.get();
-    }
-    return run(static_cast<idx_t>(want), &params);
+  // Exact types: FAISS holds the vectors, the scan reads them in place
+  // (inner_product_scan.h says why FAISS's own search is not used here).
+  if (impl_->options.type == "flat" || impl_->options.type == "flat16") {
+    const std::uint8_t* bitmap = bits ? bits->data() : nullptr;
+    const std::size_t bitmap_bytes = bits ? bits->size() : 0;
+    const std::vector<ScanHit> scan =
+        impl_->options.type == "flat"
+            ? InnerProductTopK(static_cast<const faiss::IndexFlat*>(impl_->index.get())->get_xb(), size(),
+                               impl_->d, query, static_cast<int>(want), bitmap, bitmap_bytes)
+            : InnerProductTopKHalf(
+                  reinterpret_cast<const std::uint16_t*>(
+                      static_cast<const faiss::IndexScalarQuantizer*>(impl_->index.get())->codes.data()),
+                  size(), impl_->d, query, static_cast<int>(want), bitmap, bitmap_bytes);
+    std::vector<RetrievalHit> hits;
+    for (const ScanHit& h : scan) hits.push_back({h.row, impl_->names[h.row], h.score});
+    return hits;
   }
   // The other types take no selector in FAISS 1.7.3: search wider and keep
   // the camera's references until there are enough.
@@ -230,6 +239,20 @@ PlaceIndex PlaceIndex::Load(const fs::path& file, const PlaceIndexOptions& optio
   if (impl->index->ntotal != static_cast<idx_t>(names.size()) || names.size() != camera_ids.size()) {
     throw InputError::InFile(file.string(), "holds " + std::to_string(impl->index->ntotal) +
                                                 " vectors, the manifest " + std::to_string(names.size()) + " images");
+  }
+  // The searches read the exact types' storage directly: the file must hold
+  // the type the manifest names.
+  const faiss::Index* loaded = impl->index.get();
+  const auto* sq = dynamic_cast<const faiss::IndexScalarQuantizer*>(loaded);
+  const bool type_matches =
+      options.type == "flat"     ? dynamic_cast<const faiss::IndexFlatIP*>(loaded) != nullptr
+      : options.type == "flat16" ? sq && sq->sq.qtype == faiss::ScalarQuantizer::QT_fp16 &&
+                                       sq->code_size == 2 * static_cast<std::size_t>(loaded->d)
+      : options.type == "hnsw"   ? dynamic_cast<const faiss::IndexHNSWFlat*>(loaded) != nullptr
+      : options.type == "ivfpq"  ? dynamic_cast<const faiss::IndexIVFPQ*>(loaded) != nullptr
+                                 : false;
+  if (!type_matches) {
+    throw InputError::InFile(file.string(), "does not hold a FAISS index of type '" + options.type + "'");
   }
   if (auto* ivf = dynamic_cast<faiss::IndexIVF*>(impl->index.get())) {
     ivf->nprobe = static_cast<std::size_t>(std::clamp<int>(options.ivf_probes, 1, static_cast<int>(ivf->nlist)));

@@ -49,11 +49,11 @@ class PlaceIndex {
   const PlaceIndexOptions& options() const;
 
   // Adds one reference image; `descriptor` has dimension() floats. Throws
-  // InputError for a non-finite descriptor or a repeated name. An `ivfpq`
-  // index keeps them until Finish().
+  // InputError for a non-finite descriptor or a repeated name. `ivfpq` and
+  // `hnsw` keep them until Finish() (training; a parallel batch insert).
   void Add(const std::string& name, const std::string& camera_id, const float* descriptor);
   // Trains the index where its type needs it and adds what Add() kept; a
-  // no-op for the other types. Throws InputError when there are too few
+  // no-op for flat and flat16. Throws InputError when there are too few
   // references to train on.
   void Finish();
 

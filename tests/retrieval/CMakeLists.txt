@@ -1,7 +1,8 @@
 proca_add_test_suite(retrieval_tests
-  SOURCES dense_sift_test.cc global_descriptor_test.cc place_index_test.cc proca_descriptor_test.cc
+  SOURCES dense_sift_test.cc global_descriptor_test.cc inner_product_scan_test.cc place_index_test.cc
+          proca_descriptor_test.cc
           retrieval_index_test.cc
-  LIBS proca_retrieval opencv_core opencv_imgproc opencv_imgcodecs
+  LIBS proca_retrieval faiss OpenMP::OpenMP_CXX opencv_core opencv_imgproc opencv_imgcodecs
 )
 
 # PROCA in LibTorch: each torch test file costs ~30 s to compile.

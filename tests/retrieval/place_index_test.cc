@@ -165,6 +165,11 @@ TEST_P(PlaceIndexTypeTest, AgreesWithExactSearchSavesLoadsAndKeepsTheCamera) {
     for (const RetrievalHit& h : c1) EXPECT_EQ(h.reference % 2, 1u);
   }
   EXPECT_THROW(PlaceIndex::Load(dir / "index.faiss", o, {"a"}, {"c0"}), InputError);
+  // A file of another type under this manifest's type is refused (the
+  // exact types' searches read the storage directly).
+  PlaceIndexOptions other = o;
+  other.type = o.type == "flat" ? "flat16" : "flat";
+  EXPECT_THROW(PlaceIndex::Load(dir / "index.faiss", other, names, cameras), InputError);
   dir.Write("junk.faiss", "not an index");
   EXPECT_THROW(PlaceIndex::Load(dir / "junk.faiss", o, names, cameras), InputError);
 }
