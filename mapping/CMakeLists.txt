@@ -7,6 +7,7 @@ add_library(proca_mapping
   colmap_model_io.cc
   colmap_registration.cc
   colmap_runner.cc
+  gps_adjustment.cc
   map_builder.cc
   map_candidates.cc
   map_store.cc
@@ -14,7 +15,7 @@ add_library(proca_mapping
 )
 target_link_libraries(proca_mapping
   PUBLIC proca_eval
-  PRIVATE SQLite::SQLite3 ${PCL_LIBRARIES}
+  PRIVATE SQLite::SQLite3 Ceres::ceres ${PCL_LIBRARIES}
 )
 # PCL only in point_cloud.cc; its include folders stay private.
 target_include_directories(proca_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

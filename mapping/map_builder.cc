@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -16,6 +17,7 @@
 #include "mapping/colmap_database.h"
 #include "mapping/colmap_model.h"
 #include "mapping/colmap_runner.h"
+#include "mapping/gps_adjustment.h"
 
 namespace fs = std::filesystem;
 
@@ -26,7 +28,7 @@ const std::vector<std::string> kPosedSteps = {"database",         "features",   
                                               "spatial_matching", "triangulation", "store"};
 const std::vector<std::string> kGpsSteps = {"database",         "features",       "sequential_matching",
                                             "spatial_matching", "reconstruction", "alignment",
-                                            "store"};
+                                            "gps_adjustment",   "store"};
 
 void CheckImages(const MapInput& input) {
   if (input.images.empty()) throw InputError("no reference images to map");
@@ -400,12 +402,47 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
         }
         fs::remove_all(model_dir, ec);
         fs::rename(partial, model_dir);
+      } else if (step == "gps_adjustment") {
+        // The aligned models into one GPS-adjusted model (gps_adjustment.h).
+        const fs::path partial = work / "adjusted.partial";
+        fs::remove_all(partial, ec);
+        if (o.gps_adjustment) {
+          std::vector<ColmapModel> models;
+          std::vector<fs::path> dirs;
+          for (const fs::directory_entry& e : fs::directory_iterator(model_dir)) {
+            if (e.is_directory()) dirs.push_back(e.path());
+          }
+          std::sort(dirs.begin(), dirs.end());
+          for (const fs::path& d : dirs) models.push_back(ReadColmapModel(d));
+          std::map<std::string, Eigen::Vector3d> gps;
+          for (const MapInputImage& im : input.images) gps.emplace(im.name, im.gps_enu);
+          GpsAdjustmentOptions ga;
+          ga.gps_sigma_m = o.gps_sigma_m;
+          ga.threads = o.threads;
+          GpsAdjustmentReport gr;
+          const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
+          WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
+          std::ostringstream msg;
+          msg << "models " << gr.models << ", images " << gr.images << ", points " << gr.points_before << " -> "
+              << gr.points_after << ", observations " << gr.observations_after << ", mean error "
+              << gr.mean_error_px << " px; centres to GPS: median " << gr.start_median_m << " m at the start, "
+              << gr.final_median_m << " m adjusted\n";
+          WriteFileAtomically(log, msg.str());
+        } else {
+          fs::create_directories(partial);  // empty: the store takes the aligned models
+          WriteFileAtomically(log, "off (--no-gps-adjustment)\n");
+        }
+        fs::remove_all(work / "adjusted", ec);
+        fs::rename(partial, work / "adjusted");
       } else if (step == "store") {
-        // One model when the poses are known; every aligned model in GPS
-        // mode (the two cameras of a rig often reconstruct separately).
+        // One model when the poses are known; in GPS mode the adjusted model,
+        // or every aligned model (the two cameras of a rig often reconstruct
+        // separately) when the adjustment is off.
         std::vector<fs::path> models;
         if (input.HasPoses()) {
           models.push_back(model_dir);
+        } else if (fs::exists(work / "adjusted" / "images.bin")) {
+          models.push_back(work / "adjusted");
         } else {
           for (const fs::directory_entry& e : fs::directory_iterator(model_dir)) {
             if (e.is_directory()) models.push_back(e.path());

@@ -56,6 +56,10 @@ struct MapBuildOptions {
   int spatial_neighbors = 20;
   double spatial_max_distance_m = 25;
   double alignment_max_error_m = 10;  // GPS maps: RANSAC threshold of model_aligner
+  // GPS maps: bundle-adjust the aligned models with the GPS positions as
+  // priors of this sigma (gps_adjustment.h); off keeps model_aligner's result.
+  bool gps_adjustment = true;
+  double gps_sigma_m = 2;
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

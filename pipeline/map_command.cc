@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 
 #include "eval/synth/scene_mesh.h"
 #include "eval/text_io.h"
+#include "geometry/geodetic.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
 #include "mapping/point_cloud.h"
@@ -19,7 +21,7 @@ namespace proca {
 namespace {
 
 struct MapCommandOptions {
-  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply;
+  std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply, truth_gps;
   double voxel_m = 0;
   int slice = -1;
   MapBuildOptions build;
@@ -32,6 +34,32 @@ void PrintStats(std::ostream& out, const MapStats& s) {
                 "reprojection error %.3f px\n",
                 s.images, s.points, s.observations, s.observations_per_image, s.mean_track_length,
                 s.mean_reprojection_error_px);
+  out << buf;
+}
+
+// How far a GPS map's camera centres are from reference positions of the
+// same images (`name latitude longitude altitude`, e.g. RTK, or synth's
+// gps-noiseless.txt), in the map's ENU frame. Names match by file name.
+void PrintCentreDistances(std::ostream& out, const ReferenceMap& map, const std::filesystem::path& file) {
+  if (!map.enu_origin) throw InputError::InFile(file.string(), "--truth-gps needs a GPS map (this one has no ENU origin)");
+  const LocalEnuFrame frame(*map.enu_origin);
+  std::map<std::string, Eigen::Vector3d> truth;
+  TextRecordReader r(file);
+  while (r.Next()) {
+    r.ExpectFields(4, "name latitude longitude altitude");
+    truth[std::filesystem::path(std::string(r.Field(0))).filename().string()] =
+        frame.ToEnu({r.Double(1, "latitude"), r.Double(2, "longitude"), r.Double(3, "altitude")});
+  }
+  std::vector<double> d;
+  for (const MapImage& im : map.images) {
+    const auto it = truth.find(std::filesystem::path(im.name).filename().string());
+    if (it != truth.end()) d.push_back((im.pose.Center() - it->second).norm());
+  }
+  if (d.empty()) throw InputError::InFile(file.string(), "names none of the map's images");
+  std::sort(d.begin(), d.end());
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), "camera centres to %s (%zu images): median %.3f m, 90%% %.3f m, max %.3f m\n",
+                file.filename().string().c_str(), d.size(), d[d.size() / 2], d[d.size() * 9 / 10], d.back());
   out << buf;
 }
 
@@ -61,6 +89,7 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
         io.out << buf;
       }
     }
+    if (!o.truth_gps.empty()) PrintCentreDistances(io.out, map, o.truth_gps);
     spdlog::info("map: loaded in {:.3f} s", load_s);
     return kExitOk;
   }
@@ -132,10 +161,18 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--alignment-max-error", o->build.alignment_max_error_m,
                   "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
       ->capture_default_str();
+  cmd->add_option("--gps-sigma", o->build.gps_sigma_m,
+                  "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
+                "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
   cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
   cmd->add_option("--export-ply", o->export_ply, "With --stats: write the coloured 3D points as PLY");
   cmd->add_option("--voxel", o->voxel_m, "With --export-ply: one point per voxel of this size (m)");
+  cmd->add_option("--truth-gps", o->truth_gps,
+                  "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against");
   cmd->add_option("--mesh", o->mesh, "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
   cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
       ->capture_default_str();

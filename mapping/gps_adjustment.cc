@@ -1,0 +1,415 @@
+#include "mapping/gps_adjustment.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <random>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include "geometry/input_error.h"
+#include "geometry/reprojection_cost.h"
+
+namespace proca {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
+}
+
+// r = w (R a - b): a model direction rotated onto its GPS direction.
+struct DirectionCost {
+  Eigen::Vector3d a, b;
+  double w;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    const T x[3] = {T(a.x()), T(a.y()), T(a.z())};
+    T y[3];
+    ceres::UnitQuaternionRotatePoint(q, x, y);
+    for (int k = 0; k < 3; ++k) r[k] = T(w) * (y[k] - T(b[k]));
+    return true;
+  }
+};
+
+// r = w (R x)·up: a camera's x axis (model frame) horizontal in ENU.
+struct HorizonCost {
+  Eigen::Vector3d x;
+  double w;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    const T v[3] = {T(x.x()), T(x.y()), T(x.z())};
+    T y[3];
+    ceres::UnitQuaternionRotatePoint(q, v, y);
+    r[0] = T(w) * y[2];
+    return true;
+  }
+};
+
+// The camera centre C = -R^T t pulled to its GPS position, 1/sigma per axis.
+struct CentrePriorCost {
+  Eigen::Vector3d g;
+  double w;
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    const T conj[4] = {q[0], -q[1], -q[2], -q[3]};
+    T c[3];
+    ceres::UnitQuaternionRotatePoint(conj, t, c);
+    for (int k = 0; k < 3; ++k) r[k] = T(w) * (-c[k] - T(g[k]));
+    return true;
+  }
+};
+
+struct Item {  // one image of one model, in sequence order
+  const ColmapImage* image;
+  Eigen::Vector3d centre;  // in the model's frame
+  Eigen::Vector3d gps;
+};
+
+// The rotation taking the model's frame into ENU (see the header, step 1).
+Eigen::Quaterniond OrientModel(const std::vector<Item>& items, const GpsAdjustmentOptions& o) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;  // (model, ENU)
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    double want = o.min_baseline_m;
+    for (std::size_t j = i + 1; j < items.size() && want <= 4 * o.min_baseline_m; ++j) {
+      const Eigen::Vector3d b = items[j].gps - items[i].gps, a = items[j].centre - items[i].centre;
+      if (b.norm() < want) continue;
+      if (a.norm() > 1e-9) dirs.emplace_back(a.normalized(), b.normalized());
+      want *= 2;
+    }
+  }
+  if (dirs.size() < 2) {
+    throw InputError("GPS adjustment: a model of " + std::to_string(items.size()) +
+                     " images has no GPS baselines of " + std::to_string(o.min_baseline_m) + " m to orient it");
+  }
+  std::vector<Eigen::Vector3d> x_axes;  // each camera's x axis in the model frame
+  for (const Item& it : items) x_axes.push_back(it.image->pose.Rotation().row(0).transpose());
+  const Eigen::Vector3d up(0, 0, 1);
+
+  // RANSAC over single directions: the minimal rotation onto the GPS
+  // direction, then the roll about it that levels the cameras best (or,
+  // without the horizon prior, a second direction by Kabsch).
+  auto inliers_of = [&](const Eigen::Quaterniond& q) {
+    std::vector<int> in;
+    for (std::size_t k = 0; k < dirs.size(); ++k) {
+      if (AngleDeg(q * dirs[k].first, dirs[k].second) < 10.0) in.push_back(static_cast<int>(k));
+    }
+    return in;
+  };
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> pick(0, dirs.size() - 1);
+  Eigen::Quaterniond best = Eigen::Quaterniond::Identity();
+  std::size_t best_count = 0;
+  for (int iter = 0; iter < 300; ++iter) {
+    const auto& [a, b] = dirs[pick(rng)];
+    const Eigen::Quaterniond q0 = Eigen::Quaterniond::FromTwoVectors(a, b);
+    std::vector<Eigen::Quaterniond> hypotheses;
+    if (o.horizon_weight > 0) {
+      double best_level = 1e300;
+      Eigen::Quaterniond level = q0;
+      for (int deg = 0; deg < 360; ++deg) {
+        const Eigen::Quaterniond q = Eigen::AngleAxisd(deg * M_PI / 180.0, b) * q0;
+        double s = 0;
+        for (const Eigen::Vector3d& x : x_axes) s += std::pow((q * x).dot(up), 2);
+        if (s < best_level) best_level = s, level = q;
+      }
+      hypotheses.push_back(level);
+    } else {
+      const auto& [a2, b2] = dirs[pick(rng)];
+      if (AngleDeg(b, b2) < 10.0) continue;
+      Eigen::Matrix3d h = a * b.transpose() + a2 * b2.transpose();
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+      d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+      hypotheses.emplace_back(Eigen::Matrix3d(svd.matrixV() * d * svd.matrixU().transpose()));
+    }
+    for (const Eigen::Quaterniond& q : hypotheses) {
+      const std::size_t n = inliers_of(q).size();
+      if (n > best_count) best_count = n, best = q;
+    }
+  }
+  // Refine on the inliers, the horizon prior weighted as a whole like one
+  // direction set (horizon_weight 1: equal say).
+  const std::vector<int> in = inliers_of(best);
+  double q[4] = {best.w(), best.x(), best.y(), best.z()};
+  ceres::Problem problem;
+  problem.AddParameterBlock(q, 4, new ceres::QuaternionManifold());
+  const double wd = 1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(in.size(), 1)));
+  for (int k : in) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DirectionCost, 3, 4>(
+                                 new DirectionCost{dirs[static_cast<std::size_t>(k)].first,
+                                                   dirs[static_cast<std::size_t>(k)].second, wd}),
+                             nullptr, q);
+  }
+  if (o.horizon_weight > 0) {
+    const double wh = o.horizon_weight / std::sqrt(static_cast<double>(x_axes.size()));
+    for (const Eigen::Vector3d& x : x_axes) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HorizonCost, 1, 4>(new HorizonCost{x, wh}), nullptr, q);
+    }
+  }
+  ceres::Solver::Options so;
+  so.logging_type = ceres::SILENT;
+  so.linear_solver_type = ceres::DENSE_QR;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+}
+
+// Centres from a scale and offset fitted to the GPS positions of the
+// sequence neighbours (the header's step 2), after rotating by `r`.
+std::vector<Eigen::Vector3d> LocalCentres(const std::vector<Item>& items, const Eigen::Matrix3d& r,
+                                          const GpsAdjustmentOptions& o) {
+  const int n = static_cast<int>(items.size());
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> window;
+    for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j) window.push_back(j);
+    Eigen::Vector3d centre = items[static_cast<std::size_t>(i)].gps;
+    for (int pass = 0; pass < 2 && window.size() >= 3; ++pass) {
+      Eigen::Vector3d mu = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
+      for (int j : window) {
+        mu += r * items[static_cast<std::size_t>(j)].centre;
+        mg += items[static_cast<std::size_t>(j)].gps;
+      }
+      mu /= static_cast<double>(window.size());
+      mg /= static_cast<double>(window.size());
+      double num = 0, den = 0;
+      for (int j : window) {
+        const Eigen::Vector3d u = r * items[static_cast<std::size_t>(j)].centre - mu;
+        num += u.dot(items[static_cast<std::size_t>(j)].gps - mg);
+        den += u.squaredNorm();
+      }
+      if (den < 1e-12 || num <= 0) break;
+      const double s = num / den;
+      auto fit = [&](int j) { return Eigen::Vector3d(s * (r * items[static_cast<std::size_t>(j)].centre - mu) + mg); };
+      centre = fit(i);
+      // Second pass without the neighbours the fit leaves far from their GPS.
+      std::vector<int> kept;
+      for (int j : window) {
+        if ((fit(j) - items[static_cast<std::size_t>(j)].gps).norm() < 3 * std::sqrt(3.0) * o.gps_sigma_m) kept.push_back(j);
+      }
+      if (kept.size() == window.size()) break;
+      window = kept;
+    }
+    out.push_back(centre);
+  }
+  return out;
+}
+
+struct Observation {
+  std::uint32_t image_id;
+  std::uint32_t point2d_idx;
+};
+
+struct PointState {
+  Eigen::Vector3d xyz;
+  std::array<std::uint8_t, 3> rgb;
+  std::vector<Observation> obs;
+};
+
+struct PoseState {
+  double q[4];
+  double t[3];
+  Eigen::Matrix<double, 3, 4> P() const {
+    const Eigen::Quaterniond qq(q[0], q[1], q[2], q[3]);
+    Eigen::Matrix<double, 3, 4> m;
+    m.leftCols<3>() = qq.normalized().toRotationMatrix();
+    m.col(3) = Eigen::Vector3d(t[0], t[1], t[2]);
+    return m;
+  }
+};
+
+// Linear triangulation from normalized image points; false if any view has
+// the point at or behind it.
+bool Triangulate(const std::vector<Eigen::Matrix<double, 3, 4>>& ps, const std::vector<Eigen::Vector2d>& xs,
+                 Eigen::Vector3d* out) {
+  Eigen::MatrixXd a(2 * ps.size(), 4);
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    a.row(2 * k) = xs[k].x() * ps[k].row(2) - ps[k].row(0);
+    a.row(2 * k + 1) = xs[k].y() * ps[k].row(2) - ps[k].row(1);
+  }
+  const Eigen::Vector4d h = Eigen::JacobiSVD<Eigen::MatrixXd>(a, Eigen::ComputeFullV).matrixV().col(3);
+  if (std::abs(h[3]) < 1e-12) return false;
+  *out = h.head<3>() / h[3];
+  for (const auto& p : ps) {
+    if ((p.leftCols<3>() * *out + p.col(3)).z() <= 1e-6) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
+                              const GpsAdjustmentOptions& o, GpsAdjustmentReport* report) {
+  GpsAdjustmentReport rep;
+  ColmapModel out;
+  std::map<std::uint32_t, PoseState> poses;
+  std::map<std::uint32_t, const ColmapImage*> source;
+  std::vector<PointState> points;
+  std::vector<double> start_d;
+  for (const ColmapModel& m : models) {
+    if (m.images.size() < 3) continue;
+    std::vector<Item> items;
+    for (const auto& [id, im] : m.images) {
+      const auto g = gps.find(im.name);
+      if (g == gps.end()) throw InputError("GPS adjustment: image '" + im.name + "' has no GPS position");
+      items.push_back({&im, im.pose.Center(), g->second});
+    }
+    std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.image->name < b.image->name; });
+    const Eigen::Matrix3d r = OrientModel(items, o).toRotationMatrix();
+    const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, o);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const ColmapImage& im = *items[i].image;
+      if (!source.emplace(im.id, &im).second) {
+        throw InputError("GPS adjustment: image id " + std::to_string(im.id) + " is in two models");
+      }
+      const Eigen::Matrix3d ri = im.pose.Rotation() * r.transpose();
+      const Eigen::Quaterniond qi(ri);
+      const Eigen::Vector3d ti = -ri * centres[i];
+      poses[im.id] = {{qi.w(), qi.x(), qi.y(), qi.z()}, {ti.x(), ti.y(), ti.z()}};
+      start_d.push_back((centres[i] - items[i].gps).norm());
+    }
+    for (const auto& [cid, cam] : m.cameras) out.cameras.emplace(cid, cam);
+    for (const auto& [pid, p] : m.points3d) {
+      PointState s{p.xyz, p.rgb, {}};
+      for (const ColmapTrackElement& e : p.track) s.obs.push_back({e.image_id, e.point2d_idx});
+      points.push_back(std::move(s));
+    }
+    ++rep.models;
+  }
+  rep.images = static_cast<int>(poses.size());
+  rep.points_before = static_cast<int>(points.size());
+  rep.start_median_m = Median(start_d);
+  if (poses.empty()) throw InputError("GPS adjustment: no model with at least three images");
+
+  auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
+    const ColmapImage& im = *source.at(ob.image_id);
+    return out.cameras.at(im.camera_id).ImageToNormalized(im.points2d.at(ob.point2d_idx));
+  };
+  // Re-triangulate every track from the new poses.
+  std::vector<PointState> kept;
+  for (PointState& p : points) {
+    std::vector<Eigen::Matrix<double, 3, 4>> ps;
+    std::vector<Eigen::Vector2d> xs;
+    std::vector<Observation> obs;
+    for (const Observation& ob : p.obs) {
+      const std::optional<Eigen::Vector2d> x = normalized(ob);
+      if (!x) continue;
+      ps.push_back(poses.at(ob.image_id).P());
+      xs.push_back(*x);
+      obs.push_back(ob);
+    }
+    if (obs.size() < 2 || !Triangulate(ps, xs, &p.xyz)) continue;
+    p.obs = std::move(obs);
+    kept.push_back(std::move(p));
+  }
+  points = std::move(kept);
+
+  std::map<std::uint32_t, CameraIntrinsics> intrinsics;
+  for (const auto& [cid, cam] : out.cameras) intrinsics.emplace(cid, CameraIntrinsics::Of(cam));
+  auto error_px = [&](const PointState& p, const Observation& ob) {
+    const ColmapImage& im = *source.at(ob.image_id);
+    const Eigen::Vector3d x = poses.at(ob.image_id).P() * p.xyz.homogeneous();
+    if (x.z() <= 1e-9) return 1e9;
+    const std::optional<Eigen::Vector2d> uv = out.cameras.at(im.camera_id).Project(x);
+    return uv ? (*uv - im.points2d.at(ob.point2d_idx)).norm() : 1e9;
+  };
+  auto drop_above = [&](double limit) {
+    std::vector<PointState> next;
+    for (PointState& p : points) {
+      std::vector<Observation> obs;
+      for (const Observation& ob : p.obs) {
+        if (error_px(p, ob) <= limit) obs.push_back(ob);
+      }
+      if (obs.size() < 2) continue;
+      p.obs = std::move(obs);
+      next.push_back(std::move(p));
+    }
+    points = std::move(next);
+  };
+  // Rounds of robust bundle adjustment, each narrower than the last: the
+  // start can be metres off, so the first round must not treat the bulk of
+  // the observations as outliers.
+  drop_above(1e8);  // observations behind their camera
+  const double rounds[][2] = {{16.0, 100.0}, {4.0, 12.0}, {1.0, o.max_error_px}};
+  for (const auto& [loss_px, drop_px] : rounds) {
+    ceres::Problem problem;
+    for (auto& [id, ps] : poses) {
+      problem.AddParameterBlock(ps.q, 4, new ceres::QuaternionManifold());
+      problem.AddParameterBlock(ps.t, 3);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePriorCost, 3, 4, 3>(
+                                   new CentrePriorCost{gps.at(source.at(id)->name), 1.0 / o.gps_sigma_m}),
+                               nullptr, ps.q, ps.t);
+    }
+    for (PointState& p : points) {
+      for (const Observation& ob : p.obs) {
+        const ColmapImage& im = *source.at(ob.image_id);
+        PoseState& ps = poses.at(ob.image_id);
+        problem.AddResidualBlock(ReprojectionCost::Create(intrinsics.at(im.camera_id), im.points2d.at(ob.point2d_idx)),
+                                 new ceres::CauchyLoss(loss_px), ps.q, ps.t, p.xyz.data());
+      }
+    }
+    ceres::Solver::Options so;
+    so.logging_type = ceres::SILENT;
+    so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+                                ? ceres::SPARSE_SCHUR
+                                : ceres::DENSE_SCHUR;
+    so.max_num_iterations = o.max_iterations;
+    // The GPS priors decide the gauge (where the whole model sits and how it
+    // is turned), a tiny share of the cost: stop on the step size, not on
+    // the relative cost change, or the model stays turned as it started.
+    so.function_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-10;
+    so.num_threads = std::max(1, o.threads);
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    drop_above(drop_px);
+  }
+
+  // The adjusted model: every image, its observations of surviving points.
+  for (const auto& [id, ps] : poses) {
+    ColmapImage im = *source.at(id);
+    im.pose = Pose(Eigen::Quaterniond(ps.q[0], ps.q[1], ps.q[2], ps.q[3]).normalized(),
+                   Eigen::Vector3d(ps.t[0], ps.t[1], ps.t[2]));
+    std::fill(im.point3d_ids.begin(), im.point3d_ids.end(), kNoPoint3D);
+    out.images.emplace(id, std::move(im));
+  }
+  std::vector<double> final_d;
+  for (const auto& [id, im] : out.images) final_d.push_back((im.pose.Center() - gps.at(im.name)).norm());
+  double err_sum = 0;
+  std::uint64_t next_id = 1;
+  for (const PointState& p : points) {
+    if (!p.xyz.allFinite()) continue;
+    ColmapPoint3D q;
+    q.id = next_id++;
+    q.xyz = p.xyz;
+    q.rgb = p.rgb;
+    double e = 0;
+    for (const Observation& ob : p.obs) {
+      e += error_px(p, ob);
+      q.track.push_back({ob.image_id, ob.point2d_idx});
+      out.images.at(ob.image_id).point3d_ids.at(ob.point2d_idx) = q.id;
+    }
+    q.error = e / static_cast<double>(p.obs.size());
+    err_sum += e;
+    rep.observations_after += static_cast<int>(p.obs.size());
+    out.points3d.emplace(q.id, std::move(q));
+  }
+  rep.points_after = static_cast<int>(out.points3d.size());
+  rep.final_median_m = Median(final_d);
+  rep.mean_error_px = rep.observations_after ? err_sum / rep.observations_after : 0;
+  if (report) *report = rep;
+  return out;
+}
+
+}  // namespace proca

@@ -1,0 +1,62 @@
+// GPS-only maps: the incremental mapper's models moved into the local ENU
+// frame of the GPS positions and bundle-adjusted together with the GPS
+// positions as priors on the camera centres.
+//
+// Why not model_aligner's similarity alone: on a street the mapper's scale
+// drifts (after a bend it can shrink by 50x) and one similarity per model
+// cannot follow that; centres nearly on a line also leave the roll about
+// the road free. So the start is built from what the mapper gets right —
+// rotations, and local shape — and the bundle adjustment does the rest:
+//  1. per model, the rotation into ENU from long-baseline directions
+//     between camera centres (RANSAC, then refined), with a level-horizon
+//     prior (each camera's x axis horizontal, as on a vehicle) fixing the
+//     roll a straight road leaves free;
+//  2. per image, its centre from a scale and offset fitted to the GPS
+//     positions of its sequence neighbours in the same model (so drifting
+//     scale is followed locally);
+//  3. the tracks re-triangulated from those poses, then a robust Ceres
+//     bundle adjustment of every pose and point, intrinsics fixed, with
+//     each centre pulled to its GPS position by 1/sigma; observations
+//     still off by more than `max_error_px` afterwards are dropped.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mapping/colmap_model.h"
+
+namespace proca {
+
+struct GpsAdjustmentOptions {
+  double gps_sigma_m = 2.0;         // GPS noise per axis
+  double horizon_weight = 1.0;      // 0: no level-horizon prior
+  int neighbours = 15;              // images on each side for the local scale fit
+  double min_baseline_m = 15.0;     // shortest GPS baseline used for directions
+  double max_error_px = 4.0;        // observations above this are dropped at the end
+  int max_iterations = 100;         // per bundle-adjustment round
+  int threads = 2;
+};
+
+struct GpsAdjustmentReport {
+  int models = 0;
+  int images = 0;
+  int points_before = 0, points_after = 0;
+  int observations_after = 0;
+  double start_median_m = 0;  // centres to GPS before the bundle adjustment
+  double final_median_m = 0;  // and after
+  double mean_error_px = 0;
+};
+
+// Every image of `models` must have a GPS position in `gps_enu` (by name);
+// image ids must be unique across the models (one database). Returns one
+// model in the ENU frame holding every image that kept a pose; throws
+// InputError when a model cannot be oriented (fewer than three images or
+// no baselines of min_baseline_m).
+ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models,
+                              const std::map<std::string, Eigen::Vector3d>& gps_enu,
+                              const GpsAdjustmentOptions& options, GpsAdjustmentReport* report = nullptr);
+
+}  // namespace proca

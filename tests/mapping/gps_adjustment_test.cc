@@ -1,0 +1,171 @@
+#include "mapping/gps_adjustment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <random>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "geometry/input_error.h"
+
+namespace proca {
+namespace {
+
+// A street with a 90-degree bend: 40 frames 1 m apart along x, a quarter
+// circle of radius 15 m, 30 frames along y; one level camera per frame
+// looking left at a wall 8 m away. The "mapper model" is the truth under a
+// similarity with scale 0.05 and a rotation that includes roll, as an
+// incremental reconstruction comes out before any alignment.
+struct Street {
+  std::vector<Pose> truth;  // world-to-camera, ENU
+  ColmapModel model;
+  std::map<std::string, Eigen::Vector3d> gps;
+};
+
+// `shrink` < 1 makes the model's camera steps after the bend that much
+// shorter (the scale collapse COLMAP's mapper shows on the synthetic
+// street) while the image observations stay those of the true street.
+Street MakeStreet(double gps_sigma, unsigned seed, double shrink = 1.0) {
+  std::mt19937 rng(seed);
+  std::vector<Eigen::Vector3d> centres, headings;
+  for (int i = 0; i < 40; ++i) centres.emplace_back(i, 0, 2), headings.emplace_back(1, 0, 0);
+  for (int i = 1; i <= 23; ++i) {
+    const double a = i * (M_PI / 2) / 24;  // about 1 m steps on the arc
+    centres.emplace_back(39 + 15 * std::sin(a), 15 - 15 * std::cos(a), 2);
+    headings.emplace_back(std::cos(a), std::sin(a), 0);
+  }
+  for (int i = 0; i < 30; ++i) centres.emplace_back(54, 15 + i, 2), headings.emplace_back(0, 1, 0);
+  const Eigen::Vector3d up(0, 0, 1);
+  const Camera camera(CameraModel::kPinhole, 512, 384, {430, 430, 256, 192});
+
+  Street s;
+  const Eigen::Matrix3d rm = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())).toRotationMatrix();
+  const double scale = 0.05;
+  const Eigen::Vector3d tm(3, -1, 0.5);
+  auto to_model = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(scale * rm * x + tm); };
+  s.model.cameras.emplace(1, camera);
+  std::normal_distribution<double> gps_noise(0, gps_sigma), px_noise(0, 0.3);
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const Eigen::Vector3d z = up.cross(headings[i]), y = -up, x = y.cross(z);
+    Eigen::Matrix3d r;
+    r << x.transpose(), y.transpose(), z.transpose();
+    s.truth.push_back(Pose::FromCenter(Eigen::Quaterniond(r), centres[i]));
+    ColmapImage im;
+    im.id = static_cast<std::uint32_t>(i + 1);
+    im.camera_id = 1;
+    char name[32];
+    std::snprintf(name, sizeof(name), "img_%05zu.png", i);
+    im.name = name;
+    const std::size_t bend_end = 63;
+    const Eigen::Vector3d drifted =
+        i <= bend_end ? centres[i] : Eigen::Vector3d(centres[bend_end] + shrink * (centres[i] - centres[bend_end]));
+    im.pose = Pose::FromCenter(Eigen::Quaterniond(r * rm.transpose()), to_model(drifted));
+    s.model.images.emplace(im.id, im);
+    s.gps[im.name] = centres[i] + Eigen::Vector3d(gps_noise(rng), gps_noise(rng), gps_noise(rng));
+  }
+  // Wall points along the street, seen by every camera they project into.
+  std::uniform_real_distribution<double> along(0, static_cast<double>(centres.size() - 1)), height(0, 5);
+  std::uint64_t next = 1;
+  for (int k = 0; k < 3000; ++k) {
+    const double u = along(rng);
+    const std::size_t i0 = static_cast<std::size_t>(u);
+    const std::size_t i1 = std::min(i0 + 1, centres.size() - 1);
+    const double f = u - static_cast<double>(i0);
+    const Eigen::Vector3d c = (1 - f) * centres[i0] + f * centres[i1];
+    const Eigen::Vector3d h = ((1 - f) * headings[i0] + f * headings[i1]).normalized();
+    const Eigen::Vector3d X = c + 8 * up.cross(h) + (height(rng) - 2) * up;
+    ColmapPoint3D p;
+    p.id = next;
+    p.xyz = to_model(X);
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      const Eigen::Vector3d xc = s.truth[i].Transform(X);
+      if (xc.z() < 2 || xc.z() > 30) continue;
+      const std::optional<Eigen::Vector2d> uv = camera.Project(xc);
+      if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() > 512 || uv->y() > 384) continue;
+      ColmapImage& im = s.model.images.at(static_cast<std::uint32_t>(i + 1));
+      p.track.push_back({im.id, static_cast<std::uint32_t>(im.points2d.size())});
+      im.points2d.push_back(*uv + Eigen::Vector2d(px_noise(rng), px_noise(rng)));
+      im.point3d_ids.push_back(p.id);
+    }
+    if (p.track.size() >= 2) s.model.points3d.emplace(next++, p);
+  }
+  return s;
+}
+
+class GpsAdjustmentTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
+  const Street s = MakeStreet(2.0, 11, GetParam());
+  GpsAdjustmentReport rep;
+  const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, GpsAdjustmentOptions{}, &rep);
+  ASSERT_EQ(out.images.size(), s.truth.size());
+  std::vector<double> d_out, d_gps, rot_deg;
+  for (const auto& [id, im] : out.images) {
+    const Pose& t = s.truth[id - 1];
+    d_out.push_back((im.pose.Center() - t.Center()).norm());
+    d_gps.push_back((s.gps.at(im.name) - t.Center()).norm());
+    rot_deg.push_back(im.pose.Quaternion().angularDistance(t.Quaternion()) * 180 / M_PI);
+  }
+  // The floor set by the GPS noise: the true shape moved by its best
+  // similarity onto the GPS positions.
+  Eigen::Matrix3Xd a(3, static_cast<Eigen::Index>(s.truth.size())), b(3, a.cols());
+  Eigen::Index k = 0;
+  for (const auto& [id, im] : out.images) {
+    a.col(k) = s.truth[id - 1].Center();
+    b.col(k++) = s.gps.at(im.name);
+  }
+  const Eigen::Matrix4d best = Eigen::umeyama(a, b, true);
+  std::vector<double> d_best;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    d_best.push_back((best.topLeftCorner<3, 3>() * a.col(i) + best.topRightCorner<3, 1>() - a.col(i)).norm());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::cout << "centres to truth: median " << median(d_out) << " m (GPS " << median(d_gps)
+            << " m, true shape best fitted to GPS " << median(d_best) << " m), rotation median " << median(rot_deg)
+            << " deg, " << rep.points_after << " of " << rep.points_before << " points, " << rep.mean_error_px
+            << " px\n";
+  // As good as knowing the true shape (0.71 m for this noise draw), and far
+  // better than the GPS positions themselves (2.9 m), with or without the
+  // collapsed scale.
+  EXPECT_LT(median(d_out), median(d_best) + 0.1);
+  EXPECT_LT(median(d_out), median(d_gps) / 3);
+  // The rotations are right up to the model's small overall turn.
+  EXPECT_LT(*std::max_element(rot_deg.begin(), rot_deg.end()), 4.0);
+  EXPECT_LT(*std::max_element(rot_deg.begin(), rot_deg.end()) - *std::min_element(rot_deg.begin(), rot_deg.end()),
+            0.5);
+  EXPECT_LT(rep.mean_error_px, 0.6);
+  EXPECT_GT(rep.points_after, rep.points_before * 9 / 10);
+  EXPECT_EQ(rep.final_median_m < rep.start_median_m + 1.0, true);
+  // The output is a consistent model: every observation's point exists.
+  for (const auto& [id, im] : out.images) {
+    for (std::uint64_t p : im.point3d_ids) {
+      if (p != kNoPoint3D) {
+        EXPECT_TRUE(out.points3d.count(p));
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ModelScale, GpsAdjustmentTest, ::testing::Values(1.0, 0.02));
+
+TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {
+  Street s = MakeStreet(2.0, 12);
+  std::map<std::string, Eigen::Vector3d> gps = s.gps;
+  gps.erase(s.model.images.begin()->second.name);
+  EXPECT_THROW(AdjustModelsToGps({s.model}, gps, {}), InputError);
+  EXPECT_THROW(AdjustModelsToGps({}, s.gps, {}), InputError);
+  ColmapModel two;
+  two.cameras = s.model.cameras;
+  two.images.emplace(1, s.model.images.at(1));
+  two.images.emplace(2, s.model.images.at(2));
+  EXPECT_THROW(AdjustModelsToGps({two}, s.gps, {}), InputError);  // models under 3 images are left out
+}
+
+}  // namespace
+}  // namespace proca
