@@ -70,6 +70,24 @@ struct CentrePriorCost {
   }
 };
 
+// r = w (R^T e_x)·up for a world-to-camera q: the camera's x axis level.
+// Along a nearly straight road the GPS priors leave the roll of the whole
+// model about the road free; this prior decides it.
+constexpr double kLevelSigmaRad = 2.0 * M_PI / 180;  // how level a vehicle camera is
+
+struct LevelCameraCost {
+  double w;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    const T conj[4] = {q[0], -q[1], -q[2], -q[3]};
+    const T ex[3] = {T(1), T(0), T(0)};
+    T x[3];
+    ceres::UnitQuaternionRotatePoint(conj, ex, x);
+    r[0] = T(w) * x[2];
+    return true;
+  }
+};
+
 struct Item {  // one image of one model, in sequence order
   const ColmapImage* image;
   Eigen::Vector3d centre;  // in the model's frame
@@ -93,7 +111,11 @@ Eigen::Quaterniond OrientModel(const std::vector<Item>& items, const GpsAdjustme
                      " images has no GPS baselines of " + std::to_string(o.min_baseline_m) + " m to orient it");
   }
   std::vector<Eigen::Vector3d> x_axes;  // each camera's x axis in the model frame
-  for (const Item& it : items) x_axes.push_back(it.image->pose.Rotation().row(0).transpose());
+  std::vector<Eigen::Vector3d> y_axes;  // and its y axis (image down)
+  for (const Item& it : items) {
+    x_axes.push_back(it.image->pose.Rotation().row(0).transpose());
+    y_axes.push_back(it.image->pose.Rotation().row(1).transpose());
+  }
   const Eigen::Vector3d up(0, 0, 1);
 
   // RANSAC over single directions: the minimal rotation onto the GPS
@@ -115,13 +137,16 @@ Eigen::Quaterniond OrientModel(const std::vector<Item>& items, const GpsAdjustme
     const Eigen::Quaterniond q0 = Eigen::Quaterniond::FromTwoVectors(a, b);
     std::vector<Eigen::Quaterniond> hypotheses;
     if (o.horizon_weight > 0) {
+      // Level x axes, and upright: turning 180 degrees about the road
+      // keeps the x axes level too, but puts the image y axes (down) up.
       double best_level = 1e300;
       Eigen::Quaterniond level = q0;
       for (int deg = 0; deg < 360; ++deg) {
         const Eigen::Quaterniond q = Eigen::AngleAxisd(deg * M_PI / 180.0, b) * q0;
-        double s = 0;
+        double s = 0, down = 0;
         for (const Eigen::Vector3d& x : x_axes) s += std::pow((q * x).dot(up), 2);
-        if (s < best_level) best_level = s, level = q;
+        for (const Eigen::Vector3d& y : y_axes) down += (q * y).dot(up);
+        if (down < 0 && s < best_level) best_level = s, level = q;
       }
       hypotheses.push_back(level);
     } else {
@@ -168,13 +193,24 @@ Eigen::Quaterniond OrientModel(const std::vector<Item>& items, const GpsAdjustme
 // Centres from a scale and offset fitted to the GPS positions of the
 // sequence neighbours (the header's step 2), after rotating by `r`.
 std::vector<Eigen::Vector3d> LocalCentres(const std::vector<Item>& items, const Eigen::Matrix3d& r,
-                                          const GpsAdjustmentOptions& o) {
+                                          const std::vector<char>& usable, const GpsAdjustmentOptions& o) {
   const int n = static_cast<int>(items.size());
   std::vector<Eigen::Vector3d> out;
   for (int i = 0; i < n; ++i) {
     std::vector<int> window;
-    for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j) window.push_back(j);
+    for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j) {
+      if (usable[static_cast<std::size_t>(j)]) window.push_back(j);
+    }
     Eigen::Vector3d centre = items[static_cast<std::size_t>(i)].gps;
+    if (!usable[static_cast<std::size_t>(i)]) {  // its model centre is no guide: the smoothed GPS track
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j, ++count) {
+        sum += items[static_cast<std::size_t>(j)].gps;
+      }
+      out.push_back(sum / count);
+      continue;
+    }
     for (int pass = 0; pass < 2 && window.size() >= 3; ++pass) {
       Eigen::Vector3d mu = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
       for (int j : window) {
@@ -204,6 +240,63 @@ std::vector<Eigen::Vector3d> LocalCentres(const std::vector<Item>& items, const 
     out.push_back(centre);
   }
   return out;
+}
+
+// Vehicle frame per image from the GPS track: x along the heading (the
+// horizontal direction between positions at least 2·min_baseline apart
+// around it), z up. Columns: vehicle-to-ENU.
+std::vector<Eigen::Matrix3d> VehicleFrames(const std::vector<Item>& items, const GpsAdjustmentOptions& o) {
+  const Eigen::Vector3d up(0, 0, 1);
+  const int n = static_cast<int>(items.size());
+  std::vector<Eigen::Matrix3d> out;
+  for (int i = 0; i < n; ++i) {
+    int a = i, b = i;
+    auto span = [&] {
+      Eigen::Vector3d d = items[static_cast<std::size_t>(b)].gps - items[static_cast<std::size_t>(a)].gps;
+      d.z() = 0;
+      return d;
+    };
+    while (span().norm() < 2 * o.min_baseline_m && (a > 0 || b < n - 1)) {
+      if (a > 0) --a;
+      if (b < n - 1) ++b;
+    }
+    Eigen::Vector3d h = span();
+    h = h.norm() > 1e-9 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitX();
+    Eigen::Matrix3d v;
+    v.col(0) = h;
+    v.col(1) = up.cross(h);
+    v.col(2) = up;
+    out.push_back(v);
+  }
+  return out;
+}
+
+double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a * b.transpose()).angle() * 180.0 / M_PI;
+}
+
+// The cameras' mount on the vehicle (vehicle-to-camera), as most images of
+// the model agree on it: the mapper's rotations are right on most of a
+// sequence and wrong where it mistook sideways travel for a turn.
+// `agrees[i]` says whether image i's rotation is within 10 degrees of it.
+Eigen::Matrix3d VehicleMount(const std::vector<Eigen::Matrix3d>& mounts, std::vector<char>* agrees) {
+  std::size_t best = 0, best_count = 0;
+  for (std::size_t i = 0; i < mounts.size(); ++i) {
+    std::size_t c = 0;
+    for (const Eigen::Matrix3d& m : mounts) c += RotationAngleDeg(mounts[i], m) < 5.0;
+    if (c > best_count) best_count = c, best = i;
+  }
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (const Eigen::Matrix3d& m : mounts) {
+    if (RotationAngleDeg(mounts[best], m) < 5.0) sum += m;
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  const Eigen::Matrix3d mount = svd.matrixU() * d * svd.matrixV().transpose();
+  agrees->clear();
+  for (const Eigen::Matrix3d& m : mounts) agrees->push_back(RotationAngleDeg(mount, m) < 10.0);
+  return mount;
 }
 
 struct Observation {
@@ -267,13 +360,23 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
     }
     std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.image->name < b.image->name; });
     const Eigen::Matrix3d r = OrientModel(items, o).toRotationMatrix();
-    const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, o);
+    // Images whose rotation disagrees with the vehicle mount most images
+    // share start from the mount and the GPS heading instead, and from
+    // their smoothed GPS position.
+    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, o);
+    std::vector<Eigen::Matrix3d> mounts;
+    for (std::size_t i = 0; i < items.size(); ++i) mounts.push_back(items[i].image->pose.Rotation() * r.transpose() * vehicle[i]);
+    std::vector<char> agrees(items.size(), 1);
+    const Eigen::Matrix3d mount = o.vehicle_mount ? VehicleMount(mounts, &agrees) : Eigen::Matrix3d::Identity();
+    const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, agrees, o);
     for (std::size_t i = 0; i < items.size(); ++i) {
       const ColmapImage& im = *items[i].image;
       if (!source.emplace(im.id, &im).second) {
         throw InputError("GPS adjustment: image id " + std::to_string(im.id) + " is in two models");
       }
-      const Eigen::Matrix3d ri = im.pose.Rotation() * r.transpose();
+      rep.mount_disagreeing += !agrees[i];
+      const Eigen::Matrix3d ri = agrees[i] ? Eigen::Matrix3d(im.pose.Rotation() * r.transpose())
+                                           : Eigen::Matrix3d(mount * vehicle[i].transpose());
       const Eigen::Quaterniond qi(ri);
       const Eigen::Vector3d ti = -ri * centres[i];
       poses[im.id] = {{qi.w(), qi.x(), qi.y(), qi.z()}, {ti.x(), ti.y(), ti.z()}};
@@ -324,25 +427,43 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
     const std::optional<Eigen::Vector2d> uv = out.cameras.at(im.camera_id).Project(x);
     return uv ? (*uv - im.points2d.at(ob.point2d_idx)).norm() : 1e9;
   };
-  auto drop_above = [&](double limit) {
-    std::vector<PointState> next;
-    for (PointState& p : points) {
-      std::vector<Observation> obs;
+  // Which observations a round uses is decided afresh from the current
+  // geometry, over every observation of every track: one that the start put
+  // far off comes back once the poses around it have moved. A point left
+  // with fewer than two is triangulated again from the current poses.
+  std::vector<std::vector<char>> active(points.size());
+  auto refresh = [&](double limit) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      PointState& p = points[i];
+      auto mark = [&] {
+        active[i].assign(p.obs.size(), 0);
+        int n = 0;
+        for (std::size_t k = 0; k < p.obs.size(); ++k) {
+          active[i][k] = error_px(p, p.obs[k]) <= limit;
+          n += active[i][k];
+        }
+        return n;
+      };
+      if (mark() >= 2) continue;
+      std::vector<Eigen::Matrix<double, 3, 4>> ps;
+      std::vector<Eigen::Vector2d> xs;
       for (const Observation& ob : p.obs) {
-        if (error_px(p, ob) <= limit) obs.push_back(ob);
+        ps.push_back(poses.at(ob.image_id).P());
+        xs.push_back(*normalized(ob));
       }
-      if (obs.size() < 2) continue;
-      p.obs = std::move(obs);
-      next.push_back(std::move(p));
+      Eigen::Vector3d x;
+      if (Triangulate(ps, xs, &x)) {
+        p.xyz = x;
+        mark();
+      }
     }
-    points = std::move(next);
   };
   // Rounds of robust bundle adjustment, each narrower than the last: the
   // start can be metres off, so the first round must not treat the bulk of
-  // the observations as outliers.
-  drop_above(1e8);  // observations behind their camera
-  const double rounds[][2] = {{16.0, 100.0}, {4.0, 12.0}, {1.0, o.max_error_px}};
-  for (const auto& [loss_px, drop_px] : rounds) {
+  // the observations as outliers. {Cauchy scale, observations used (px)}.
+  const double rounds[][2] = {{16.0, 1e8}, {4.0, 100.0}, {1.0, 12.0}, {1.0, 2 * o.max_error_px}};
+  for (const auto& [loss_px, limit_px] : rounds) {
+    refresh(limit_px);
     ceres::Problem problem;
     for (auto& [id, ps] : poses) {
       problem.AddParameterBlock(ps.q, 4, new ceres::QuaternionManifold());
@@ -350,13 +471,22 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePriorCost, 3, 4, 3>(
                                    new CentrePriorCost{gps.at(source.at(id)->name), 1.0 / o.gps_sigma_m}),
                                nullptr, ps.q, ps.t);
+      if (o.horizon_weight > 0) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LevelCameraCost, 1, 4>(
+                                     new LevelCameraCost{o.horizon_weight / kLevelSigmaRad}),
+                                 nullptr, ps.q);
+      }
     }
-    for (PointState& p : points) {
-      for (const Observation& ob : p.obs) {
-        const ColmapImage& im = *source.at(ob.image_id);
-        PoseState& ps = poses.at(ob.image_id);
-        problem.AddResidualBlock(ReprojectionCost::Create(intrinsics.at(im.camera_id), im.points2d.at(ob.point2d_idx)),
-                                 new ceres::CauchyLoss(loss_px), ps.q, ps.t, p.xyz.data());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      PointState& p = points[i];
+      if (std::count(active[i].begin(), active[i].end(), 1) < 2) continue;
+      for (std::size_t k = 0; k < p.obs.size(); ++k) {
+        if (!active[i][k]) continue;
+        const ColmapImage& im = *source.at(p.obs[k].image_id);
+        PoseState& ps = poses.at(p.obs[k].image_id);
+        problem.AddResidualBlock(
+            ReprojectionCost::Create(intrinsics.at(im.camera_id), im.points2d.at(p.obs[k].point2d_idx)),
+            new ceres::CauchyLoss(loss_px), ps.q, ps.t, p.xyz.data());
       }
     }
     ceres::Solver::Options so;
@@ -373,7 +503,20 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
     so.num_threads = std::max(1, o.threads);
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
-    drop_above(drop_px);
+  }
+  // What stays: observations within max_error_px of the final geometry.
+  refresh(o.max_error_px);
+  {
+    std::vector<PointState> next;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      PointState p = points[i];
+      p.obs.clear();
+      for (std::size_t k = 0; k < points[i].obs.size(); ++k) {
+        if (active[i][k]) p.obs.push_back(points[i].obs[k]);
+      }
+      if (p.obs.size() >= 2) next.push_back(std::move(p));
+    }
+    points = std::move(next);
   }
 
   // The adjusted model: every image, its observations of surviving points.

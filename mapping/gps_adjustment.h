@@ -37,6 +37,9 @@ struct GpsAdjustmentOptions {
   double min_baseline_m = 15.0;     // shortest GPS baseline used for directions
   double max_error_px = 4.0;        // observations above this are dropped at the end
   int max_iterations = 100;         // per bundle-adjustment round
+  // Start images whose mapper rotation is off from the camera's mount on a
+  // vehicle following the GPS track (rigid mount, level road).
+  bool vehicle_mount = true;
   int threads = 2;
 };
 
@@ -45,6 +48,7 @@ struct GpsAdjustmentReport {
   int images = 0;
   int points_before = 0, points_after = 0;
   int observations_after = 0;
+  int mount_disagreeing = 0;  // images started from the vehicle mount
   double start_median_m = 0;  // centres to GPS before the bundle adjustment
   double final_median_m = 0;  // and after
   double mean_error_px = 0;

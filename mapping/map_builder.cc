@@ -269,11 +269,31 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
   const std::string threads = std::to_string(o.threads);
   const std::vector<std::string>& kSteps = input.HasPoses() ? kPosedSteps : kGpsSteps;
   const fs::path model_dir = input.HasPoses() ? sparse : work / "aligned";
+  // A step that runs invalidates the ones after it (a map built by an older
+  // proca, without a step added since, re-runs from that step on).
+  bool rerun_rest = false;
   for (std::size_t si = 0; si < kSteps.size(); ++si) {
     const std::string& step = kSteps[si];
     const fs::path marker = logs / (step + ".done");
     const fs::path log = logs / (step + ".log");
-    MapBuildStep record{step, 0, fs::exists(marker)};
+    // A marker holds the step's settings where they can change between runs
+    // of one map folder; other settings re-run the step (and those after it).
+    std::string settings = step + "\n";
+    if (step == "gps_adjustment") {
+      settings = step + (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) : " off") + "\n";
+    }
+    bool done = !rerun_rest && fs::exists(marker);
+    if (done) {
+      std::ifstream in(marker);
+      std::stringstream held;
+      held << in.rdbuf();
+      done = held.str() == settings;
+    }
+    MapBuildStep record{step, 0, done};
+    if (!record.skipped && !rerun_rest) {
+      for (std::size_t later = si + 1; later < kSteps.size(); ++later) fs::remove(logs / (kSteps[later] + ".done"), ec);
+      rerun_rest = true;
+    }
     if (progress) progress(static_cast<int>(si) + 1, static_cast<int>(kSteps.size()), step);
     const auto ts = std::chrono::steady_clock::now();
     if (!record.skipped) {
@@ -453,7 +473,7 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
         map.enu_origin = input.gps_origin;
         SaveReferenceMap(MapStorePath(o.out), map);
       }
-      WriteFileAtomically(marker, step + "\n");
+      WriteFileAtomically(marker, settings);
     }
     record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
     report.steps.push_back(record);

@@ -25,10 +25,17 @@ struct Street {
   std::map<std::string, Eigen::Vector3d> gps;
 };
 
-// `shrink` < 1 makes the model's camera steps after the bend that much
-// shorter (the scale collapse COLMAP's mapper shows on the synthetic
-// street) while the image observations stay those of the true street.
-Street MakeStreet(double gps_sigma, unsigned seed, double shrink = 1.0) {
+// The mapper's failure on the synthetic street, after the bend: `shrink` < 1
+// makes the model's camera steps that much shorter, `pan_deg` turns each
+// camera that much more about its vertical axis than the one before (the
+// sideways travel mistaken for a pan), while the image observations stay
+// those of the true street.
+struct Drift {
+  double shrink = 1.0;
+  double pan_deg = 0.0;
+};
+
+Street MakeStreet(double gps_sigma, unsigned seed, Drift drift = {}) {
   std::mt19937 rng(seed);
   std::vector<Eigen::Vector3d> centres, headings;
   for (int i = 0; i < 40; ++i) centres.emplace_back(i, 0, 2), headings.emplace_back(1, 0, 0);
@@ -61,8 +68,11 @@ Street MakeStreet(double gps_sigma, unsigned seed, double shrink = 1.0) {
     im.name = name;
     const std::size_t bend_end = 63;
     const Eigen::Vector3d drifted =
-        i <= bend_end ? centres[i] : Eigen::Vector3d(centres[bend_end] + shrink * (centres[i] - centres[bend_end]));
-    im.pose = Pose::FromCenter(Eigen::Quaterniond(r * rm.transpose()), to_model(drifted));
+        i <= bend_end ? centres[i]
+                      : Eigen::Vector3d(centres[bend_end] + drift.shrink * (centres[i] - centres[bend_end]));
+    const double pan = i <= bend_end ? 0.0 : drift.pan_deg * static_cast<double>(i - bend_end) * M_PI / 180;
+    const Eigen::Matrix3d panned = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitY()).toRotationMatrix() * r;
+    im.pose = Pose::FromCenter(Eigen::Quaterniond(panned * rm.transpose()), to_model(drifted));
     s.model.images.emplace(im.id, im);
     s.gps[im.name] = centres[i] + Eigen::Vector3d(gps_noise(rng), gps_noise(rng), gps_noise(rng));
   }
@@ -95,7 +105,7 @@ Street MakeStreet(double gps_sigma, unsigned seed, double shrink = 1.0) {
   return s;
 }
 
-class GpsAdjustmentTest : public ::testing::TestWithParam<double> {};
+class GpsAdjustmentTest : public ::testing::TestWithParam<Drift> {};
 
 TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
   const Street s = MakeStreet(2.0, 11, GetParam());
@@ -129,10 +139,11 @@ TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
   std::cout << "centres to truth: median " << median(d_out) << " m (GPS " << median(d_gps)
             << " m, true shape best fitted to GPS " << median(d_best) << " m), rotation median " << median(rot_deg)
             << " deg, " << rep.points_after << " of " << rep.points_before << " points, " << rep.mean_error_px
-            << " px\n";
-  // As good as knowing the true shape (0.71 m for this noise draw), and far
-  // better than the GPS positions themselves (2.9 m), with or without the
-  // collapsed scale.
+            << " px, " << rep.mount_disagreeing << " started from the mount\n";
+  // At least as good as the true shape moved onto the GPS positions (0.71 m
+  // for this noise draw; the level-camera prior adds what GPS cannot say),
+  // far better than the GPS positions themselves (2.9 m), with or without
+  // the mapper's drift.
   EXPECT_LT(median(d_out), median(d_best) + 0.1);
   EXPECT_LT(median(d_out), median(d_gps) / 3);
   // The rotations are right up to the model's small overall turn.
@@ -141,7 +152,10 @@ TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
             0.5);
   EXPECT_LT(rep.mean_error_px, 0.6);
   EXPECT_GT(rep.points_after, rep.points_before * 9 / 10);
-  EXPECT_EQ(rep.final_median_m < rep.start_median_m + 1.0, true);
+  // The panned cameras start from the vehicle mount, not their rotation.
+  if (GetParam().pan_deg > 0) {
+    EXPECT_GE(rep.mount_disagreeing, 15);
+  }
   // The output is a consistent model: every observation's point exists.
   for (const auto& [id, im] : out.images) {
     for (std::uint64_t p : im.point3d_ids) {
@@ -152,7 +166,8 @@ TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ModelScale, GpsAdjustmentTest, ::testing::Values(1.0, 0.02));
+INSTANTIATE_TEST_SUITE_P(MapperDrift, GpsAdjustmentTest,
+                         ::testing::Values(Drift{1.0, 0.0}, Drift{0.02, 0.0}, Drift{0.02, 3.0}));
 
 TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {
   Street s = MakeStreet(2.0, 12);

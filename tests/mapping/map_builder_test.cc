@@ -178,12 +178,19 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   std::cout << "GPS map: " << r.registered_images << " of " << input.images.size() << " registered, "
             << r.stats.points << " points, " << r.stats.mean_reprojection_error_px << " px; centres to ground truth: median "
             << d[d.size() / 2] << " m, max " << d.back() << " m; to GPS: median " << r.gps_median_m << " m\n";
-  // Issue 4's target is 1 m, but COLMAP's incremental mapping is not
-  // repeatable here even on one thread: four runs of this test gave medians
-  // of 0.28, 0.28, 0.35 and 2.07 m (and 2.21 m in one CI run). The bound is
-  // what every run met; the 1 m target stays open.
-  EXPECT_LE(d[d.size() / 2], 3.0);
+  // Issue 4's target. COLMAP's mapper is not repeatable here (its aligned
+  // models alone gave medians from 0.28 to 2.2 m); after the bundle
+  // adjustment with GPS priors, four runs gave 0.189-0.194 m.
+  EXPECT_LE(d[d.size() / 2], 1.0);
   EXPECT_LT(r.stats.mean_reprojection_error_px, 1.0);
+
+  // Another GPS sigma re-runs the adjustment and the store only.
+  o.gps_sigma_m = 1.0;
+  const MapBuildReport again = BuildMap(input, o);
+  ASSERT_TRUE(again.complete);
+  for (const MapBuildStep& st : again.steps) {
+    EXPECT_EQ(st.skipped, st.name != "gps_adjustment" && st.name != "store") << st.name;
+  }
 }
 
 TEST(GpsMapTest, TooFewPositionsAreRefused) {
