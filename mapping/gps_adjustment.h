@@ -3,21 +3,26 @@
 // positions as priors on the camera centres.
 //
 // Why not model_aligner's similarity alone: on a street the mapper's scale
-// drifts (after a bend it can shrink by 50x) and one similarity per model
-// cannot follow that; centres nearly on a line also leave the roll about
-// the road free. So the start is built from what the mapper gets right —
-// rotations, and local shape — and the bundle adjustment does the rest:
+// drifts, and where cameras travel sideways along a facade it can mistake
+// the travel for a pan (steps shrinking 50x while the model turns by more
+// than 100 degrees); one similarity per model cannot follow that, and
+// centres nearly on a line leave the roll about the road free. So the start
+// is built from what the mapper gets right and the rest from the vehicle:
 //  1. per model, the rotation into ENU from long-baseline directions
-//     between camera centres (RANSAC, then refined), with a level-horizon
-//     prior (each camera's x axis horizontal, as on a vehicle) fixing the
-//     roll a straight road leaves free;
-//  2. per image, its centre from a scale and offset fitted to the GPS
-//     positions of its sequence neighbours in the same model (so drifting
-//     scale is followed locally);
-//  3. the tracks re-triangulated from those poses, then a robust Ceres
-//     bundle adjustment of every pose and point, intrinsics fixed, with
-//     each centre pulled to its GPS position by 1/sigma; observations
-//     still off by more than `max_error_px` afterwards are dropped.
+//     between camera centres (RANSAC, then refined), with the cameras level
+//     (x axis horizontal) and upright fixing the roll a straight road
+//     leaves free;
+//  2. the camera's mount on the vehicle (vehicle frame: the GPS heading and
+//     up), as most images agree on it; images whose rotation disagrees by
+//     more than 10 degrees start from that mount and the smoothed GPS
+//     track, the others from their own rotation and a scale and offset
+//     fitted to the GPS positions of their sequence neighbours;
+//  3. the tracks re-triangulated from those poses, then four rounds of a
+//     robust Ceres bundle adjustment of every pose and point, intrinsics
+//     fixed, each centre pulled to its GPS position by 1/sigma and each
+//     camera's x axis to level (2 degrees); each round picks its
+//     observations afresh from every track, and those still off by more
+//     than `max_error_px` at the end are dropped.
 #pragma once
 
 #include <map>
