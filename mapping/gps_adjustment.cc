@@ -366,8 +366,23 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
     const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, o);
     std::vector<Eigen::Matrix3d> mounts;
     for (std::size_t i = 0; i < items.size(); ++i) mounts.push_back(items[i].image->pose.Rotation() * r.transpose() * vehicle[i]);
+    // One mount per physical camera: a model often holds both cameras of a rig.
     std::vector<char> agrees(items.size(), 1);
-    const Eigen::Matrix3d mount = o.vehicle_mount ? VehicleMount(mounts, &agrees) : Eigen::Matrix3d::Identity();
+    std::vector<Eigen::Matrix3d> mount(items.size(), Eigen::Matrix3d::Identity());
+    if (o.vehicle_mount) {
+      std::map<std::uint32_t, std::vector<std::size_t>> by_camera;
+      for (std::size_t i = 0; i < items.size(); ++i) by_camera[items[i].image->camera_id].push_back(i);
+      for (const auto& [cid, members] : by_camera) {
+        std::vector<Eigen::Matrix3d> group;
+        for (std::size_t i : members) group.push_back(mounts[i]);
+        std::vector<char> group_agrees;
+        const Eigen::Matrix3d m = VehicleMount(group, &group_agrees);
+        for (std::size_t k = 0; k < members.size(); ++k) {
+          mount[members[k]] = m;
+          agrees[members[k]] = group_agrees[k];
+        }
+      }
+    }
     const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, agrees, o);
     for (std::size_t i = 0; i < items.size(); ++i) {
       const ColmapImage& im = *items[i].image;
@@ -376,7 +391,7 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
       }
       rep.mount_disagreeing += !agrees[i];
       const Eigen::Matrix3d ri = agrees[i] ? Eigen::Matrix3d(im.pose.Rotation() * r.transpose())
-                                           : Eigen::Matrix3d(mount * vehicle[i].transpose());
+                                           : Eigen::Matrix3d(mount[i] * vehicle[i].transpose());
       const Eigen::Quaterniond qi(ri);
       const Eigen::Vector3d ti = -ri * centres[i];
       poses[im.id] = {{qi.w(), qi.x(), qi.y(), qi.z()}, {ti.x(), ti.y(), ti.z()}};
