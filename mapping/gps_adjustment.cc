@@ -56,6 +56,28 @@ struct HorizonCost {
   }
 };
 
+template <typename T>
+void CentreOf(const T* q, const T* t, T* c) {
+  const T conj[4] = {q[0], -q[1], -q[2], -q[3]};
+  ceres::UnitQuaternionRotatePoint(conj, t, c);
+  for (int k = 0; k < 3; ++k) c[k] = -c[k];
+}
+
+// r = w (C_a - 2 C_b + C_c) for three consecutive images of one camera: a
+// vehicle's path is smooth, its frames evenly spaced along it.
+struct SmoothPathCost {
+  double w;
+  template <typename T>
+  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, const T* qc, const T* tc, T* r) const {
+    T a[3], b[3], c[3];
+    CentreOf(qa, ta, a);
+    CentreOf(qb, tb, b);
+    CentreOf(qc, tc, c);
+    for (int k = 0; k < 3; ++k) r[k] = T(w) * (a[k] - T(2) * b[k] + c[k]);
+    return true;
+  }
+};
+
 // The camera centre C = -R^T t pulled to its GPS position, 1/sigma per axis.
 struct CentrePriorCost {
   Eigen::Vector3d g;
@@ -473,6 +495,17 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
       }
     }
   };
+  // Each camera's images in sequence (name) order, for the path prior.
+  std::vector<std::vector<std::uint32_t>> sequences;
+  {
+    std::map<std::uint32_t, std::vector<const ColmapImage*>> by_camera;
+    for (const auto& [id, im] : source) by_camera[im->camera_id].push_back(im);
+    for (auto& [cid, ims] : by_camera) {
+      std::sort(ims.begin(), ims.end(), [](const ColmapImage* a, const ColmapImage* b) { return a->name < b->name; });
+      sequences.emplace_back();
+      for (const ColmapImage* im : ims) sequences.back().push_back(im->id);
+    }
+  }
   // Rounds of robust bundle adjustment, each narrower than the last: the
   // start can be metres off, so the first round must not treat the bulk of
   // the observations as outliers. {Cauchy scale, observations used (px)}.
@@ -490,6 +523,16 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LevelCameraCost, 1, 4>(
                                      new LevelCameraCost{o.horizon_weight / kLevelSigmaRad}),
                                  nullptr, ps.q);
+      }
+    }
+    if (o.path_sigma_m > 0) {
+      for (const std::vector<std::uint32_t>& seq : sequences) {
+        for (std::size_t k = 0; k + 2 < seq.size(); ++k) {
+          PoseState &a = poses.at(seq[k]), &b = poses.at(seq[k + 1]), &c = poses.at(seq[k + 2]);
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothPathCost, 3, 4, 3, 4, 3, 4, 3>(
+                                       new SmoothPathCost{1.0 / o.path_sigma_m}),
+                                   nullptr, a.q, a.t, b.q, b.t, c.q, c.t);
+        }
       }
     }
     for (std::size_t i = 0; i < points.size(); ++i) {

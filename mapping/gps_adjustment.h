@@ -45,6 +45,9 @@ struct GpsAdjustmentOptions {
   // Start images whose mapper rotation is off from the camera's mount on a
   // vehicle following the GPS track (rigid mount, level road).
   bool vehicle_mount = true;
+  // Second differences of consecutive centres of one camera (m): the path
+  // of a vehicle is smooth and its frames evenly spaced. 0: no path prior.
+  double path_sigma_m = 0;
   int threads = 2;
 };
 

@@ -280,7 +280,10 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
     // of one map folder; other settings re-run the step (and those after it).
     std::string settings = step + "\n";
     if (step == "gps_adjustment") {
-      settings = step + (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) : " off") + "\n";
+      settings = step +
+                 (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m)
+                                   : " off") +
+                 "\n";
     }
     bool done = !rerun_rest && fs::exists(marker);
     if (done) {
@@ -439,6 +442,7 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           GpsAdjustmentOptions ga;
           ga.gps_sigma_m = o.gps_sigma_m;
           ga.threads = o.threads;
+          ga.path_sigma_m = o.path_sigma_m;
           GpsAdjustmentReport gr;
           const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);

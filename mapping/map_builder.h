@@ -60,6 +60,7 @@ struct MapBuildOptions {
   // priors of this sigma (gps_adjustment.h); off keeps model_aligner's result.
   bool gps_adjustment = true;
   double gps_sigma_m = 2;
+  double path_sigma_m = 0;  // smooth-path prior of the adjustment (0: off)
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

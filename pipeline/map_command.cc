@@ -165,6 +165,11 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
                   "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--path-sigma", o->build.path_sigma_m,
+                  "GPS-only mode: smooth-path prior of the adjustment, sigma (m) of a camera's second differences "
+                  "of consecutive centres (0: off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");

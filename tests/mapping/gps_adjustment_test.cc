@@ -33,6 +33,7 @@ struct Street {
 struct Drift {
   double shrink = 1.0;
   double pan_deg = 0.0;
+  double path_sigma_m = 0.0;  // the adjustment's smooth-path prior (0: off)
 };
 
 Street MakeStreet(double gps_sigma, unsigned seed, Drift drift = {}) {
@@ -110,7 +111,9 @@ class GpsAdjustmentTest : public ::testing::TestWithParam<Drift> {};
 TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
   const Street s = MakeStreet(2.0, 11, GetParam());
   GpsAdjustmentReport rep;
-  const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, GpsAdjustmentOptions{}, &rep);
+  GpsAdjustmentOptions options;
+  options.path_sigma_m = GetParam().path_sigma_m;
+  const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, options, &rep);
   ASSERT_EQ(out.images.size(), s.truth.size());
   std::vector<double> d_out, d_gps, rot_deg;
   for (const auto& [id, im] : out.images) {
@@ -167,7 +170,8 @@ TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
 }
 
 INSTANTIATE_TEST_SUITE_P(MapperDrift, GpsAdjustmentTest,
-                         ::testing::Values(Drift{1.0, 0.0}, Drift{0.02, 0.0}, Drift{0.02, 3.0}));
+                         ::testing::Values(Drift{1.0, 0.0}, Drift{0.02, 0.0}, Drift{0.02, 3.0},
+                                           Drift{0.02, 3.0, 0.1}));
 
 TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {
   Street s = MakeStreet(2.0, 12);
