@@ -373,7 +373,10 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   std::vector<PointState> points;
   std::vector<double> start_d;
   for (const ColmapModel& m : models) {
-    if (m.images.size() < 3) continue;
+    if (m.images.size() < 3) {
+      ++rep.models_left_out;
+      continue;
+    }
     std::vector<Item> items;
     for (const auto& [id, im] : m.images) {
       const auto g = gps.find(im.name);
@@ -381,7 +384,13 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
       items.push_back({&im, im.pose.Center(), g->second});
     }
     std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.image->name < b.image->name; });
-    const Eigen::Matrix3d r = OrientModel(items, o).toRotationMatrix();
+    Eigen::Matrix3d r;
+    try {
+      r = OrientModel(items, o).toRotationMatrix();
+    } catch (const InputError&) {
+      ++rep.models_left_out;  // too short to orient by GPS: like a model under three images
+      continue;
+    }
     // Images whose rotation disagrees with the vehicle mount most images
     // share start from the mount and the GPS heading instead, and from
     // their smoothed GPS position.
@@ -430,7 +439,10 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   rep.images = static_cast<int>(poses.size());
   rep.points_before = static_cast<int>(points.size());
   rep.start_median_m = Median(start_d);
-  if (poses.empty()) throw InputError("GPS adjustment: no model with at least three images");
+  if (poses.empty()) {
+    throw InputError("GPS adjustment: no model with at least three images and GPS baselines of " +
+                     std::to_string(o.min_baseline_m) + " m to orient it");
+  }
 
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
     const ColmapImage& im = *source.at(ob.image_id);

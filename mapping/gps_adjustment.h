@@ -53,6 +53,7 @@ struct GpsAdjustmentOptions {
 
 struct GpsAdjustmentReport {
   int models = 0;
+  int models_left_out = 0;  // under three images, or too short to orient
   int images = 0;
   int points_before = 0, points_after = 0;
   int observations_after = 0;
@@ -64,9 +65,9 @@ struct GpsAdjustmentReport {
 
 // Every image of `models` must have a GPS position in `gps_enu` (by name);
 // image ids must be unique across the models (one database). Returns one
-// model in the ENU frame holding every image that kept a pose; throws
-// InputError when a model cannot be oriented (fewer than three images or
-// no baselines of min_baseline_m).
+// model in the ENU frame holding the images of every model that could be
+// oriented (three images or more, GPS baselines of min_baseline_m); throws
+// InputError when none could.
 ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models,
                               const std::map<std::string, Eigen::Vector3d>& gps_enu,
                               const GpsAdjustmentOptions& options, GpsAdjustmentReport* report = nullptr);

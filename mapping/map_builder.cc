@@ -447,10 +447,10 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
           std::ostringstream msg;
-          msg << "models " << gr.models << ", images " << gr.images << ", points " << gr.points_before << " -> "
-              << gr.points_after << ", observations " << gr.observations_after << ", mean error "
-              << gr.mean_error_px << " px; centres to GPS: median " << gr.start_median_m << " m at the start, "
-              << gr.final_median_m << " m adjusted\n";
+          msg << "models " << gr.models << " (" << gr.models_left_out << " left out), images " << gr.images
+              << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
+              << gr.observations_after << ", mean error " << gr.mean_error_px << " px; centres to GPS: median "
+              << gr.start_median_m << " m at the start, " << gr.final_median_m << " m adjusted\n";
           WriteFileAtomically(log, msg.str());
         } else {
           fs::create_directories(partial);  // empty: the store takes the aligned models

@@ -184,6 +184,23 @@ TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust
   two.images.emplace(1, s.model.images.at(1));
   two.images.emplace(2, s.model.images.at(2));
   EXPECT_THROW(AdjustModelsToGps({two}, s.gps, {}), InputError);  // models under 3 images are left out
+  // A three-image model 2 m long cannot be oriented by GPS: left out, the
+  // other model still adjusted.
+  ColmapModel shortm = two;
+  shortm.images.clear();
+  for (std::uint32_t id : {1u, 2u, 3u}) shortm.images.emplace(id, s.model.images.at(id));
+  ColmapModel rest = s.model;
+  for (std::uint32_t id : {1u, 2u, 3u}) rest.images.erase(id);
+  for (auto& [pid, p] : rest.points3d) {
+    p.track.erase(std::remove_if(p.track.begin(), p.track.end(), [](const ColmapTrackElement& e) { return e.image_id <= 3; }),
+                  p.track.end());
+  }
+  GpsAdjustmentReport rep;
+  const ColmapModel out = AdjustModelsToGps({shortm, rest}, s.gps, {}, &rep);
+  EXPECT_EQ(rep.models, 1);
+  EXPECT_EQ(rep.models_left_out, 1);
+  EXPECT_EQ(out.images.size(), s.model.images.size() - 3);
+  EXPECT_EQ(out.images.count(1), 0u);
 }
 
 }  // namespace
