@@ -12,17 +12,12 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "eval/accuracy_table.h"
 #include "geometry/input_error.h"
 #include "geometry/reprojection_cost.h"
 
 namespace proca {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
@@ -84,10 +79,9 @@ struct CentrePriorCost {
   double w;
   template <typename T>
   bool operator()(const T* q, const T* t, T* r) const {
-    const T conj[4] = {q[0], -q[1], -q[2], -q[3]};
     T c[3];
-    ceres::UnitQuaternionRotatePoint(conj, t, c);
-    for (int k = 0; k < 3; ++k) r[k] = T(w) * (-c[k] - T(g[k]));
+    CentreOf(q, t, c);
+    for (int k = 0; k < 3; ++k) r[k] = T(w) * (c[k] - T(g[k]));
     return true;
   }
 };
