@@ -19,6 +19,15 @@
 namespace proca {
 namespace {
 
+// The rotation closest to m in the Frobenius norm (U diag(1, 1, ±1) V^T):
+// serves Kabsch alignment and the chordal mean of rotations alike.
+Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
 double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
 }
@@ -168,11 +177,8 @@ Eigen::Quaterniond OrientModel(const std::vector<Item>& items, const GpsAdjustme
     } else {
       const auto& [a2, b2] = dirs[pick(rng)];
       if (AngleDeg(b, b2) < 10.0) continue;
-      Eigen::Matrix3d h = a * b.transpose() + a2 * b2.transpose();
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-      d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
-      hypotheses.emplace_back(Eigen::Matrix3d(svd.matrixV() * d * svd.matrixU().transpose()));
+      // Kabsch: the rotation taking a, a2 onto b, b2.
+      hypotheses.emplace_back(NearestRotation(b * a.transpose() + b2 * a2.transpose()));
     }
     for (const Eigen::Quaterniond& q : hypotheses) {
       const std::size_t n = inliers_of(q).size();
@@ -306,10 +312,7 @@ Eigen::Matrix3d VehicleMount(const std::vector<Eigen::Matrix3d>& mounts, std::ve
   for (const Eigen::Matrix3d& m : mounts) {
     if (RotationAngleDeg(mounts[best], m) < 5.0) sum += m;
   }
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
-  const Eigen::Matrix3d mount = svd.matrixU() * d * svd.matrixV().transpose();
+  const Eigen::Matrix3d mount = NearestRotation(sum);  // the chordal mean
   agrees->clear();
   for (const Eigen::Matrix3d& m : mounts) agrees->push_back(RotationAngleDeg(mount, m) < 10.0);
   return mount;
