@@ -19,6 +19,7 @@ add_library(proca_pipeline
   query_set.cc
   synth_command.cc
   train_command.cc
+  translate_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline

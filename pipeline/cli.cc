@@ -57,6 +57,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddBaselineCommand(app, &action);
   AddTrainCommand(app, &action);
   AddFiguresCommand(app, &action);
+  AddTranslateCommand(app, &action);
   AddDemoCommand(app, &action);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));

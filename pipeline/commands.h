@@ -27,6 +27,7 @@ void AddEvalCommand(CLI::App& app, CommandAction* run);
 void AddBaselineCommand(CLI::App& app, CommandAction* run);
 void AddTrainCommand(CLI::App& app, CommandAction* run);
 void AddFiguresCommand(CLI::App& app, CommandAction* run);
+void AddTranslateCommand(CLI::App& app, CommandAction* run);
 void AddDemoCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

@@ -144,6 +144,9 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--place-lr", t.optimiser.place_discriminator_lr, "Adam learning rate of D_p")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--weight-decay", t.optimiser.weight_decay, "Adam's (L2) weight decay of every network")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });

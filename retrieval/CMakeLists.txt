@@ -33,6 +33,7 @@ add_library(proca_learning
   proca/proca_run.cc
   proca/proca_trainer.cc
   proca/training_data.cc
+  proca/translation_check.cc
 )
 target_link_libraries(proca_learning
   PUBLIC proca_eval

@@ -27,7 +27,10 @@ std::unique_ptr<PlaceEncoder> PlaceEncoder::Load(const fs::path& run, int thread
   impl->nets = std::make_unique<nets::ProcaNetworks>(impl->spec);
   try {
     for (const auto& [name, m] : impl->nets->Named()) {
-      if (name != "place_encoder" && name != "occlusion_encoder" && name != "appearance_encoder") continue;
+      if (name != "place_encoder" && name != "occlusion_encoder" && name != "appearance_encoder" &&
+          name != "generator") {
+        continue;
+      }
       torch::serialize::InputArchive sub;
       archive.read("net/" + name, sub);
       m->load(sub);
@@ -51,6 +54,14 @@ RgbImage PlaceEncoder::Prepare(const fs::path& image) const {
 }
 
 namespace {
+
+torch::Tensor OneHot(const std::vector<int>& domains, int count) {
+  std::vector<int64_t> d(domains.begin(), domains.end());
+  for (int64_t v : d) {
+    if (v < 0 || v >= count) throw InputError("appearance domain out of range");
+  }
+  return torch::nn::functional::one_hot(torch::tensor(d, torch::kInt64), count).to(torch::kFloat32);
+}
 
 torch::Tensor Batch(const std::vector<RgbImage>& images, int size) {
   std::vector<const std::uint8_t*> rgb;
@@ -89,9 +100,7 @@ std::vector<std::vector<float>> PlaceEncoder::EncodeAppearance(const std::vector
   if (domain < 0 || domain >= impl_->spec.Appearances()) throw InputError("appearance domain out of range");
   torch::NoGradGuard no_grad;
   const torch::Tensor x = Batch(images, impl_->spec.profile.crop_size);
-  const torch::Tensor one_hot =
-      torch::nn::functional::one_hot(torch::full({x.size(0)}, domain, torch::kInt64), impl_->spec.Appearances())
-          .to(torch::kFloat32);
+  const torch::Tensor one_hot = OneHot(std::vector<int>(images.size(), domain), impl_->spec.Appearances());
   return Rows(impl_->nets->appearance->forward(x, one_hot).mean);
 }
 
@@ -100,6 +109,39 @@ std::vector<std::vector<float>> PlaceEncoder::EncodeOcclusion(const std::vector<
   if (images.empty()) return {};
   torch::NoGradGuard no_grad;
   return Rows(impl_->nets->occlusion->forward(Batch(images, impl_->spec.profile.crop_size)));
+}
+
+std::vector<RgbImage> PlaceEncoder::Translate(const std::vector<RgbImage>& scenes,
+                                              const std::vector<RgbImage>& styles,
+                                              const std::vector<int>& style_domains) const {
+  const ProcaModelSpec& spec = impl_->spec;
+  if (!spec.parts.translation) {
+    throw InputError(impl_->checkpoint.string() + ": variant \"" + spec.variant + "\" does not translate");
+  }
+  if (scenes.size() != styles.size() || styles.size() != style_domains.size()) {
+    throw InputError("PlaceEncoder::Translate: as many styles and domains as scenes");
+  }
+  if (scenes.empty()) return {};
+  torch::NoGradGuard no_grad;
+  const int size = spec.profile.crop_size;
+  auto& n = *impl_->nets;
+  const torch::Tensor style = Batch(styles, size);
+  const torch::Tensor one_hot = OneHot(style_domains, spec.Appearances());
+  // The conditioning of training: [appearance code; one-hot], or the one-hot
+  // alone without an appearance encoder (PROCA-O).
+  const torch::Tensor condition =
+      n.appearance ? torch::cat({n.appearance->forward(style, one_hot).mean, one_hot}, 1) : one_hot;
+  const torch::Tensor occlusion = n.occlusion ? n.occlusion->forward(style) : torch::Tensor();
+  const torch::Tensor out = n.generator->forward(n.place->forward(Batch(scenes, size)), occlusion, condition);
+  const torch::Tensor bytes =
+      out.add(1.0).mul(127.5).round().clamp(0, 255).to(torch::kUInt8).permute({0, 2, 3, 1}).contiguous();
+  std::vector<RgbImage> images(scenes.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::uint8_t* p = bytes[static_cast<int64_t>(i)].data_ptr<std::uint8_t>();
+    images[i].size = size;
+    images[i].rgb.assign(p, p + static_cast<std::size_t>(size) * size * 3);
+  }
+  return images;
 }
 
 }  // namespace proca

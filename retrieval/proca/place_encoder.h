@@ -1,6 +1,7 @@
 // Inference with a trained PROCA run: images to place codes (and, for the
-// similarity figures, appearance and occlusion codes). Eval mode, no
-// gradients. No LibTorch in this header.
+// similarity figures, appearance and occlusion codes; for `proca translate`,
+// the generator's translations). Eval mode, no gradients. No LibTorch in
+// this header.
 #pragma once
 
 #include <filesystem>
@@ -34,6 +35,12 @@ class PlaceEncoder {
   std::vector<std::vector<float>> EncodeAppearance(const std::vector<RgbImage>& images, int domain) const;
   // Occlusion maps (empty when the variant has no occlusion encoder).
   std::vector<std::vector<float>> EncodeOcclusion(const std::vector<RgbImage>& images) const;
+  // The generator's image of scenes[i]'s place code in the appearance (and
+  // occlusion) of styles[i], whose appearance domain is style_domains[i] —
+  // the cross translation of training, with the appearance code's mean.
+  // Throws InputError for the "all" variant, which does not translate.
+  std::vector<RgbImage> Translate(const std::vector<RgbImage>& scenes, const std::vector<RgbImage>& styles,
+                                  const std::vector<int>& style_domains) const;
 
  private:
   struct Impl;
