@@ -16,6 +16,9 @@ struct FiguresOptions {
   std::string camera = "c0";
   int places = 24;
   int threads = 2;
+  // The run's training data, for the translation check (proca translate);
+  // empty: DATASET/training when it exists, else no check.
+  std::filesystem::path training;
 };
 
 struct FiguresResult {
@@ -24,7 +27,8 @@ struct FiguresResult {
 };
 
 // Writes similarity.png, pairs.png (with a log), translations.png (when the
-// run has grids) and figures.json into o.out.
+// run has grids), translation-check.png (when the run translates and its
+// training data is at hand) and figures.json into o.out.
 FiguresResult WriteFigures(const FiguresOptions& o);
 // The list figures.json in `dir` holds.
 std::vector<HtmlFigure> ReadFigureList(const std::filesystem::path& dir);

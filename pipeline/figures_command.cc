@@ -23,6 +23,7 @@
 #include "pipeline/localize_log.h"
 #include "retrieval/proca/place_encoder.h"
 #include "retrieval/proca/proca_training.h"
+#include "retrieval/proca/translation_check.h"
 
 namespace proca {
 
@@ -192,10 +193,43 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
                                                       std::to_string(iteration(grids.back())) + ")."});
   }
 
+  // The translation check on the run's training images.
+  const fs::path training =
+      !o.training.empty() ? o.training : (fs::is_directory(o.dataset / "training") ? o.dataset / "training" : fs::path());
+  json check_json;
+  if (!training.empty() && enc->Spec().parts.translation) {
+    TranslationCheckOptions tc;
+    tc.model = o.model;
+    tc.data = training;
+    tc.sheet = o.out / "translation-check.png";
+    tc.threads = o.threads;
+    const TranslationCheck c = CheckTranslations(tc);
+    char cap[640];
+    std::snprintf(cap, sizeof cap,
+                  "Translations of %d training pairs (rows: x | y | x in y's appearance | x reconstructed; the "
+                  "first 8). A colour classifier of the appearance domain names the target domain for %s of the "
+                  "translations (untranslated inputs: %s, real images: %s, chance %s); the translation's best "
+                  "gradient-structure match among all %d inputs is its own source for %s (self-reconstructions: "
+                  "%s). The images are the run's training data, not held out (proca translate --frames checks "
+                  "held-out frames).",
+                  c.pairs, Percent(c.translated.weather).c_str(), Percent(c.weather_of_inputs).c_str(),
+                  Percent(c.weather_of_real).c_str(), Percent(1.0 / c.domains).c_str(), 2 * c.pairs,
+                  Percent(c.translated.scene).c_str(), Percent(c.reconstructed.scene).c_str());
+    result.figures.push_back({"translation-check.png", cap});
+    check_json = {{"pairs", c.pairs},
+                  {"weather_translated", c.translated.weather},
+                  {"weather_of_inputs", c.weather_of_inputs},
+                  {"weather_of_real", c.weather_of_real},
+                  {"scene_translated", c.translated.scene},
+                  {"scene_reconstructed", c.reconstructed.scene}};
+  }
+
   json list = json::array();
   for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});
   WriteFileAtomically(o.out / "figures.json",
-                      json{{"figures", list}, {"similarity_diagonal_top1", diag}}.dump(2) + "\n");
+                      json{{"figures", list}, {"similarity_diagonal_top1", diag}, {"translation_check", check_json}}
+                              .dump(2) +
+                          "\n");
   return result;
 }
 
@@ -225,6 +259,8 @@ void AddFiguresCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--places", o->places, "Places in the sequence")->capture_default_str()->check(CLI::Range(2, 200));
   cmd->add_option("--log", o->log, "A proca localize JSONL log: one query / top-1 pair per condition");
   cmd->add_option("--threads", o->threads, "Encoding threads")->capture_default_str();
+  cmd->add_option("--training", o->training,
+                  "The run's training data, for translation-check.png (default: DATASET/training if present)");
   cmd->add_option("--out", o->out, "Folder for the PNGs and figures.json")->required();
   cmd->callback([run, o] {
     *run = [o](const CommandIo& io) {

@@ -127,6 +127,9 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--variant", t.variant, "full (PROCA), A (no anti-occlusion), O (no appearance), all (no disentanglement)")
       ->check(CLI::IsMember({"full", "A", "O", "all"}))
       ->capture_default_str();
+  cmd->add_option("--batch-pairs", t.batch_pairs, "Unpaired pairs per iteration (0: the profile's, 1)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--iters", t.iterations, "Total iterations (a resumed run continues up to this)")
       ->capture_default_str();
   cmd->add_flag("--resume", t.resume, "Continue the run in --out from its newest checkpoint");

@@ -25,6 +25,7 @@ using json = nlohmann::json;
 ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   ProcaModelSpec spec;
   spec.profile = ProcaProfileByName(o.profile);
+  if (o.batch_pairs > 0) spec.profile.batch_pairs = o.batch_pairs;
   spec.variant = o.variant;
   spec.parts = ProcaPartsOfVariant(o.variant);
   spec.appearances = set.appearances;

@@ -24,6 +24,7 @@ namespace proca {
 struct ProcaTrainOptions {
   std::filesystem::path data, out;
   std::string profile = "cpu", variant = "full";
+  int batch_pairs = 0;    // unpaired pairs per iteration; 0: the profile's
   int iterations = 2000;  // total, counting the iterations of a resumed run
   bool resume = false;
   int checkpoint_every = 250, keep_checkpoints = 3;

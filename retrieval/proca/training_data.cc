@@ -82,7 +82,9 @@ void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSet
       paths.push_back(p);
     }
     std::sort(paths.begin(), paths.end());
+    const bool had_images = !paths.empty();
     KeepRange(o, &paths);
+    if (paths.empty() && had_images && o.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError::InFile(labels.string(), "domain \"" + folder + "\" has no images");
     std::string appearance;
     bool occluded = false;
@@ -115,7 +117,9 @@ void LoadFolders(const fs::path& dir, const TrainingSetOptions& o, TrainingSet* 
       if (e.is_regular_file() && IsImageFile(e.path())) paths.push_back(e.path());
     }
     std::sort(paths.begin(), paths.end());
+    const bool had_images = !paths.empty();
     KeepRange(o, &paths);
+    if (paths.empty() && had_images && o.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError(f.string() + ": domain folder has no images (.jpg, .png)");
     AddDomain(set, f.filename().string(), f.filename().string(), false, std::move(paths));
   }

@@ -26,6 +26,9 @@ struct TrainingSetOptions {
   // [first, last) — so that a dataset can be split into training and test
   // frames. last < 0: to the end.
   int first = 0, last = -1;
+  // A domain the range leaves empty is dropped instead of refused (checking
+  // on held-out frames, where the shorter occluded folders may run out).
+  bool drop_emptied_domains = false;
 };
 
 struct TrainingSet {

@@ -178,7 +178,9 @@ TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
   if (o.pairs < 1) throw InputError("translate: --pairs must be at least 1");
   const std::unique_ptr<PlaceEncoder> encoder = PlaceEncoder::Load(o.model, o.threads);
   const ProcaModelSpec& spec = encoder->Spec();
-  const TrainingSet set = LoadTrainingSet(o.data, o.subset);
+  TrainingSetOptions subset = o.subset;
+  subset.drop_emptied_domains = true;
+  const TrainingSet set = LoadTrainingSet(o.data, subset);
   if (set.appearances != spec.appearances) {
     const auto list = [](const std::vector<std::string>& v) {
       std::string s;

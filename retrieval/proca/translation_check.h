@@ -52,7 +52,8 @@ double StructureCorrelation(const std::vector<float>& a, const std::vector<float
 struct TranslationCheckOptions {
   std::filesystem::path model;  // run folder or checkpoint
   std::filesystem::path data;   // training layout (label file) or domain folders
-  TrainingSetOptions subset;    // the frames to check on (hold them out of training)
+  TrainingSetOptions subset;    // the frames to check on (hold them out of training); a
+                                // domain with none left is skipped
   int pairs = 64;
   std::uint64_t seed = 1;
   std::filesystem::path sheet;  // PNG of the first sheet_rows pairs (empty: none)

@@ -212,6 +212,20 @@ TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
   r = Proca({"train", "--data", data, "--out", (dir / "r3").string(), "--weight", "sharpness=2"});
   EXPECT_EQ(r.code, kExitError);
   EXPECT_THAT(r.err, HasSubstr("unknown loss 'sharpness'"));
+  r = Proca({"train", "--data", data, "--out", (dir / "r4").string(), "--iters", "1", "--batch-pairs", "2",
+             "--weight-decay", "0"});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+
+  // The translation check of the run, on held-out frames.
+  r = Proca({"translate", "--model", run, "--data", data, "--frames", "5:", "--pairs", "4", "--sheet",
+             (dir / "sheet.png").string(), "--report", (dir / "t.json").string()});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("translate: 4 pairs, 2 appearance domains (chance 50.0 %)"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "sheet.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "t.json"));
+  r = Proca({"translate", "--model", run, "--data", data, "--frames", "9:"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("at least two appearance domains, found 0"));
 }
 
 TEST(CliTest, LogLevelIsAccepted) {

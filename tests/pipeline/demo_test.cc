@@ -71,10 +71,10 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   std::stringstream page;
   page << page_in.rdbuf();
   for (const char* s : {"Table I: by condition", "Table III: by foliage", "The COLMAP peer", "Time per query",
-                        "similarity.png", "pairs.png", "translations.png"}) {
+                        "similarity.png", "pairs.png", "translations.png", "translation-check.png"}) {
     EXPECT_THAT(page.str(), HasSubstr(s));
   }
-  for (const char* f : {"similarity.png", "pairs.png", "translations.png"}) {
+  for (const char* f : {"similarity.png", "pairs.png", "translations.png", "translation-check.png"}) {
     EXPECT_GT(fs::file_size(demo / "report" / f), 1000u) << f;
   }
 

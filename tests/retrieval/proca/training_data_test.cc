@@ -47,6 +47,24 @@ TEST(TrainingDataTest, ReadsDomainFoldersAsAppearancesWithoutOcclusion) {
   EXPECT_EQ(set.images[0][0].filename(), "frame1.png");
 }
 
+TEST(TrainingDataTest, AFrameRangeThatEmptiesADomainIsRefusedOrDroppedOnRequest) {
+  testing::TempDir dir;
+  testing::WriteProcaLayout(dir.path());
+  std::ofstream(dir / "labels.json") << R"({"CMU_urban/trainA": ["img0.png", "img1.png", "img2.png"],
+                                            "CMU_urban/trainAO": ["img0.png"],
+                                            "CMU_urban/trainB": ["img0.png", "img1.png"]})";
+  TrainingSetOptions held_out{1, -1};
+  EXPECT_THAT(ErrorOf([&] { LoadTrainingSet(dir.path(), held_out); }),
+              HasSubstr("domain \"CMU_urban/trainAO\" has no images"));
+  held_out.drop_emptied_domains = true;
+  const TrainingSet set = LoadTrainingSet(dir.path(), held_out);
+  ASSERT_EQ(set.domains.size(), 2u);
+  EXPECT_EQ(set.domains[0].folder, "CMU_urban/trainA");
+  EXPECT_EQ(set.domains[1].folder, "CMU_urban/trainB");
+  EXPECT_EQ(set.appearances, (std::vector<std::string>{"A", "B"}));
+  EXPECT_EQ(set.ImageCount(), 3u);
+}
+
 TEST(TrainingDataTest, BadDataIsNamed) {
   testing::TempDir dir;
   EXPECT_THAT(ErrorOf([&] { LoadTrainingSet(dir / "absent"); }), HasSubstr("not found"));
