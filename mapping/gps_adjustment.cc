@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <limits>
 #include <optional>
 #include <random>
 
@@ -109,6 +110,38 @@ struct LevelCameraCost {
     T x[3];
     ceres::UnitQuaternionRotatePoint(conj, ex, x);
     r[0] = T(w) * x[2];
+    return true;
+  }
+};
+
+// A rigid rig, image b tied to its frame's reference image a. The offset:
+// b's centre seen from a, R_a (C_b - C_a), against the rig's t_rel (metres).
+struct RigOffsetCost {
+  double w;
+  template <typename T>
+  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, const T* tr, T* r) const {
+    T ca[3], cb[3], d[3], seen[3];
+    CentreOf(qa, ta, ca);
+    CentreOf(qb, tb, cb);
+    for (int k = 0; k < 3; ++k) d[k] = cb[k] - ca[k];
+    ceres::UnitQuaternionRotatePoint(qa, d, seen);
+    for (int k = 0; k < 3; ++k) r[k] = T(w) * (seen[k] - tr[k]);
+    return true;
+  }
+};
+
+// The rotation between R_b R_a^T and the rig's R_rel (radians, small angle).
+struct RigRotationCost {
+  double w;
+  template <typename T>
+  bool operator()(const T* qa, const T* qb, const T* qr, T* r) const {
+    const T qa_inv[4] = {qa[0], -qa[1], -qa[2], -qa[3]};
+    const T qr_inv[4] = {qr[0], -qr[1], -qr[2], -qr[3]};
+    T ba[4], e[4];
+    ceres::QuaternionProduct(qb, qa_inv, ba);
+    ceres::QuaternionProduct(qr_inv, ba, e);
+    const T sign = e[0] < T(0) ? T(-1) : T(1);
+    for (int k = 0; k < 3; ++k) r[k] = T(2 * w) * sign * e[k + 1];
     return true;
   }
 };
@@ -441,6 +474,71 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                      std::to_string(o.min_baseline_m) + " m to orient it");
   }
 
+  // The rig: per frame, the reference camera's image and the others'.
+  struct RigLink {
+    std::uint32_t reference, image, camera;
+  };
+  struct RigPose {
+    double q[4];
+    double t[3];
+  };
+  std::vector<RigLink> links;
+  std::map<std::uint32_t, RigPose> rig;  // per non-reference camera id
+  if (!o.frame_of_image.empty()) {
+    std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
+    for (const auto& [id, im] : source) {
+      const auto f = o.frame_of_image.find(im->name);
+      if (f != o.frame_of_image.end()) frames[f->second][im->camera_id] = id;
+    }
+    std::uint32_t reference_camera = std::numeric_limits<std::uint32_t>::max();
+    for (const auto& [key, cams] : frames) {
+      if (cams.size() >= 2) reference_camera = std::min(reference_camera, cams.begin()->first);
+    }
+    for (const auto& [key, cams] : frames) {
+      const auto ref = cams.find(reference_camera);
+      if (ref == cams.end()) continue;
+      for (const auto& [cam, id] : cams) {
+        if (cam != reference_camera) links.push_back({ref->second, id, cam});
+      }
+    }
+    // Each camera's relative pose from the starts: the chordal mean of the
+    // relative rotations, the per-axis median of the offsets.
+    std::map<std::uint32_t, std::vector<const RigLink*>> by_camera;
+    for (const RigLink& l : links) by_camera[l.camera].push_back(&l);
+    for (const auto& [cam, ls] : by_camera) {
+      Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+      std::array<std::vector<double>, 3> offsets;
+      for (const RigLink* l : ls) {
+        const Eigen::Matrix<double, 3, 4> a = poses.at(l->reference).P(), b = poses.at(l->image).P();
+        sum += b.leftCols<3>() * a.leftCols<3>().transpose();
+        const Eigen::Vector3d ca = -a.leftCols<3>().transpose() * a.col(3);
+        const Eigen::Vector3d cb = -b.leftCols<3>().transpose() * b.col(3);
+        const Eigen::Vector3d seen = a.leftCols<3>() * (cb - ca);
+        for (int k = 0; k < 3; ++k) offsets[k].push_back(seen[k]);
+      }
+      const Eigen::Quaterniond qr(NearestRotation(sum));
+      rig.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()},
+                               {Median(offsets[0]), Median(offsets[1]), Median(offsets[2])}});
+    }
+    // Every linked image starts from its frame's reference image and the
+    // rig's relative pose: a camera whose part of the model is scattered
+    // gets the other's track.
+    for (const RigLink& l : links) {
+      const RigPose& rp = rig.at(l.camera);
+      const Eigen::Matrix<double, 3, 4> a = poses.at(l.reference).P();
+      const Eigen::Vector3d ca = -a.leftCols<3>().transpose() * a.col(3);
+      const Eigen::Vector3d cb = ca + a.leftCols<3>().transpose() * Eigen::Map<const Eigen::Vector3d>(rp.t);
+      PoseState& b = poses.at(l.image);
+      const Eigen::Quaterniond qb =
+          (Eigen::Quaterniond(rp.q[0], rp.q[1], rp.q[2], rp.q[3]) * Eigen::Quaterniond(Eigen::Matrix3d(a.leftCols<3>())))
+              .normalized();
+      b.q[0] = qb.w(), b.q[1] = qb.x(), b.q[2] = qb.y(), b.q[3] = qb.z();
+      const Eigen::Vector3d tb = -b.P().leftCols<3>() * cb;
+      b.t[0] = tb.x(), b.t[1] = tb.y(), b.t[2] = tb.z();
+    }
+    rep.rig_links = static_cast<int>(links.size());
+  }
+
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
     const ColmapImage& im = *source.at(ob.image_id);
     return out.cameras.at(im.camera_id).ImageToNormalized(im.points2d.at(ob.point2d_idx));
@@ -533,6 +631,17 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                                      new LevelCameraCost{o.horizon_weight / kLevelSigmaRad}),
                                  nullptr, ps.q);
       }
+    }
+    for (auto& [cam, rp] : rig) problem.AddParameterBlock(rp.q, 4, new ceres::QuaternionManifold());
+    for (const RigLink& l : links) {
+      PoseState &a = poses.at(l.reference), &b = poses.at(l.image);
+      RigPose& rp = rig.at(l.camera);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigOffsetCost, 3, 4, 3, 4, 3, 3>(
+                                   new RigOffsetCost{1.0 / o.rig_offset_sigma_m}),
+                               nullptr, a.q, a.t, b.q, b.t, rp.t);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigRotationCost, 3, 4, 4, 4>(
+                                   new RigRotationCost{180.0 / M_PI / o.rig_rotation_sigma_deg}),
+                               nullptr, a.q, b.q, rp.q);
     }
     if (o.path_sigma_m > 0) {
       for (const std::vector<std::uint32_t>& seq : sequences) {

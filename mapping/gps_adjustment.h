@@ -22,7 +22,10 @@
 //     fixed, each centre pulled to its GPS position by 1/sigma and each
 //     camera's x axis to level (2 degrees); each round picks its
 //     observations afresh from every track, and those still off by more
-//     than `max_error_px` at the end are dropped.
+//     than `max_error_px` at the end are dropped;
+//  4. with a rig (frame_of_image), every non-reference image starts from its
+//     frame's reference image and the rig's relative pose, and the bundle
+//     adjustment estimates that relative pose with the rest.
 #pragma once
 
 #include <map>
@@ -48,6 +51,16 @@ struct GpsAdjustmentOptions {
   // Second differences of consecutive centres of one camera (m): the path
   // of a vehicle is smooth and its frames evenly spaced. 0: no path prior.
   double path_sigma_m = 0;
+  // A rigid camera rig: images with the same frame key (image name -> key)
+  // were taken at one instant by cameras fixed to each other. Each camera's
+  // pose relative to the rig's reference camera (the lowest camera id) is
+  // estimated once, every frame pulled to it with these sigmas, and its
+  // images start from the reference image's pose. An empty map: no rig.
+  // Why: the mapper can scatter one camera's part of a model while the
+  // other's is sound, and each camera's GPS readings carry their own noise.
+  std::map<std::string, std::string> frame_of_image;
+  double rig_offset_sigma_m = 0.05;
+  double rig_rotation_sigma_deg = 0.2;
   int threads = 2;
 };
 
@@ -58,6 +71,7 @@ struct GpsAdjustmentReport {
   int points_before = 0, points_after = 0;
   int observations_after = 0;
   int mount_disagreeing = 0;  // images started from the vehicle mount
+  int rig_links = 0;          // images tied to their frame's reference camera
   double start_median_m = 0;  // centres to GPS before the bundle adjustment
   double final_median_m = 0;  // and after
   double mean_error_px = 0;

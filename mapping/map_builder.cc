@@ -24,6 +24,28 @@ namespace fs = std::filesystem;
 namespace proca {
 namespace {
 
+// Rig frames from CMU-Seasons names: index and timestamp. Empty unless every
+// name parses and some frame holds two cameras (other data has no rig).
+std::map<std::string, std::string> CmuRigFrames(const std::vector<MapInputImage>& images) {
+  std::map<std::string, std::string> out;
+  std::map<std::string, int> count;
+  for (const MapInputImage& im : images) {
+    CmuImageName n;
+    try {
+      n = ParseCmuImageName(im.name);
+    } catch (const InputError&) {
+      return {};
+    }
+    const std::string key = std::to_string(n.index) + "_" + std::to_string(n.timestamp_us);
+    out.emplace(im.name, key);
+    ++count[key];
+  }
+  for (const auto& [key, n] : count) {
+    if (n >= 2) return out;
+  }
+  return {};
+}
+
 const std::vector<std::string> kPosedSteps = {"database",         "features",      "sequential_matching",
                                               "spatial_matching", "triangulation", "store"};
 const std::vector<std::string> kGpsSteps = {"database",         "features",       "sequential_matching",
@@ -281,7 +303,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
     std::string settings = step + "\n";
     if (step == "gps_adjustment") {
       settings = step +
-                 (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m)
+                 (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
+                                         (o.rig ? " rig" : "")
                                    : " off") +
                  "\n";
     }
@@ -443,12 +466,13 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           ga.gps_sigma_m = o.gps_sigma_m;
           ga.threads = o.threads;
           ga.path_sigma_m = o.path_sigma_m;
+          if (o.rig) ga.frame_of_image = CmuRigFrames(input.images);
           GpsAdjustmentReport gr;
           const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
           std::ostringstream msg;
           msg << "models " << gr.models << " (" << gr.models_left_out << " left out), images " << gr.images
-              << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
+              << ", rig links " << gr.rig_links << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
               << gr.observations_after << ", mean error " << gr.mean_error_px << " px; centres to GPS: median "
               << gr.start_median_m << " m at the start, " << gr.final_median_m << " m adjusted\n";
           WriteFileAtomically(log, msg.str());

@@ -61,6 +61,10 @@ struct MapBuildOptions {
   bool gps_adjustment = true;
   double gps_sigma_m = 2;
   double path_sigma_m = 0;  // smooth-path prior of the adjustment (0: off)
+  // GPS maps whose image names are CMU-Seasons' (img_<index>_c<k>_<ts>us):
+  // tie the images of one index and timestamp into a rigid rig in the
+  // adjustment. Off by default: it helps some slices and hurts others (README).
+  bool rig = false;
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

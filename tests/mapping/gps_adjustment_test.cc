@@ -23,6 +23,10 @@ struct Street {
   std::vector<Pose> truth;  // world-to-camera, ENU
   ColmapModel model;
   std::map<std::string, Eigen::Vector3d> gps;
+  // With a rig: the right-looking camera's images (ids 1001...), their
+  // truth, and every image's frame key.
+  std::map<std::uint32_t, Pose> right_truth;
+  std::map<std::string, std::string> frames;
 };
 
 // The mapper's failure on the synthetic street, after the bend: `shrink` < 1
@@ -34,6 +38,11 @@ struct Drift {
   double shrink = 1.0;
   double pan_deg = 0.0;
   double path_sigma_m = 0.0;  // the adjustment's smooth-path prior (0: off)
+  // A second camera on the vehicle, looking right at its own wall, 0.5 m
+  // ahead of the first: its part of the mapper model scattered by this much
+  // (m, per axis) — the mapper's broken half of a two-camera model.
+  bool rig = false;
+  double right_scatter_m = 0.0;
 };
 
 Street MakeStreet(double gps_sigma, unsigned seed, Drift drift = {}) {
@@ -77,32 +86,64 @@ Street MakeStreet(double gps_sigma, unsigned seed, Drift drift = {}) {
     s.model.images.emplace(im.id, im);
     s.gps[im.name] = centres[i] + Eigen::Vector3d(gps_noise(rng), gps_noise(rng), gps_noise(rng));
   }
-  // Wall points along the street, seen by every camera they project into.
+  std::map<std::uint32_t, Pose> left_truth;
+  for (std::size_t i = 0; i < centres.size(); ++i) left_truth.emplace(static_cast<std::uint32_t>(i + 1), s.truth[i]);
+  if (drift.rig) {
+    s.model.cameras.emplace(2, camera);
+    std::normal_distribution<double> scatter(0, drift.right_scatter_m > 0 ? drift.right_scatter_m : 1e-12);
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      const Eigen::Vector3d z = -up.cross(headings[i]), y = -up, x = y.cross(z);
+      Eigen::Matrix3d r;
+      r << x.transpose(), y.transpose(), z.transpose();
+      const Eigen::Vector3d c = centres[i] + 0.5 * headings[i];
+      ColmapImage im;
+      im.id = static_cast<std::uint32_t>(1001 + i);
+      im.camera_id = 2;
+      char name[32];
+      std::snprintf(name, sizeof(name), "img_%05zu_right.png", i);
+      im.name = name;
+      s.right_truth.emplace(im.id, Pose::FromCenter(Eigen::Quaterniond(r), c));
+      const Eigen::Vector3d off(scatter(rng), scatter(rng), scatter(rng));
+      im.pose = Pose::FromCenter(Eigen::Quaterniond(r * rm.transpose()), to_model(c + off));
+      s.model.images.emplace(im.id, im);
+      s.gps[im.name] = c + Eigen::Vector3d(gps_noise(rng), gps_noise(rng), gps_noise(rng));
+      char key[16];
+      std::snprintf(key, sizeof(key), "%05zu", i);
+      s.frames[im.name] = key;
+      s.frames[s.model.images.at(static_cast<std::uint32_t>(i + 1)).name] = key;
+    }
+  }
+  // Wall points along the street (left, and right with a rig), seen by every
+  // camera of that side they project into.
   std::uniform_real_distribution<double> along(0, static_cast<double>(centres.size() - 1)), height(0, 5);
   std::uint64_t next = 1;
-  for (int k = 0; k < 3000; ++k) {
-    const double u = along(rng);
-    const std::size_t i0 = static_cast<std::size_t>(u);
-    const std::size_t i1 = std::min(i0 + 1, centres.size() - 1);
-    const double f = u - static_cast<double>(i0);
-    const Eigen::Vector3d c = (1 - f) * centres[i0] + f * centres[i1];
-    const Eigen::Vector3d h = ((1 - f) * headings[i0] + f * headings[i1]).normalized();
-    const Eigen::Vector3d X = c + 8 * up.cross(h) + (height(rng) - 2) * up;
-    ColmapPoint3D p;
-    p.id = next;
-    p.xyz = to_model(X);
-    for (std::size_t i = 0; i < centres.size(); ++i) {
-      const Eigen::Vector3d xc = s.truth[i].Transform(X);
-      if (xc.z() < 2 || xc.z() > 30) continue;
-      const std::optional<Eigen::Vector2d> uv = camera.Project(xc);
-      if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() > 512 || uv->y() > 384) continue;
-      ColmapImage& im = s.model.images.at(static_cast<std::uint32_t>(i + 1));
-      p.track.push_back({im.id, static_cast<std::uint32_t>(im.points2d.size())});
-      im.points2d.push_back(*uv + Eigen::Vector2d(px_noise(rng), px_noise(rng)));
-      im.point3d_ids.push_back(p.id);
+  const auto wall = [&](double side, const std::map<std::uint32_t, Pose>& cameras) {
+    for (int k = 0; k < 3000; ++k) {
+      const double u = along(rng);
+      const std::size_t i0 = static_cast<std::size_t>(u);
+      const std::size_t i1 = std::min(i0 + 1, centres.size() - 1);
+      const double f = u - static_cast<double>(i0);
+      const Eigen::Vector3d c = (1 - f) * centres[i0] + f * centres[i1];
+      const Eigen::Vector3d h = ((1 - f) * headings[i0] + f * headings[i1]).normalized();
+      const Eigen::Vector3d X = c + side * 8 * up.cross(h) + (height(rng) - 2) * up;
+      ColmapPoint3D p;
+      p.id = next;
+      p.xyz = to_model(X);
+      for (const auto& [id, pose] : cameras) {
+        const Eigen::Vector3d xc = pose.Transform(X);
+        if (xc.z() < 2 || xc.z() > 30) continue;
+        const std::optional<Eigen::Vector2d> uv = camera.Project(xc);
+        if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() > 512 || uv->y() > 384) continue;
+        ColmapImage& im = s.model.images.at(id);
+        p.track.push_back({im.id, static_cast<std::uint32_t>(im.points2d.size())});
+        im.points2d.push_back(*uv + Eigen::Vector2d(px_noise(rng), px_noise(rng)));
+        im.point3d_ids.push_back(p.id);
+      }
+      if (p.track.size() >= 2) s.model.points3d.emplace(next++, p);
     }
-    if (p.track.size() >= 2) s.model.points3d.emplace(next++, p);
-  }
+  };
+  wall(1, left_truth);
+  if (drift.rig) wall(-1, s.right_truth);
   return s;
 }
 
@@ -172,6 +213,39 @@ TEST_P(GpsAdjustmentTest, RecoversTheStreetFromAnUnalignedModelAndNoisyGps) {
 INSTANTIATE_TEST_SUITE_P(MapperDrift, GpsAdjustmentTest,
                          ::testing::Values(Drift{1.0, 0.0}, Drift{0.02, 0.0}, Drift{0.02, 3.0},
                                            Drift{0.02, 3.0, 0.1}));
+
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The right camera's half of the model scattered by 4 m. Alone, the bundle
+// adjustment pulls it back from its own images and GPS; tied to the left
+// camera by the rig, both cameras' GPS readings count for one track.
+TEST(GpsAdjustmentRigTest, ARigCarriesTheSoundCamerasTrackToTheBrokenOne) {
+  Drift d;
+  d.rig = true;
+  d.right_scatter_m = 4.0;
+  const Street s = MakeStreet(2.0, 13, d);
+  const auto right_errors = [&](const GpsAdjustmentOptions& o, GpsAdjustmentReport* rep) {
+    const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, o, rep);
+    std::vector<double> e;
+    for (const auto& [id, pose] : s.right_truth) e.push_back((out.images.at(id).pose.Center() - pose.Center()).norm());
+    return MedianOf(e);
+  };
+  GpsAdjustmentOptions alone;
+  GpsAdjustmentReport rep_alone, rep_rig;
+  const double without = right_errors(alone, &rep_alone);
+  GpsAdjustmentOptions tied = alone;
+  tied.frame_of_image = s.frames;
+  const double with = right_errors(tied, &rep_rig);
+  std::cout << "right camera centres to truth: median " << without << " m alone, " << with << " m in the rig\n";
+  EXPECT_EQ(rep_alone.rig_links, 0);
+  EXPECT_EQ(rep_rig.rig_links, 93);
+  // Measured 0.54 m alone and 0.45 m in the rig.
+  EXPECT_LT(with, 0.5);
+  EXPECT_LT(with, 0.9 * without);
+}
 
 TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {
   Street s = MakeStreet(2.0, 12);

@@ -191,6 +191,23 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   for (const MapBuildStep& st : again.steps) {
     EXPECT_EQ(st.skipped, st.name != "gps_adjustment" && st.name != "store") << st.name;
   }
+
+  // --rig re-runs them too and ties each frame's c1 image to its c0 image:
+  // one link per frame with both cameras in the map.
+  o.rig = true;
+  const MapBuildReport rigged = BuildMap(input, o);
+  ASSERT_TRUE(rigged.complete);
+  for (const MapBuildStep& st : rigged.steps) {
+    EXPECT_EQ(st.skipped, st.name != "gps_adjustment" && st.name != "store") << st.name;
+  }
+  std::map<std::int64_t, int> cameras_of_frame;
+  for (const MapImage& im : LoadReferenceMap(MapStorePath(o.out)).images) ++cameras_of_frame[ParseCmuImageName(im.name).index];
+  int links = 0;
+  for (const auto& [frame, n] : cameras_of_frame) links += n == 2;
+  std::ifstream log_in(o.out / "logs" / "gps_adjustment.log");
+  std::stringstream log;
+  log << log_in.rdbuf();
+  EXPECT_THAT(log.str(), ::testing::HasSubstr("rig links " + std::to_string(links) + ","));
 }
 
 TEST(GpsMapTest, TooFewPositionsAreRefused) {
