@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <random>
 
@@ -372,7 +372,78 @@ struct PoseState {
     m.col(3) = Eigen::Vector3d(t[0], t[1], t[2]);
     return m;
   }
+  Eigen::Vector3d Centre() const {
+    const Eigen::Matrix<double, 3, 4> m = P();
+    return -m.leftCols<3>().transpose() * m.col(3);
+  }
 };
+
+// A rigid rig: per frame, the reference camera's image (the lowest camera
+// id among frames holding two cameras) and the others', and per other camera
+// its pose relative to the reference camera.
+struct RigLink {
+  std::uint32_t reference, image, camera;
+};
+struct RigPose {
+  double q[4];
+  double t[3];  // the offset R_a (C_b - C_a)
+};
+struct Rig {
+  std::vector<RigLink> links;
+  std::map<std::uint32_t, RigPose> cameras;
+};
+
+// The rig of `frame_of_image`, its relative poses from the start poses (the
+// chordal mean of the relative rotations, the per-axis median of the
+// offsets), and every linked image restarted from its frame's reference
+// image and the rig: a camera whose part of the model is scattered gets the
+// other's track.
+Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
+             const std::map<std::string, std::string>& frame_of_image, std::map<std::uint32_t, PoseState>* poses) {
+  std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
+  for (const auto& [id, im] : source) {
+    const auto f = frame_of_image.find(im->name);
+    if (f != frame_of_image.end()) frames[f->second][im->camera_id] = id;
+  }
+  std::uint32_t reference_camera = std::numeric_limits<std::uint32_t>::max();
+  for (const auto& [key, cams] : frames) {
+    if (cams.size() >= 2) reference_camera = std::min(reference_camera, cams.begin()->first);
+  }
+  Rig rig;
+  for (const auto& [key, cams] : frames) {
+    const auto ref = cams.find(reference_camera);
+    if (ref == cams.end()) continue;
+    for (const auto& [cam, id] : cams) {
+      if (cam != reference_camera) rig.links.push_back({ref->second, id, cam});
+    }
+  }
+  std::map<std::uint32_t, std::vector<const RigLink*>> by_camera;
+  for (const RigLink& l : rig.links) by_camera[l.camera].push_back(&l);
+  for (const auto& [cam, ls] : by_camera) {
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    std::array<std::vector<double>, 3> offsets;
+    for (const RigLink* l : ls) {
+      const PoseState &a = poses->at(l->reference), &b = poses->at(l->image);
+      const Eigen::Matrix3d ra = a.P().leftCols<3>();
+      sum += b.P().leftCols<3>() * ra.transpose();
+      const Eigen::Vector3d seen = ra * (b.Centre() - a.Centre());
+      for (int k = 0; k < 3; ++k) offsets[k].push_back(seen[k]);
+    }
+    const Eigen::Quaterniond qr(NearestRotation(sum));
+    rig.cameras.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()},
+                                     {Median(offsets[0]), Median(offsets[1]), Median(offsets[2])}});
+  }
+  for (const RigLink& l : rig.links) {
+    const RigPose& rp = rig.cameras.at(l.camera);
+    const PoseState& a = poses->at(l.reference);
+    const Eigen::Matrix3d ra = a.P().leftCols<3>();
+    const Eigen::Vector3d cb = a.Centre() + ra.transpose() * Eigen::Map<const Eigen::Vector3d>(rp.t);
+    const Eigen::Quaterniond qb = (Eigen::Quaterniond(rp.q[0], rp.q[1], rp.q[2], rp.q[3]) * Eigen::Quaterniond(ra)).normalized();
+    const Eigen::Vector3d tb = -(qb * cb);
+    poses->at(l.image) = {{qb.w(), qb.x(), qb.y(), qb.z()}, {tb.x(), tb.y(), tb.z()}};
+  }
+  return rig;
+}
 
 // Linear triangulation from normalized image points; false if any view has
 // the point at or behind it.
@@ -474,70 +545,8 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                      std::to_string(o.min_baseline_m) + " m to orient it");
   }
 
-  // The rig: per frame, the reference camera's image and the others'.
-  struct RigLink {
-    std::uint32_t reference, image, camera;
-  };
-  struct RigPose {
-    double q[4];
-    double t[3];
-  };
-  std::vector<RigLink> links;
-  std::map<std::uint32_t, RigPose> rig;  // per non-reference camera id
-  if (!o.frame_of_image.empty()) {
-    std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
-    for (const auto& [id, im] : source) {
-      const auto f = o.frame_of_image.find(im->name);
-      if (f != o.frame_of_image.end()) frames[f->second][im->camera_id] = id;
-    }
-    std::uint32_t reference_camera = std::numeric_limits<std::uint32_t>::max();
-    for (const auto& [key, cams] : frames) {
-      if (cams.size() >= 2) reference_camera = std::min(reference_camera, cams.begin()->first);
-    }
-    for (const auto& [key, cams] : frames) {
-      const auto ref = cams.find(reference_camera);
-      if (ref == cams.end()) continue;
-      for (const auto& [cam, id] : cams) {
-        if (cam != reference_camera) links.push_back({ref->second, id, cam});
-      }
-    }
-    // Each camera's relative pose from the starts: the chordal mean of the
-    // relative rotations, the per-axis median of the offsets.
-    std::map<std::uint32_t, std::vector<const RigLink*>> by_camera;
-    for (const RigLink& l : links) by_camera[l.camera].push_back(&l);
-    for (const auto& [cam, ls] : by_camera) {
-      Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
-      std::array<std::vector<double>, 3> offsets;
-      for (const RigLink* l : ls) {
-        const Eigen::Matrix<double, 3, 4> a = poses.at(l->reference).P(), b = poses.at(l->image).P();
-        sum += b.leftCols<3>() * a.leftCols<3>().transpose();
-        const Eigen::Vector3d ca = -a.leftCols<3>().transpose() * a.col(3);
-        const Eigen::Vector3d cb = -b.leftCols<3>().transpose() * b.col(3);
-        const Eigen::Vector3d seen = a.leftCols<3>() * (cb - ca);
-        for (int k = 0; k < 3; ++k) offsets[k].push_back(seen[k]);
-      }
-      const Eigen::Quaterniond qr(NearestRotation(sum));
-      rig.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()},
-                               {Median(offsets[0]), Median(offsets[1]), Median(offsets[2])}});
-    }
-    // Every linked image starts from its frame's reference image and the
-    // rig's relative pose: a camera whose part of the model is scattered
-    // gets the other's track.
-    for (const RigLink& l : links) {
-      const RigPose& rp = rig.at(l.camera);
-      const Eigen::Matrix<double, 3, 4> a = poses.at(l.reference).P();
-      const Eigen::Vector3d ca = -a.leftCols<3>().transpose() * a.col(3);
-      const Eigen::Vector3d cb = ca + a.leftCols<3>().transpose() * Eigen::Map<const Eigen::Vector3d>(rp.t);
-      PoseState& b = poses.at(l.image);
-      const Eigen::Quaterniond qb =
-          (Eigen::Quaterniond(rp.q[0], rp.q[1], rp.q[2], rp.q[3]) * Eigen::Quaterniond(Eigen::Matrix3d(a.leftCols<3>())))
-              .normalized();
-      b.q[0] = qb.w(), b.q[1] = qb.x(), b.q[2] = qb.y(), b.q[3] = qb.z();
-      const Eigen::Vector3d tb = -b.P().leftCols<3>() * cb;
-      b.t[0] = tb.x(), b.t[1] = tb.y(), b.t[2] = tb.z();
-    }
-    rep.rig_links = static_cast<int>(links.size());
-  }
+  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, &poses);
+  rep.rig_links = static_cast<int>(rig.links.size());
 
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
     const ColmapImage& im = *source.at(ob.image_id);
@@ -632,10 +641,10 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                                  nullptr, ps.q);
       }
     }
-    for (auto& [cam, rp] : rig) problem.AddParameterBlock(rp.q, 4, new ceres::QuaternionManifold());
-    for (const RigLink& l : links) {
+    for (auto& [cam, rp] : rig.cameras) problem.AddParameterBlock(rp.q, 4, new ceres::QuaternionManifold());
+    for (const RigLink& l : rig.links) {
       PoseState &a = poses.at(l.reference), &b = poses.at(l.image);
-      RigPose& rp = rig.at(l.camera);
+      RigPose& rp = rig.cameras.at(l.camera);
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigOffsetCost, 3, 4, 3, 4, 3, 3>(
                                    new RigOffsetCost{1.0 / o.rig_offset_sigma_m}),
                                nullptr, a.q, a.t, b.q, b.t, rp.t);
