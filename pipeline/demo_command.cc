@@ -397,6 +397,9 @@ int Demo::Run() {
   io_.out << "Stage costs (minutes):\n";
   for (const auto& r : stage_rows) io_.out << "  " << r[0] << ": " << r[1] << '\n';
   io_.out << "Similarity diagonal top-1: " << figures.diagonal_top1 << '\n';
+  if (!figures.translation_check.empty()) {
+    io_.out << "PROCA translations (training images): " << figures.translation_check << '\n';
+  }
   io_.out << "Report: " << (report_dir / "index.html").string() << '\n';
   return 0;
 }

@@ -24,6 +24,7 @@ struct FiguresOptions {
 struct FiguresResult {
   std::vector<HtmlFigure> figures;  // files relative to options.out
   std::string diagonal_top1;        // JSON: per similarity panel, share of rows whose best column is its own
+  std::string translation_check;    // one line of translation-check.png's scores (empty: no check)
 };
 
 // Writes similarity.png, pairs.png (with a log), translations.png (when the

@@ -216,6 +216,10 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
                   Percent(c.weather_of_real).c_str(), Percent(1.0 / c.domains).c_str(), 2 * c.pairs,
                   Percent(c.translated.scene).c_str(), Percent(c.reconstructed.scene).c_str());
     result.figures.push_back({"translation-check.png", cap});
+    result.translation_check = "weather " + Percent(c.translated.weather) + " (untranslated " +
+                               Percent(c.weather_of_inputs) + ", real " + Percent(c.weather_of_real) + "), scene " +
+                               Percent(c.translated.scene) + " (self-reconstructions " +
+                               Percent(c.reconstructed.scene) + ")";
     check_json = {{"pairs", c.pairs},
                   {"weather_translated", c.translated.weather},
                   {"weather_of_inputs", c.weather_of_inputs},

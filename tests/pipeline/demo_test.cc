@@ -51,6 +51,7 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   ASSERT_EQ(Proca(args, &out, &err), 0) << err;
   EXPECT_THAT(out, HasSubstr("### Table I: by condition"));
   EXPECT_THAT(out, HasSubstr("Report: " + (demo / "report" / "index.html").string()));
+  EXPECT_THAT(out, ::testing::ContainsRegex("PROCA translations \\(training images\\): weather [0-9]+ %"));
 
   std::ifstream in(demo / "report" / "tables.json");
   const json tables = json::parse(in);
