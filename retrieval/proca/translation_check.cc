@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -100,29 +99,6 @@ double StructureCorrelation(const std::vector<float>& a, const std::vector<float
 
 namespace {
 
-struct CheckPair {
-  int x_domain, x_index, y_domain, y_index;
-};
-
-std::vector<CheckPair> DrawPairs(const TrainingSet& set, int count, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  const auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
-  std::vector<CheckPair> out;
-  for (int i = 0; i < count; ++i) {
-    CheckPair p{};
-    p.x_domain = pick(static_cast<int>(set.domains.size()));
-    std::vector<int> others;
-    for (std::size_t d = 0; d < set.domains.size(); ++d) {
-      if (set.domains[d].appearance != set.domains[p.x_domain].appearance) others.push_back(static_cast<int>(d));
-    }
-    p.y_domain = others[pick(static_cast<int>(others.size()))];
-    p.x_index = pick(static_cast<int>(set.images[p.x_domain].size()));
-    p.y_index = pick(static_cast<int>(set.images[p.y_domain].size()));
-    out.push_back(p);
-  }
-  return out;
-}
-
 // Share of images whose best structural match among `sources` is sources[i].
 double SceneKept(const std::vector<RgbImage>& images, const std::vector<std::vector<float>>& sources) {
   int kept = 0;
@@ -207,15 +183,18 @@ TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
   }
   check.weather_of_real = static_cast<double>(real_hits) / real_count;
 
-  const std::vector<CheckPair> pairs = DrawPairs(set, o.pairs, o.seed);
-  check.pairs = static_cast<int>(pairs.size());
+  // The training's domain-balanced draw (its crops and flips unused: the
+  // images are resized to the crop size, as at test time).
+  PairSampler sampler(set, spec.profile, o.seed);
+  check.pairs = o.pairs;
   std::vector<RgbImage> xs, ys;
   std::vector<int> x_appearance, y_appearance;
-  for (const CheckPair& p : pairs) {
-    xs.push_back(images[p.x_domain][p.x_index]);
-    ys.push_back(images[p.y_domain][p.y_index]);
-    x_appearance.push_back(set.domains[p.x_domain].appearance);
-    y_appearance.push_back(set.domains[p.y_domain].appearance);
+  for (int i = 0; i < o.pairs; ++i) {
+    const TrainingPair p = sampler.Next();
+    xs.push_back(images[p.x.domain][p.x.index]);
+    ys.push_back(images[p.y.domain][p.y.index]);
+    x_appearance.push_back(set.domains[p.x.domain].appearance);
+    y_appearance.push_back(set.domains[p.y.domain].appearance);
   }
   // In batches: the paper profile's generator holds 256 x 54 x 54 maps per image.
   std::vector<RgbImage> translated, reconstructed;
