@@ -97,7 +97,6 @@ std::vector<std::vector<float>> PlaceEncoder::EncodeAppearance(const std::vector
                                                                int domain) const {
   if (!impl_->nets->appearance) return std::vector<std::vector<float>>(images.size());
   if (images.empty()) return {};
-  if (domain < 0 || domain >= impl_->spec.Appearances()) throw InputError("appearance domain out of range");
   torch::NoGradGuard no_grad;
   const torch::Tensor x = Batch(images, impl_->spec.profile.crop_size);
   const torch::Tensor one_hot = OneHot(std::vector<int>(images.size(), domain), impl_->spec.Appearances());

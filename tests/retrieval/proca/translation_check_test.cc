@@ -97,6 +97,7 @@ TEST(TranslationCheckTest, ScoresATrainedRunAndWritesItsSheet) {
   EXPECT_EQ(t[0].rgb.size(), x.rgb.size());
   EXPECT_EQ(encoder->Translate({x}, {y}, {1})[0].rgb, t[0].rgb);  // eval mode: no sampling, no batch effects
   EXPECT_THROW(encoder->Translate({x}, {y}, {7}), InputError);
+  EXPECT_THROW(encoder->EncodeAppearance({x}, 7), InputError);
 
   TranslationCheckOptions o;
   o.model = dir / "run";
