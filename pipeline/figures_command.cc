@@ -199,11 +199,9 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
   json check_json;
   if (!training.empty() && enc->Spec().parts.translation) {
     TranslationCheckOptions tc;
-    tc.model = o.model;
     tc.data = training;
     tc.sheet = o.out / "translation-check.png";
-    tc.threads = o.threads;
-    const TranslationCheck c = CheckTranslations(tc);
+    const TranslationCheck c = CheckTranslations(*enc, tc);
     char cap[640];
     std::snprintf(cap, sizeof cap,
                   "Translations of %d training pairs (rows: x | y | x in y's appearance | x reconstructed; the "

@@ -151,9 +151,13 @@ void WriteSheet(const fs::path& png, const std::vector<std::vector<const RgbImag
 
 TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
+  return CheckTranslations(*PlaceEncoder::Load(o.model, o.threads), o, progress);
+}
+
+TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const TranslationCheckOptions& o,
+                                   const std::function<void(std::size_t, std::size_t)>& progress) {
   if (o.pairs < 1) throw InputError("translate: --pairs must be at least 1");
-  const std::unique_ptr<PlaceEncoder> encoder = PlaceEncoder::Load(o.model, o.threads);
-  const ProcaModelSpec& spec = encoder->Spec();
+  const ProcaModelSpec& spec = encoder.Spec();
   TrainingSetOptions subset = o.subset;
   subset.drop_emptied_domains = true;
   const TrainingSet set = LoadTrainingSet(o.data, subset);
@@ -169,7 +173,7 @@ TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
   const std::vector<std::vector<RgbImage>> images = ReadTrainingImages(set, spec.profile.crop_size, progress);
 
   TranslationCheck check;
-  check.checkpoint = encoder->Checkpoint();
+  check.checkpoint = encoder.Checkpoint();
   check.domains = spec.Appearances();
   std::vector<std::vector<ColourSignature>> signatures(check.domains);
   for (std::size_t d = 0; d < images.size(); ++d) {
@@ -204,8 +208,8 @@ TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
     const std::vector<RgbImage> x(xs.begin() + i, xs.begin() + j), y(ys.begin() + i, ys.begin() + j);
     const std::vector<int> ay(y_appearance.begin() + i, y_appearance.begin() + j);
     const std::vector<int> ax(x_appearance.begin() + i, x_appearance.begin() + j);
-    for (RgbImage& t : encoder->Translate(x, y, ay)) translated.push_back(std::move(t));
-    for (RgbImage& t : encoder->Translate(x, x, ax)) reconstructed.push_back(std::move(t));
+    for (RgbImage& t : encoder.Translate(x, y, ay)) translated.push_back(std::move(t));
+    for (RgbImage& t : encoder.Translate(x, x, ax)) reconstructed.push_back(std::move(t));
   }
 
   std::vector<std::vector<float>> sources;  // x first (so index i is x_i), then every y

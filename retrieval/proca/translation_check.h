@@ -75,8 +75,13 @@ struct TranslationCheck {
   TranslationScores reconstructed;  // x in its own appearance, against x's domain
 };
 
+class PlaceEncoder;
+
 // Throws InputError for a missing run or data, or the "all" variant.
 TranslationCheck CheckTranslations(const TranslationCheckOptions& options,
+                                   const std::function<void(std::size_t, std::size_t)>& progress = {});
+// The same with the run already loaded (options.model and threads unused).
+TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const TranslationCheckOptions& options,
                                    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace proca
