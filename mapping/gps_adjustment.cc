@@ -376,7 +376,21 @@ struct PoseState {
     const Eigen::Matrix<double, 3, 4> m = P();
     return -m.leftCols<3>().transpose() * m.col(3);
   }
+  Pose ToPose() const {
+    return Pose(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized(), Eigen::Vector3d(t[0], t[1], t[2]));
+  }
 };
+
+// The rig's reference camera: the lowest camera id among frames (key ->
+// camera -> anything) that hold two cameras.
+template <typename V>
+std::uint32_t ReferenceCamera(const std::map<std::string, std::map<std::uint32_t, V>>& frames) {
+  std::uint32_t reference = std::numeric_limits<std::uint32_t>::max();
+  for (const auto& [key, cams] : frames) {
+    if (cams.size() >= 2) reference = std::min(reference, cams.begin()->first);
+  }
+  return reference;
+}
 
 // A rigid rig: per frame, the reference camera's image (the lowest camera
 // id among frames holding two cameras) and the others', and per other camera
@@ -399,51 +413,82 @@ struct Rig {
 // image and the rig: a camera whose part of the model is scattered gets the
 // other's track.
 Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
-             const std::map<std::string, std::string>& frame_of_image, std::map<std::uint32_t, PoseState>* poses) {
+             const std::map<std::string, std::string>& frame_of_image,
+             const std::map<std::uint32_t, Pose>& calibration, std::map<std::uint32_t, PoseState>* poses) {
+  std::vector<RigImage> images;
+  for (const auto& [id, im] : source) {
+    const auto f = frame_of_image.find(im->name);
+    if (f == frame_of_image.end()) continue;
+    images.push_back({f->second, im->camera_id, poses->at(id).ToPose()});
+  }
+  std::map<std::uint32_t, Pose> measured = MeasureRig(images);
+  for (const auto& [cam, pose] : calibration) {
+    if (measured.count(cam)) measured.at(cam) = pose;
+  }
+  // The links: every image of a non-reference camera to its frame's
+  // reference image.
   std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
   for (const auto& [id, im] : source) {
     const auto f = frame_of_image.find(im->name);
     if (f != frame_of_image.end()) frames[f->second][im->camera_id] = id;
   }
-  std::uint32_t reference_camera = std::numeric_limits<std::uint32_t>::max();
-  for (const auto& [key, cams] : frames) {
-    if (cams.size() >= 2) reference_camera = std::min(reference_camera, cams.begin()->first);
-  }
+  const std::uint32_t reference = ReferenceCamera(frames);
   Rig rig;
   for (const auto& [key, cams] : frames) {
-    const auto ref = cams.find(reference_camera);
+    const auto ref = cams.find(reference);
     if (ref == cams.end()) continue;
     for (const auto& [cam, id] : cams) {
-      if (cam != reference_camera) rig.links.push_back({ref->second, id, cam});
+      if (cam != reference) rig.links.push_back({ref->second, id, cam});
     }
   }
-  std::map<std::uint32_t, std::vector<const RigLink*>> by_camera;
-  for (const RigLink& l : rig.links) by_camera[l.camera].push_back(&l);
-  for (const auto& [cam, ls] : by_camera) {
-    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
-    std::array<std::vector<double>, 3> offsets;
-    for (const RigLink* l : ls) {
-      const PoseState &a = poses->at(l->reference), &b = poses->at(l->image);
-      const Eigen::Matrix3d ra = a.P().leftCols<3>();
-      sum += b.P().leftCols<3>() * ra.transpose();
-      const Eigen::Vector3d seen = ra * (b.Centre() - a.Centre());
-      for (int k = 0; k < 3; ++k) offsets[k].push_back(seen[k]);
-    }
-    const Eigen::Quaterniond qr(NearestRotation(sum));
-    rig.cameras.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()},
-                                     {Median(offsets[0]), Median(offsets[1]), Median(offsets[2])}});
+  for (const auto& [cam, pose] : measured) {
+    const Eigen::Quaterniond& qr = pose.Quaternion();
+    const Eigen::Vector3d offset = -(qr.conjugate() * pose.Translation());  // b's centre in a's frame
+    rig.cameras.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()}, {offset.x(), offset.y(), offset.z()}});
   }
+  // Every linked image restarts from its frame's reference image and the
+  // rig: a camera whose part of the model is scattered gets the other's track.
   for (const RigLink& l : rig.links) {
-    const RigPose& rp = rig.cameras.at(l.camera);
-    const PoseState& a = poses->at(l.reference);
-    const Eigen::Matrix3d ra = a.P().leftCols<3>();
-    const Eigen::Vector3d cb = a.Centre() + ra.transpose() * Eigen::Map<const Eigen::Vector3d>(rp.t);
-    const Eigen::Quaterniond qb = (Eigen::Quaterniond(rp.q[0], rp.q[1], rp.q[2], rp.q[3]) * Eigen::Quaterniond(ra)).normalized();
-    const Eigen::Vector3d tb = -(qb * cb);
+    const Pose pa = poses->at(l.reference).ToPose();
+    const Pose& rel = measured.at(l.camera);
+    const Eigen::Quaterniond qb = (rel.Quaternion() * pa.Quaternion()).normalized();
+    const Eigen::Vector3d tb = rel.Quaternion() * pa.Translation() + rel.Translation();
     poses->at(l.image) = {{qb.w(), qb.x(), qb.y(), qb.z()}, {tb.x(), tb.y(), tb.z()}};
   }
   return rig;
 }
+
+}  // namespace
+
+std::map<std::uint32_t, Pose> MeasureRig(const std::vector<RigImage>& images) {
+  std::map<std::string, std::map<std::uint32_t, const Pose*>> frames;
+  for (const RigImage& im : images) frames[im.frame][im.camera] = &im.pose;
+  const std::uint32_t reference = ReferenceCamera(frames);
+  std::map<std::uint32_t, Eigen::Matrix3d> sums;
+  std::map<std::uint32_t, std::array<std::vector<double>, 3>> offsets;
+  for (const auto& [key, cams] : frames) {
+    const auto ref = cams.find(reference);
+    if (ref == cams.end()) continue;
+    const Pose& a = *ref->second;
+    for (const auto& [cam, b] : cams) {
+      if (cam == reference) continue;
+      auto [it, fresh] = sums.emplace(cam, Eigen::Matrix3d::Zero());
+      it->second += b->Rotation() * a.Rotation().transpose();
+      const Eigen::Vector3d seen = a.Rotation() * (b->Center() - a.Center());
+      for (int k = 0; k < 3; ++k) offsets[cam][k].push_back(seen[k]);
+    }
+  }
+  std::map<std::uint32_t, Pose> out;
+  for (const auto& [cam, sum] : sums) {
+    const Eigen::Matrix3d r = NearestRotation(sum);
+    const auto& o = offsets.at(cam);
+    const Eigen::Vector3d offset(Median(o[0]), Median(o[1]), Median(o[2]));
+    out.emplace(cam, Pose(Eigen::Quaterniond(r), -r * offset));  // x_b = R x_a + t, b's centre at `offset`
+  }
+  return out;
+}
+
+namespace {
 
 // Linear triangulation from normalized image points; false if any view has
 // the point at or behind it.
@@ -545,7 +590,7 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                      std::to_string(o.min_baseline_m) + " m to orient it");
   }
 
-  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, &poses);
+  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, o.rig_calibration, &poses);
   rep.rig_links = static_cast<int>(rig.links.size());
 
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
@@ -651,6 +696,12 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigRotationCost, 3, 4, 4, 4>(
                                    new RigRotationCost{180.0 / M_PI / o.rig_rotation_sigma_deg}),
                                nullptr, a.q, b.q, rp.q);
+    }
+    for (auto& [cam, rp] : rig.cameras) {
+      if (o.rig_calibration.count(cam) && problem.HasParameterBlock(rp.t)) {
+        problem.SetParameterBlockConstant(rp.q);
+        problem.SetParameterBlockConstant(rp.t);
+      }
     }
     if (o.path_sigma_m > 0) {
       for (const std::vector<std::uint32_t>& seq : sequences) {

@@ -28,12 +28,14 @@
 //     adjustment estimates that relative pose with the rest.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "geometry/pose.h"
 #include "mapping/colmap_model.h"
 
 namespace proca {
@@ -61,6 +63,10 @@ struct GpsAdjustmentOptions {
   std::map<std::string, std::string> frame_of_image;
   double rig_offset_sigma_m = 0.05;
   double rig_rotation_sigma_deg = 0.2;
+  // A known rig (camera id -> that camera's pose in the reference camera's
+  // frame, x_b = R x_a + t), e.g. measured on a map where both cameras came
+  // out sound; held fixed. Cameras not listed are estimated.
+  std::map<std::uint32_t, Pose> rig_calibration;
   int threads = 2;
 };
 
@@ -76,6 +82,18 @@ struct GpsAdjustmentReport {
   double final_median_m = 0;  // and after
   double mean_error_px = 0;
 };
+
+// One posed image of a rig: its frame key and camera.
+struct RigImage {
+  std::string frame;
+  std::uint32_t camera = 0;
+  Pose pose;  // world to camera
+};
+// The rig the images show: per camera other than the reference (the lowest
+// camera id among frames holding two cameras), its pose in the reference
+// camera's frame (x_b = R x_a + t) — the chordal mean of the frames'
+// relative rotations and the per-axis median of their offsets.
+std::map<std::uint32_t, Pose> MeasureRig(const std::vector<RigImage>& images);
 
 // Every image of `models` must have a GPS position in `gps_enu` (by name);
 // image ids must be unique across the models (one database). Returns one

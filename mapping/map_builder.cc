@@ -46,6 +46,26 @@ std::map<std::string, std::string> CmuRigFrames(const std::vector<MapInputImage>
   return {};
 }
 
+// The rig of a finished map, keyed by the camera ids `models` give the same
+// CMU cameras (c0, c1). Throws InputError for a map without two cameras.
+std::map<std::uint32_t, Pose> RigFromMap(const fs::path& map_dir, const std::vector<ColmapModel>& models) {
+  std::map<std::string, std::uint32_t> id_of_camera;
+  for (const ColmapModel& m : models) {
+    for (const auto& [id, im] : m.images) id_of_camera.emplace(CameraIdOfImage(im.name), im.camera_id);
+  }
+  const ReferenceMap map = LoadReferenceMap(MapStorePath(map_dir));
+  std::vector<RigImage> images;
+  for (const MapImage& im : map.images) {
+    const CmuImageName n = ParseCmuImageName(im.name);
+    const auto id = id_of_camera.find(n.camera_id);
+    if (id == id_of_camera.end()) continue;
+    images.push_back({std::to_string(n.index) + "_" + std::to_string(n.timestamp_us), id->second, im.pose});
+  }
+  std::map<std::uint32_t, Pose> rig = MeasureRig(images);
+  if (rig.empty()) throw InputError(map_dir.string() + ": --rig-from needs a map holding two cameras of one frame");
+  return rig;
+}
+
 const std::vector<std::string> kPosedSteps = {"database",         "features",      "sequential_matching",
                                               "spatial_matching", "triangulation", "store"};
 const std::vector<std::string> kGpsSteps = {"database",         "features",       "sequential_matching",
@@ -304,7 +324,7 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
     if (step == "gps_adjustment") {
       settings = step +
                  (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
-                                         (o.rig ? " rig" : "")
+                                         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "")
                                    : " off") +
                  "\n";
     }
@@ -467,6 +487,7 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           ga.threads = o.threads;
           ga.path_sigma_m = o.path_sigma_m;
           if (o.rig) ga.frame_of_image = CmuRigFrames(input.images);
+          if (o.rig && !o.rig_from.empty()) ga.rig_calibration = RigFromMap(o.rig_from, models);
           GpsAdjustmentReport gr;
           const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);

@@ -65,6 +65,9 @@ struct MapBuildOptions {
   // tie the images of one index and timestamp into a rigid rig in the
   // adjustment. Off by default: it helps some slices and hurts others (README).
   bool rig = false;
+  // With rig: a map whose two cameras came out sound (same vehicle, CMU
+  // names), to take the rig's relative poses from and hold them fixed.
+  std::filesystem::path rig_from;
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

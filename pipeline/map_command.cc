@@ -173,6 +173,9 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("--rig", o->build.rig,
                 "GPS-only mode: tie the cameras of one CMU-Seasons frame (img_<index>_c<k>_<ts>us) into a rigid "
                 "rig in the adjustment");
+  cmd->add_option("--rig-from", o->build.rig_from,
+                  "GPS-only mode, with --rig: take the rig's relative poses from this map (same vehicle) and hold "
+                  "them fixed");
   cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");

@@ -227,24 +227,73 @@ TEST(GpsAdjustmentRigTest, ARigCarriesTheSoundCamerasTrackToTheBrokenOne) {
   d.rig = true;
   d.right_scatter_m = 4.0;
   const Street s = MakeStreet(2.0, 13, d);
-  const auto right_errors = [&](const GpsAdjustmentOptions& o, GpsAdjustmentReport* rep) {
-    const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, o, rep);
+  const auto right_error = [&](const ColmapModel& out) {
     std::vector<double> e;
     for (const auto& [id, pose] : s.right_truth) e.push_back((out.images.at(id).pose.Center() - pose.Center()).norm());
     return MedianOf(e);
   };
   GpsAdjustmentOptions alone;
   GpsAdjustmentReport rep_alone, rep_rig;
-  const double without = right_errors(alone, &rep_alone);
+  const double without = right_error(AdjustModelsToGps({s.model}, s.gps, alone, &rep_alone));
   GpsAdjustmentOptions tied = alone;
   tied.frame_of_image = s.frames;
-  const double with = right_errors(tied, &rep_rig);
+  const double with = right_error(AdjustModelsToGps({s.model}, s.gps, tied, &rep_rig));
   std::cout << "right camera centres to truth: median " << without << " m alone, " << with << " m in the rig\n";
   EXPECT_EQ(rep_alone.rig_links, 0);
   EXPECT_EQ(rep_rig.rig_links, 93);
   // Measured 0.54 m alone and 0.45 m in the rig.
   EXPECT_LT(with, 0.5);
   EXPECT_LT(with, 0.9 * without);
+
+  // The true rig, measured on the true poses and held fixed: the output's
+  // frames keep it.
+  std::vector<RigImage> truth;
+  for (std::uint32_t id = 1; id <= s.truth.size(); ++id) {
+    truth.push_back({s.frames.at(s.model.images.at(id).name), 1, s.truth[id - 1]});
+  }
+  for (const auto& [id, pose] : s.right_truth) truth.push_back({s.frames.at(s.model.images.at(id).name), 2, pose});
+  GpsAdjustmentOptions calibrated = tied;
+  calibrated.rig_calibration = MeasureRig(truth);
+  ASSERT_EQ(calibrated.rig_calibration.size(), 1u);
+  const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, calibrated);
+  EXPECT_LT(right_error(out), 0.5);
+  std::vector<RigImage> adjusted;
+  for (const auto& [id, im] : out.images) adjusted.push_back({s.frames.at(im.name), im.camera_id, im.pose});
+  const Pose& want = calibrated.rig_calibration.at(2);
+  const Pose got = MeasureRig(adjusted).at(2);
+  EXPECT_LT(got.Quaternion().angularDistance(want.Quaternion()) * 180 / M_PI, 0.5);
+  EXPECT_LT((got.Rotation().transpose() * got.Translation() - want.Rotation().transpose() * want.Translation()).norm(),
+            0.1);
+}
+
+TEST(GpsAdjustmentRigTest, MeasureRigAveragesTheFramesRelativePoses) {
+  // Camera 2 turned 30 degrees about y and 0.6 m to the side of camera 1;
+  // camera 1 drives a curve. Frames jittered by 0.5 degrees and 2 cm, and one
+  // frame grossly wrong (the median and the chordal mean ride over it).
+  const Eigen::Matrix3d rel = Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d offset(0.6, 0.0, 0.1);  // camera 2's centre in camera 1's frame
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jitter(0, 1);
+  std::vector<RigImage> images;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Matrix3d ra = Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const Eigen::Vector3d ca(i, 0.2 * i, 1.0);
+    const Eigen::Vector3d axis = Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)).normalized();
+    const double bad = i == 7 ? 20.0 : 1.0;
+    const Eigen::Matrix3d rb = Eigen::AngleAxisd(bad * 0.5 * M_PI / 180, axis).toRotationMatrix() * rel * ra;
+    const Eigen::Vector3d cb =
+        ca + ra.transpose() * (offset + bad * 0.02 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng)));
+    const std::string key = "f" + std::to_string(i);
+    images.push_back({key, 1, Pose::FromCenter(Eigen::Quaterniond(ra), ca)});
+    images.push_back({key, 2, Pose::FromCenter(Eigen::Quaterniond(rb), cb)});
+  }
+  images.push_back({"lonely", 3, Pose()});  // a camera never beside the reference: not in the rig
+  const std::map<std::uint32_t, Pose> rig = MeasureRig(images);
+  ASSERT_EQ(rig.size(), 1u);
+  const Pose& p = rig.at(2);
+  EXPECT_LT(p.Quaternion().angularDistance(Eigen::Quaterniond(rel)) * 180 / M_PI, 0.3);
+  EXPECT_LT((-(p.Rotation().transpose() * p.Translation()) - offset).norm(), 0.02);
+  EXPECT_TRUE(MeasureRig({images[0]}).empty());
 }
 
 TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {
