@@ -414,7 +414,8 @@ struct Rig {
 // other's track.
 Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
              const std::map<std::string, std::string>& frame_of_image,
-             const std::map<std::uint32_t, Pose>& calibration, std::map<std::uint32_t, PoseState>* poses) {
+             const std::map<std::uint32_t, Pose>& calibration, bool restart,
+             std::map<std::uint32_t, PoseState>* poses) {
   std::vector<RigImage> images;
   for (const auto& [id, im] : source) {
     const auto f = frame_of_image.find(im->name);
@@ -446,9 +447,11 @@ Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
     const Eigen::Vector3d offset = -(qr.conjugate() * pose.Translation());  // b's centre in a's frame
     rig.cameras.emplace(cam, RigPose{{qr.w(), qr.x(), qr.y(), qr.z()}, {offset.x(), offset.y(), offset.z()}});
   }
-  // Every linked image restarts from its frame's reference image and the
-  // rig: a camera whose part of the model is scattered gets the other's track.
+  // With `restart`, every linked image restarts from its frame's reference
+  // image and the rig: a camera whose part of the model is turned or
+  // scattered gets the other's track.
   for (const RigLink& l : rig.links) {
+    if (!restart) break;
     const Pose pa = poses->at(l.reference).ToPose();
     const Pose& rel = measured.at(l.camera);
     const Eigen::Quaterniond qb = (rel.Quaternion() * pa.Quaternion()).normalized();
@@ -508,10 +511,8 @@ bool Triangulate(const std::vector<Eigen::Matrix<double, 3, 4>>& ps, const std::
   return true;
 }
 
-}  // namespace
-
-ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
-                              const GpsAdjustmentOptions& o, GpsAdjustmentReport* report) {
+ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
+                       const GpsAdjustmentOptions& o, bool rig_restart, GpsAdjustmentReport* report) {
   GpsAdjustmentReport rep;
   ColmapModel out;
   std::map<std::uint32_t, PoseState> poses;
@@ -590,7 +591,7 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
                      std::to_string(o.min_baseline_m) + " m to orient it");
   }
 
-  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, o.rig_calibration, &poses);
+  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, o.rig_calibration, rig_restart, &poses);
   rep.rig_links = static_cast<int>(rig.links.size());
 
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
@@ -789,6 +790,28 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   rep.mean_error_px = rep.observations_after ? err_sum / rep.observations_after : 0;
   if (report) *report = rep;
   return out;
+}
+
+}  // namespace
+
+ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
+                              const GpsAdjustmentOptions& o, GpsAdjustmentReport* report) {
+  if (o.frame_of_image.empty()) return AdjustOnce(models, gps, o, false, report);
+  // Which camera of the rig to trust at the start is not known: one whose
+  // part of the model is turned must restart from the other, while
+  // restarting a sound camera from a bent one ruins both. Both starts are
+  // adjusted; the one that ends nearer the GPS positions is kept (on the
+  // `small` slices it was also the one nearer the truth).
+  GpsAdjustmentReport kept, restarted;
+  ColmapModel a = AdjustOnce(models, gps, o, false, &kept);
+  ColmapModel b = AdjustOnce(models, gps, o, true, &restarted);
+  const bool restart = restarted.final_median_m < kept.final_median_m;
+  if (report) {
+    *report = restart ? restarted : kept;
+    report->rig_restarted = restart;
+    report->rig_other_median_m = restart ? kept.final_median_m : restarted.final_median_m;
+  }
+  return restart ? b : a;
 }
 
 }  // namespace proca

@@ -23,9 +23,11 @@
 //     camera's x axis to level (2 degrees); each round picks its
 //     observations afresh from every track, and those still off by more
 //     than `max_error_px` at the end are dropped;
-//  4. with a rig (frame_of_image), every non-reference image starts from its
-//     frame's reference image and the rig's relative pose, and the bundle
-//     adjustment estimates that relative pose with the rest.
+//  4. with a rig (frame_of_image), each frame's images are tied to the rig's
+//     relative poses (estimated with the rest, or given and fixed); two
+//     starts are adjusted — the images as they are, and every non-reference
+//     image restarted from its frame's reference image and the rig — and
+//     the one ending nearer the GPS positions is kept.
 #pragma once
 
 #include <cstdint>
@@ -78,6 +80,8 @@ struct GpsAdjustmentReport {
   int observations_after = 0;
   int mount_disagreeing = 0;  // images started from the vehicle mount
   int rig_links = 0;          // images tied to their frame's reference camera
+  bool rig_restarted = false;  // the kept start had the linked images restart from the reference
+  double rig_other_median_m = 0;  // final_median_m of the start not kept
   double start_median_m = 0;  // centres to GPS before the bundle adjustment
   double final_median_m = 0;  // and after
   double mean_error_px = 0;

@@ -493,7 +493,13 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
           std::ostringstream msg;
           msg << "models " << gr.models << " (" << gr.models_left_out << " left out), images " << gr.images
-              << ", rig links " << gr.rig_links << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
+              << ", rig links " << gr.rig_links;
+          if (gr.rig_links > 0) {
+            msg << (gr.rig_restarted ? " (restarted from the reference camera; as they were: "
+                                     : " (as they were; restarted from the reference camera: ")
+                << gr.rig_other_median_m << " m from GPS)";
+          }
+          msg << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
               << gr.observations_after << ", mean error " << gr.mean_error_px << " px; centres to GPS: median "
               << gr.start_median_m << " m at the start, " << gr.final_median_m << " m adjusted\n";
           WriteFileAtomically(log, msg.str());

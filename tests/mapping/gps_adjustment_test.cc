@@ -99,18 +99,16 @@ Street MakeStreet(double gps_sigma, unsigned seed, Drift drift = {}) {
       ColmapImage im;
       im.id = static_cast<std::uint32_t>(1001 + i);
       im.camera_id = 2;
-      char name[32];
-      std::snprintf(name, sizeof(name), "img_%05zu_right.png", i);
-      im.name = name;
+      char frame[24];
+      std::snprintf(frame, sizeof(frame), "%05u", static_cast<unsigned>(i));
+      im.name = std::string("img_") + frame + "_right.png";
       s.right_truth.emplace(im.id, Pose::FromCenter(Eigen::Quaterniond(r), c));
       const Eigen::Vector3d off(scatter(rng), scatter(rng), scatter(rng));
       im.pose = Pose::FromCenter(Eigen::Quaterniond(r * rm.transpose()), to_model(c + off));
       s.model.images.emplace(im.id, im);
       s.gps[im.name] = c + Eigen::Vector3d(gps_noise(rng), gps_noise(rng), gps_noise(rng));
-      char key[16];
-      std::snprintf(key, sizeof(key), "%05zu", i);
-      s.frames[im.name] = key;
-      s.frames[s.model.images.at(static_cast<std::uint32_t>(i + 1)).name] = key;
+      s.frames[im.name] = frame;
+      s.frames[s.model.images.at(static_cast<std::uint32_t>(i + 1)).name] = frame;
     }
   }
   // Wall points along the street (left, and right with a rig), seen by every

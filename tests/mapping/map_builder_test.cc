@@ -207,7 +207,7 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   std::ifstream log_in(o.out / "logs" / "gps_adjustment.log");
   std::stringstream log;
   log << log_in.rdbuf();
-  EXPECT_THAT(log.str(), ::testing::HasSubstr("rig links " + std::to_string(links) + ","));
+  EXPECT_THAT(log.str(), ::testing::ContainsRegex("rig links " + std::to_string(links) + "[ ,]"));
 }
 
 TEST(GpsMapTest, TooFewPositionsAreRefused) {
