@@ -407,19 +407,19 @@ struct Rig {
   std::map<std::uint32_t, RigPose> cameras;
 };
 
-// The rig of `frame_of_image`, its relative poses from the start poses (the
-// chordal mean of the relative rotations, the per-axis median of the
-// offsets), and every linked image restarted from its frame's reference
-// image and the rig: a camera whose part of the model is scattered gets the
-// other's track.
+// The rig of `frame_of_image`: its links, its relative poses (`calibration`
+// where given, else MeasureRig on the start poses) and, with `restart`,
+// every linked image restarted from its frame's reference image.
 Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
              const std::map<std::string, std::string>& frame_of_image,
              const std::map<std::uint32_t, Pose>& calibration, bool restart,
              std::map<std::uint32_t, PoseState>* poses) {
+  std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
   std::vector<RigImage> images;
   for (const auto& [id, im] : source) {
     const auto f = frame_of_image.find(im->name);
     if (f == frame_of_image.end()) continue;
+    frames[f->second][im->camera_id] = id;
     images.push_back({f->second, im->camera_id, poses->at(id).ToPose()});
   }
   std::map<std::uint32_t, Pose> measured = MeasureRig(images);
@@ -428,11 +428,6 @@ Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
   }
   // The links: every image of a non-reference camera to its frame's
   // reference image.
-  std::map<std::string, std::map<std::uint32_t, std::uint32_t>> frames;  // key -> camera -> image
-  for (const auto& [id, im] : source) {
-    const auto f = frame_of_image.find(im->name);
-    if (f != frame_of_image.end()) frames[f->second][im->camera_id] = id;
-  }
   const std::uint32_t reference = ReferenceCamera(frames);
   Rig rig;
   for (const auto& [key, cams] : frames) {
@@ -450,8 +445,8 @@ Rig StartRig(const std::map<std::uint32_t, const ColmapImage*>& source,
   // With `restart`, every linked image restarts from its frame's reference
   // image and the rig: a camera whose part of the model is turned or
   // scattered gets the other's track.
+  if (!restart) return rig;
   for (const RigLink& l : rig.links) {
-    if (!restart) break;
     const Pose pa = poses->at(l.reference).ToPose();
     const Pose& rel = measured.at(l.camera);
     const Eigen::Quaterniond qb = (rel.Quaternion() * pa.Quaternion()).normalized();
@@ -802,14 +797,14 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   // restarting a sound camera from a bent one ruins both. Both starts are
   // adjusted; the one that ends nearer the GPS positions is kept (on the
   // `small` slices it was also the one nearer the truth).
-  GpsAdjustmentReport kept, restarted;
-  ColmapModel a = AdjustOnce(models, gps, o, false, &kept);
+  GpsAdjustmentReport as_is, restarted;
+  ColmapModel a = AdjustOnce(models, gps, o, false, &as_is);
   ColmapModel b = AdjustOnce(models, gps, o, true, &restarted);
-  const bool restart = restarted.final_median_m < kept.final_median_m;
+  const bool restart = restarted.final_median_m < as_is.final_median_m;
   if (report) {
-    *report = restart ? restarted : kept;
+    *report = restart ? restarted : as_is;
     report->rig_restarted = restart;
-    report->rig_other_median_m = restart ? kept.final_median_m : restarted.final_median_m;
+    report->rig_other_median_m = restart ? as_is.final_median_m : restarted.final_median_m;
   }
   return restart ? b : a;
 }
