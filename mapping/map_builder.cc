@@ -24,6 +24,9 @@ namespace fs = std::filesystem;
 namespace proca {
 namespace {
 
+// The rig frame of a CMU-Seasons image: its index and timestamp.
+std::string RigFrameKey(const CmuImageName& n) { return std::to_string(n.index) + "_" + std::to_string(n.timestamp_us); }
+
 // Rig frames from CMU-Seasons names: index and timestamp. Empty unless every
 // name parses and some frame holds two cameras (other data has no rig).
 std::map<std::string, std::string> CmuRigFrames(const std::vector<MapInputImage>& images) {
@@ -36,7 +39,7 @@ std::map<std::string, std::string> CmuRigFrames(const std::vector<MapInputImage>
     } catch (const InputError&) {
       return {};
     }
-    const std::string key = std::to_string(n.index) + "_" + std::to_string(n.timestamp_us);
+    const std::string key = RigFrameKey(n);
     out.emplace(im.name, key);
     ++count[key];
   }
@@ -59,7 +62,7 @@ std::map<std::uint32_t, Pose> RigFromMap(const fs::path& map_dir, const std::vec
     const CmuImageName n = ParseCmuImageName(im.name);
     const auto id = id_of_camera.find(n.camera_id);
     if (id == id_of_camera.end()) continue;
-    images.push_back({std::to_string(n.index) + "_" + std::to_string(n.timestamp_us), id->second, im.pose});
+    images.push_back({RigFrameKey(n), id->second, im.pose});
   }
   std::map<std::uint32_t, Pose> rig = MeasureRig(images);
   if (rig.empty()) throw InputError(map_dir.string() + ": --rig-from needs a map holding two cameras of one frame");
