@@ -12,6 +12,8 @@ add_library(proca_mapping
   map_candidates.cc
   map_store.cc
   point_cloud.cc
+  two_view_geometry.cc
+  vehicle_rotations.cc
 )
 target_link_libraries(proca_mapping
   PUBLIC proca_eval

@@ -172,4 +172,37 @@ std::vector<std::uint8_t> ColmapDatabase::Descriptors(std::uint32_t image_id, st
   return std::vector<std::uint8_t>(data, data + bytes);
 }
 
+std::vector<TwoViewGeometry> ColmapDatabase::TwoViewGeometries() const {
+  Statement st(db_, "SELECT pair_id, rows, cols, data, config, E FROM two_view_geometries WHERE rows > 0 ORDER BY pair_id",
+               path_);
+  std::vector<TwoViewGeometry> out;
+  while (sqlite3_step(st.get()) == SQLITE_ROW) {
+    const auto pair_id = static_cast<std::uint64_t>(sqlite3_column_int64(st.get(), 0));
+    const auto rows = static_cast<std::size_t>(sqlite3_column_int64(st.get(), 1));
+    const auto cols = sqlite3_column_int64(st.get(), 2);
+    const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(st.get(), 3));
+    TwoViewGeometry g;
+    g.image_id1 = static_cast<std::uint32_t>(pair_id / 2147483647ull);
+    g.image_id2 = static_cast<std::uint32_t>(pair_id % 2147483647ull);
+    if (cols != 2 || bytes != rows * 2 * sizeof(std::uint32_t)) {
+      throw InputError::InFile(path_, "two-view geometry of images " + std::to_string(g.image_id1) + " and " +
+                                          std::to_string(g.image_id2) + " is malformed");
+    }
+    const auto* data = static_cast<const std::uint32_t*>(sqlite3_column_blob(st.get(), 3));
+    g.matches.reserve(rows);
+    for (std::size_t r = 0; r < rows; ++r) g.matches.emplace_back(data[2 * r], data[2 * r + 1]);
+    g.config = sqlite3_column_int(st.get(), 4);
+    // E: nine doubles, row by row (checked against the epipolar residuals of
+    // COLMAP 3.8's own inliers: the transpose is five times worse).
+    if (sqlite3_column_bytes(st.get(), 5) == 9 * static_cast<int>(sizeof(double))) {
+      const auto* e = static_cast<const double*>(sqlite3_column_blob(st.get(), 5));
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) g.essential(r, c) = e[3 * r + c];
+      }
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
 }  // namespace proca

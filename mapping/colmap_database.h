@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "geometry/camera.h"
+#include "mapping/two_view_geometry.h"
 
 struct sqlite3;
 
@@ -50,6 +51,8 @@ class ColmapDatabase {
   // RootSIFT descriptors, rows x 128 uint8.
   std::vector<std::uint8_t> Descriptors(std::uint32_t image_id, std::size_t* rows) const;
   std::size_t NumKeypoints(std::uint32_t image_id) const;
+  // The matchers' verified pairs that kept inlier matches, by pair id.
+  std::vector<TwoViewGeometry> TwoViewGeometries() const;
 
   void Begin();
   void Commit();

@@ -11,11 +11,13 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "eval/accuracy_table.h"
 #include "geometry/input_error.h"
 #include "geometry/reprojection_cost.h"
+#include "mapping/vehicle_rotations.h"
 
 namespace proca {
 namespace {
@@ -297,26 +299,32 @@ std::vector<Eigen::Vector3d> LocalCentres(const std::vector<Item>& items, const 
   return out;
 }
 
-// Vehicle frame per image from the GPS track: x along the heading (the
-// horizontal direction between positions at least 2·min_baseline apart
-// around it), z up. Columns: vehicle-to-ENU.
-std::vector<Eigen::Matrix3d> VehicleFrames(const std::vector<Item>& items, const GpsAdjustmentOptions& o) {
+// Vehicle frame per image from the GPS track: x along the heading, z up.
+// The heading is the principal horizontal direction of the GPS positions
+// within `span_m` along the track around the image (a line fit: a third of
+// the error of the two end positions' difference at 2 m noise), pointing
+// from the earlier positions to the later. Columns: vehicle-to-ENU.
+std::vector<Eigen::Matrix3d> VehicleFrames(const std::vector<Item>& items, double span_m) {
   const Eigen::Vector3d up(0, 0, 1);
   const int n = static_cast<int>(items.size());
+  auto horizontal = [&](int k) { return Eigen::Vector2d(items[static_cast<std::size_t>(k)].gps.head<2>()); };
   std::vector<Eigen::Matrix3d> out;
   for (int i = 0; i < n; ++i) {
     int a = i, b = i;
-    auto span = [&] {
-      Eigen::Vector3d d = items[static_cast<std::size_t>(b)].gps - items[static_cast<std::size_t>(a)].gps;
-      d.z() = 0;
-      return d;
-    };
-    while (span().norm() < 2 * o.min_baseline_m && (a > 0 || b < n - 1)) {
+    while ((horizontal(b) - horizontal(a)).norm() < span_m && (a > 0 || b < n - 1)) {
       if (a > 0) --a;
       if (b < n - 1) ++b;
     }
-    Eigen::Vector3d h = span();
-    h = h.norm() > 1e-9 ? Eigen::Vector3d(h.normalized()) : Eigen::Vector3d::UnitX();
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int k = a; k <= b; ++k) mean += horizontal(k);
+    mean /= static_cast<double>(b - a + 1);
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (int k = a; k <= b; ++k) scatter += (horizontal(k) - mean) * (horizontal(k) - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+    Eigen::Vector2d d = eig.eigenvectors().col(1);  // the larger eigenvalue's
+    if (d.dot(horizontal(b) - horizontal(a)) < 0) d = -d;
+    const Eigen::Vector3d h = b > a && d.allFinite() ? Eigen::Vector3d(d.x(), d.y(), 0).normalized()
+                                                      : Eigen::Vector3d::UnitX();
     Eigen::Matrix3d v;
     v.col(0) = h;
     v.col(1) = up.cross(h);
@@ -506,8 +514,65 @@ bool Triangulate(const std::vector<Eigen::Matrix<double, 3, 4>>& ps, const std::
   return true;
 }
 
+// Where the bundle adjustment starts (AdjustModelsToGps tries several).
+enum class Start {
+  kAsIs,        // the mapper's rotations, except where they disagree with the vehicle mount
+  kRigRestart,  // as is, then every linked image from its frame's reference image and the rig
+  kVehicle,     // rotations from the two-view geometries and the GPS heading (vehicle_rotations.h)
+};
+
+// The vehicle start: every image of a camera with a mount at its rotation
+// from VehicleRotations and at its smoothed GPS position. Returns how many
+// images it moved.
+int StartFromVehicle(const std::map<std::uint32_t, const ColmapImage*>& source,
+                     const std::map<std::uint32_t, Camera>& cameras, const std::map<std::string, Eigen::Vector3d>& gps,
+                     const GpsAdjustmentOptions& o, std::map<std::uint32_t, PoseState>* poses) {
+  std::map<std::uint32_t, std::vector<Item>> by_camera;
+  for (const auto& [id, im] : source) by_camera[im->camera_id].push_back({im, im->pose.Center(), gps.at(im->name)});
+  std::vector<SequenceImage> sequence;
+  std::map<std::uint32_t, Eigen::Vector3d> centres;
+  for (auto& [cam, items] : by_camera) {
+    std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.image->name < b.image->name; });
+    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * o.min_baseline_m);
+    const std::vector<Eigen::Vector3d> smoothed =
+        LocalCentres(items, Eigen::Matrix3d::Identity(), std::vector<char>(items.size(), 0), o);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      sequence.push_back({items[i].image->id, cam, static_cast<int>(i), vehicle[i]});
+      centres.emplace(items[i].image->id, smoothed[i]);
+    }
+  }
+  std::vector<PairRotation> pairs;
+  for (const TwoViewGeometry& g : o.two_view) {
+    if (g.config != static_cast<int>(TwoViewConfig::kCalibrated)) continue;
+    const auto a = source.find(g.image_id1), b = source.find(g.image_id2);
+    if (a == source.end() || b == source.end()) continue;
+    const Camera &ca = cameras.at(a->second->camera_id), &cb = cameras.at(b->second->camera_id);
+    std::vector<Eigen::Vector2d> x1, x2;
+    for (const auto& [i1, i2] : g.matches) {
+      if (i1 >= a->second->points2d.size() || i2 >= b->second->points2d.size()) continue;
+      const std::optional<Eigen::Vector2d> n1 = ca.ImageToNormalized(a->second->points2d[i1]);
+      const std::optional<Eigen::Vector2d> n2 = cb.ImageToNormalized(b->second->points2d[i2]);
+      if (!n1 || !n2) continue;
+      x1.push_back(*n1);
+      x2.push_back(*n2);
+    }
+    if (const std::optional<RelativePose> rel = RelativePoseFromEssential(g.essential, x1, x2)) {
+      pairs.push_back({g.image_id1, g.image_id2, *rel});
+    }
+  }
+  VehicleRotationOptions vo;
+  vo.threads = o.threads;
+  const std::map<std::uint32_t, Eigen::Matrix3d> rotations = VehicleRotations(sequence, pairs, vo);
+  for (const auto& [id, r] : rotations) {
+    const Eigen::Quaterniond q(r);
+    const Eigen::Vector3d t = -r * centres.at(id);
+    poses->at(id) = {{q.w(), q.x(), q.y(), q.z()}, {t.x(), t.y(), t.z()}};
+  }
+  return static_cast<int>(rotations.size());
+}
+
 ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
-                       const GpsAdjustmentOptions& o, bool rig_restart, GpsAdjustmentReport* report) {
+                       const GpsAdjustmentOptions& o, Start start, GpsAdjustmentReport* report) {
   GpsAdjustmentReport rep;
   ColmapModel out;
   std::map<std::uint32_t, PoseState> poses;
@@ -536,7 +601,7 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
     // Images whose rotation disagrees with the vehicle mount most images
     // share start from the mount and the GPS heading instead, and from
     // their smoothed GPS position.
-    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, o);
+    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * o.min_baseline_m);
     std::vector<Eigen::Matrix3d> mounts;
     for (std::size_t i = 0; i < items.size(); ++i) mounts.push_back(items[i].image->pose.Rotation() * r.transpose() * vehicle[i]);
     // One mount per physical camera: a model often holds both cameras of a rig.
@@ -586,7 +651,10 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
                      std::to_string(o.min_baseline_m) + " m to orient it");
   }
 
-  Rig rig = o.frame_of_image.empty() ? Rig{} : StartRig(source, o.frame_of_image, o.rig_calibration, rig_restart, &poses);
+  if (start == Start::kVehicle) rep.vehicle_started = StartFromVehicle(source, out.cameras, gps, o, &poses);
+  Rig rig = o.frame_of_image.empty()
+                ? Rig{}
+                : StartRig(source, o.frame_of_image, o.rig_calibration, start == Start::kRigRestart, &poses);
   rep.rig_links = static_cast<int>(rig.links.size());
 
   auto normalized = [&](const Observation& ob) -> std::optional<Eigen::Vector2d> {
@@ -791,22 +859,32 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
 
 ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
                               const GpsAdjustmentOptions& o, GpsAdjustmentReport* report) {
-  if (o.frame_of_image.empty()) return AdjustOnce(models, gps, o, false, report);
-  // Which camera of the rig to trust at the start is not known: one whose
-  // part of the model is turned must restart from the other, while
-  // restarting a sound camera from a bent one ruins both. Both starts are
-  // adjusted; the one that ends nearer the GPS positions is kept (on the
-  // `small` slices it was also the one nearer the truth).
-  GpsAdjustmentReport as_is, restarted;
-  ColmapModel a = AdjustOnce(models, gps, o, false, &as_is);
-  ColmapModel b = AdjustOnce(models, gps, o, true, &restarted);
-  const bool restart = restarted.final_median_m < as_is.final_median_m;
-  if (report) {
-    *report = restart ? restarted : as_is;
-    report->rig_restarted = restart;
-    report->rig_other_median_m = restart ? as_is.final_median_m : restarted.final_median_m;
+  // Which start leads to the truth is not known beforehand: with a rig, a
+  // camera whose part of the model is turned must restart from the other,
+  // while restarting a sound camera from a bent one ruins both; where the
+  // mapper spun its models only the vehicle start recovers, where it did
+  // well its own poses beat the GPS heading. Every start that applies is
+  // adjusted and the one ending nearest the GPS positions kept (on the
+  // `small` slices that was also the one nearest the truth).
+  std::vector<std::pair<Start, std::string>> starts = {{Start::kAsIs, "as is"}};
+  if (!o.frame_of_image.empty()) starts.emplace_back(Start::kRigRestart, "rig restart");
+  if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
+  ColmapModel best;
+  GpsAdjustmentReport best_report;
+  std::map<std::string, double> ends;
+  for (const auto& [start, name] : starts) {
+    GpsAdjustmentReport r;
+    ColmapModel m = AdjustOnce(models, gps, o, start, &r);
+    ends[name] = r.final_median_m;
+    if (ends.size() == 1 || r.final_median_m < best_report.final_median_m) {
+      best = std::move(m);
+      best_report = r;
+      best_report.start = name;
+    }
   }
-  return restart ? b : a;
+  best_report.final_median_by_start_m = ends;
+  if (report) *report = best_report;
+  return best;
 }
 
 }  // namespace proca

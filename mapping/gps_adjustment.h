@@ -27,7 +27,11 @@
 //     relative poses (estimated with the rest, or given and fixed); two
 //     starts are adjusted — the images as they are, and every non-reference
 //     image restarted from its frame's reference image and the rig — and
-//     the one ending nearer the GPS positions is kept.
+//     the one ending nearer the GPS positions is kept;
+//  5. with the database's two-view geometries, a start that ignores the
+//     mapper's poses: rotations from the pairs and the vehicle
+//     (vehicle_rotations.h), centres from the smoothed GPS track; again the
+//     start ending nearer the GPS positions is kept.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +43,7 @@
 
 #include "geometry/pose.h"
 #include "mapping/colmap_model.h"
+#include "mapping/two_view_geometry.h"
 
 namespace proca {
 
@@ -69,6 +74,12 @@ struct GpsAdjustmentOptions {
   // frame, x_b = R x_a + t), e.g. measured on a map where both cameras came
   // out sound; held fixed. Cameras not listed are estimated.
   std::map<std::uint32_t, Pose> rig_calibration;
+  // The matchers' verified pairs (the map's database): with any, a third
+  // start is adjusted, every rotation from the pairs' relative rotations and
+  // the GPS heading (vehicle_rotations.h) and every centre from the smoothed
+  // GPS track. Why: in open, low-texture scenes the mapper's models come out
+  // spun by tens of degrees, and no start built on them recovers.
+  std::vector<TwoViewGeometry> two_view;
   int threads = 2;
 };
 
@@ -80,8 +91,11 @@ struct GpsAdjustmentReport {
   int observations_after = 0;
   int mount_disagreeing = 0;  // images started from the vehicle mount
   int rig_links = 0;          // images tied to their frame's reference camera
-  bool rig_restarted = false;  // the kept start had the linked images restart from the reference
-  double rig_other_median_m = 0;  // final_median_m of the start not kept
+  int vehicle_started = 0;    // images the kept start took from the two-view geometries and the heading
+  // Every start adjusted ("as is", "rig restart", "vehicle") and where it
+  // ended (final_median_m); `start` names the one kept.
+  std::string start = "as is";
+  std::map<std::string, double> final_median_by_start_m;
   double start_median_m = 0;  // centres to GPS before the bundle adjustment
   double final_median_m = 0;  // and after
   double mean_error_px = 0;

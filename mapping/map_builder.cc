@@ -327,7 +327,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
     if (step == "gps_adjustment") {
       settings = step +
                  (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
-                                         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "")
+                                         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "") +
+                                         (o.vehicle_start ? " vehicle" : "")
                                    : " off") +
                  "\n";
     }
@@ -491,17 +492,16 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
           ga.path_sigma_m = o.path_sigma_m;
           if (o.rig) ga.frame_of_image = CmuRigFrames(input.images);
           if (o.rig && !o.rig_from.empty()) ga.rig_calibration = RigFromMap(o.rig_from, models);
+          if (o.vehicle_start) ga.two_view = ColmapDatabase::Open(db_path, true).TwoViewGeometries();
           GpsAdjustmentReport gr;
           const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
           WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
           std::ostringstream msg;
           msg << "models " << gr.models << " (" << gr.models_left_out << " left out), images " << gr.images
-              << ", rig links " << gr.rig_links;
-          if (gr.rig_links > 0) {
-            msg << (gr.rig_restarted ? " (restarted from the reference camera; as they were: "
-                                     : " (as they were; restarted from the reference camera: ")
-                << gr.rig_other_median_m << " m from GPS)";
-          }
+              << ", rig links " << gr.rig_links << "; starts adjusted:";
+          for (const auto& [name, median] : gr.final_median_by_start_m) msg << ' ' << name << ' ' << median << " m";
+          msg << " from GPS; kept " << gr.start;
+          if (gr.vehicle_started > 0) msg << " (" << gr.vehicle_started << " images from the two-view geometries)";
           msg << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
               << gr.observations_after << ", mean error " << gr.mean_error_px << " px; centres to GPS: median "
               << gr.start_median_m << " m at the start, " << gr.final_median_m << " m adjusted\n";

@@ -68,6 +68,10 @@ struct MapBuildOptions {
   // With rig: a map whose two cameras came out sound (same vehicle, CMU
   // names), to take the rig's relative poses from and hold them fixed.
   std::filesystem::path rig_from;
+  // Also adjust from the start that ignores the mapper's poses (rotations
+  // from the database's two-view geometries and the GPS heading); the start
+  // ending nearest the GPS positions is kept (gps_adjustment.h).
+  bool vehicle_start = true;
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

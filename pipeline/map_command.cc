@@ -176,6 +176,9 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--rig-from", o->build.rig_from,
                   "GPS-only mode, with --rig: take the rig's relative poses from this map (same vehicle) and hold "
                   "them fixed");
+  cmd->add_flag("!--no-vehicle-start", o->build.vehicle_start,
+                "GPS-only mode: adjust only from the mapper's poses, not also from rotations of the two-view "
+                "geometries and the GPS heading");
   cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");

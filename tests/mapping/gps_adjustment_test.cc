@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -292,6 +293,74 @@ TEST(GpsAdjustmentRigTest, MeasureRigAveragesTheFramesRelativePoses) {
   EXPECT_LT(p.Quaternion().angularDistance(Eigen::Quaterniond(rel)) * 180 / M_PI, 0.3);
   EXPECT_LT((-(p.Rotation().transpose() * p.Translation()) - offset).norm(), 0.02);
   EXPECT_TRUE(MeasureRig({images[0]}).empty());
+}
+
+// The street's verified pairs (images up to five frames apart) as the
+// matchers would store them: E from the true relative pose, the matches
+// those of the points both images see.
+std::vector<TwoViewGeometry> StreetPairs(const Street& s) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, TwoViewGeometry> pairs;
+  for (const auto& [pid, p] : s.model.points3d) {
+    for (const ColmapTrackElement& a : p.track) {
+      for (const ColmapTrackElement& b : p.track) {
+        if (a.image_id >= b.image_id || b.image_id - a.image_id > 5) continue;
+        TwoViewGeometry& g = pairs[{a.image_id, b.image_id}];
+        g.image_id1 = a.image_id;
+        g.image_id2 = b.image_id;
+        g.matches.emplace_back(a.point2d_idx, b.point2d_idx);
+      }
+    }
+  }
+  std::vector<TwoViewGeometry> out;
+  for (auto& [ids, g] : pairs) {
+    const Pose &a = s.truth[ids.first - 1], &b = s.truth[ids.second - 1];
+    const Eigen::Matrix3d r = b.Rotation() * a.Rotation().transpose();
+    const Eigen::Vector3d t = b.Translation() - r * a.Translation();
+    Eigen::Matrix3d tx;
+    tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    g.essential = tx * r;
+    g.config = static_cast<int>(TwoViewConfig::kCalibrated);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+// With the verified pairs, a second start is adjusted that ignores the
+// mapper's rotations: here every one is 40 degrees off about its own random
+// axis. Both starts are reported, the one ending nearer the GPS positions is
+// kept, and from either the street comes out right. (The park slice where
+// only the vehicle start recovers is measured in the README.)
+TEST(GpsAdjustmentVehicleTest, BothStartsAreAdjustedAndTheNearerKept) {
+  Street s = MakeStreet(2.0, 14);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> axis(0, 1);
+  for (auto& [id, im] : s.model.images) {
+    const Eigen::Vector3d a = Eigen::Vector3d(axis(rng), axis(rng), axis(rng)).normalized();
+    im.pose = Pose::FromCenter(Eigen::Quaterniond(Eigen::AngleAxisd(40 * M_PI / 180, a).toRotationMatrix() *
+                                                  im.pose.Rotation()),
+                               im.pose.Center());
+  }
+  GpsAdjustmentOptions options;
+  options.two_view = StreetPairs(s);
+  GpsAdjustmentReport rep;
+  const ColmapModel out = AdjustModelsToGps({s.model}, s.gps, options, &rep);
+  std::vector<double> e, rot_deg;
+  for (const auto& [id, im] : out.images) {
+    e.push_back((im.pose.Center() - s.truth[id - 1].Center()).norm());
+    rot_deg.push_back(im.pose.Quaternion().angularDistance(s.truth[id - 1].Quaternion()) * 180 / M_PI);
+  }
+  std::cout << options.two_view.size() << " pairs; ends from GPS: as is " << rep.final_median_by_start_m["as is"]
+            << " m, vehicle " << rep.final_median_by_start_m["vehicle"] << " m; kept " << rep.start
+            << "; centres to truth: median " << MedianOf(e) << " m, rotations within "
+            << *std::max_element(rot_deg.begin(), rot_deg.end()) << " deg\n";
+  ASSERT_EQ(rep.final_median_by_start_m.size(), 2u);
+  const bool vehicle = rep.final_median_by_start_m.at("vehicle") < rep.final_median_by_start_m.at("as is");
+  EXPECT_EQ(rep.start, vehicle ? "vehicle" : "as is");
+  EXPECT_EQ(rep.vehicle_started, vehicle ? 93 : 0);
+  EXPECT_DOUBLE_EQ(rep.final_median_m, rep.final_median_by_start_m.at(rep.start));
+  EXPECT_LT(MedianOf(e), 0.5);
+  EXPECT_LT(*std::max_element(rot_deg.begin(), rot_deg.end()), 4.0);
+  EXPECT_GT(rep.points_after, rep.points_before * 9 / 10);
 }
 
 TEST(GpsAdjustmentInputTest, RefusesImagesWithoutGpsAndInputsWithNothingToAdjust) {

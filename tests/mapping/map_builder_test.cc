@@ -2,12 +2,15 @@
 // with its ground-truth poses held fixed.
 #include "mapping/map_builder.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <iostream>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -18,6 +21,8 @@
 #include "eval/synth/synth.h"
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
+#include "mapping/colmap_model.h"
+#include "mapping/two_view_geometry.h"
 #include "support/temp_dir.h"
 #include "tiny_map_fixture.h"
 
@@ -81,6 +86,54 @@ TEST_F(TinyMapTest, BuildsTheSliceMapBelowOnePixel) {
   const double mesh_m = MedianMeshDistance(map, Dataset() / "scene.ply");
   std::cout << "median distance of the 3D points to the scene mesh: " << mesh_m << " m\n";
   EXPECT_LE(mesh_m, 0.1);
+}
+
+// The matchers' two-view geometries as proca reads them (pair ids, match
+// columns, E's layout): E fits its own inliers better than its transpose
+// would, and the relative rotation and travel direction decomposed from it
+// agree with the poses the map was triangulated from.
+TEST_F(TinyMapTest, TwoViewGeometriesAgreeWithThePoses) {
+  const ColmapModel model = ReadColmapModel(MapDir() / "colmap" / "sparse");
+  const std::vector<TwoViewGeometry> pairs =
+      ColmapDatabase::Open(MapDir() / "colmap" / "database.db", true).TwoViewGeometries();
+  std::vector<double> rotation_deg, direction_deg;
+  int calibrated = 0, better_than_transposed = 0;
+  for (const TwoViewGeometry& g : pairs) {
+    if (g.config != static_cast<int>(TwoViewConfig::kCalibrated)) continue;
+    const ColmapImage &a = model.images.at(g.image_id1), &b = model.images.at(g.image_id2);
+    std::vector<Eigen::Vector2d> x1, x2;
+    for (const auto& [i1, i2] : g.matches) {
+      const auto n1 = model.cameras.at(a.camera_id).ImageToNormalized(a.points2d.at(i1));
+      const auto n2 = model.cameras.at(b.camera_id).ImageToNormalized(b.points2d.at(i2));
+      ASSERT_TRUE(n1 && n2);
+      x1.push_back(*n1);
+      x2.push_back(*n2);
+    }
+    double fit = 0, transposed = 0;
+    for (std::size_t k = 0; k < x1.size(); ++k) {
+      fit += std::abs(x2[k].homogeneous().dot(g.essential * x1[k].homogeneous()));
+      transposed += std::abs(x2[k].homogeneous().dot(g.essential.transpose() * x1[k].homogeneous()));
+    }
+    better_than_transposed += fit < transposed;
+    ++calibrated;
+    const std::optional<RelativePose> rel = RelativePoseFromEssential(g.essential, x1, x2);
+    if (!rel) continue;
+    const Eigen::Matrix3d truth = b.pose.Rotation() * a.pose.Rotation().transpose();
+    rotation_deg.push_back(Eigen::AngleAxisd(rel->rotation * truth.transpose()).angle() * 180 / M_PI);
+    const Eigen::Vector3d t = (b.pose.Translation() - truth * a.pose.Translation()).normalized();
+    direction_deg.push_back(std::acos(std::clamp(t.dot(rel->translation), -1.0, 1.0)) * 180 / M_PI);
+  }
+  ASSERT_GE(rotation_deg.size(), 50u) << pairs.size() << " pairs in the database";
+  std::sort(rotation_deg.begin(), rotation_deg.end());
+  std::sort(direction_deg.begin(), direction_deg.end());
+  std::cout << rotation_deg.size() << " calibrated pairs: relative rotation off by median "
+            << rotation_deg[rotation_deg.size() / 2] << " deg, travel direction by "
+            << direction_deg[direction_deg.size() / 2] << " deg; E fits better than its transpose on "
+            << better_than_transposed << " of " << calibrated << "\n";
+  EXPECT_GE(better_than_transposed, calibrated * 9 / 10);
+  // 256x192 images: about 2 degrees (on `small`'s 512x384, 0.2-1).
+  EXPECT_LT(rotation_deg[rotation_deg.size() / 2], 3.0);
+  EXPECT_LT(direction_deg[direction_deg.size() / 2], 10.0);
 }
 
 TEST_F(TinyMapTest, ResumesAfterAnInterruption) {
@@ -208,6 +261,11 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   std::stringstream log;
   log << log_in.rdbuf();
   EXPECT_THAT(log.str(), ::testing::ContainsRegex("rig links " + std::to_string(links) + "[ ,]"));
+  // Every start was adjusted: the mapper's poses as they are, restarted
+  // from the rig, and from the two-view geometries and the GPS heading.
+  EXPECT_THAT(log.str(), HasSubstr("starts adjusted: as is "));
+  EXPECT_THAT(log.str(), HasSubstr(" rig restart "));
+  EXPECT_THAT(log.str(), HasSubstr(" vehicle "));
 }
 
 TEST(GpsMapTest, TooFewPositionsAreRefused) {
