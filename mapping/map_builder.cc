@@ -552,6 +552,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
         report.gps_median_m = d[d.size() / 2];
         report.gps_max_m = d.back();
       }
+      std::ifstream in(logs / "gps_adjustment.log");
+      std::getline(in, report.gps_adjustment);
     }
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -90,6 +90,9 @@ struct MapBuildReport {
   MapStats stats;
   // GPS maps: distances from the aligned camera centres to the GPS positions.
   double gps_median_m = 0, gps_max_m = 0;
+  // GPS maps: the adjustment's one-line account (logs/gps_adjustment.log):
+  // the starts adjusted, where each ended, which was kept.
+  std::string gps_adjustment;
   std::size_t registered_images = 0;
   double seconds = 0;
   bool complete = false;

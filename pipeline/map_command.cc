@@ -135,6 +135,8 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
     full["gps_origin"] = {input.gps_origin->latitude_deg, input.gps_origin->longitude_deg, input.gps_origin->altitude_m};
     full["gps_median_distance_m"] = r.gps_median_m;
     full["gps_max_distance_m"] = r.gps_max_m;
+    full["gps_adjustment"] = r.gps_adjustment;
+    if (!r.gps_adjustment.empty()) io.err << "map: gps_adjustment: " << r.gps_adjustment << "\n";
     char buf[200];
     std::snprintf(buf, sizeof(buf), "map: %zu of %zu images registered; aligned centres to GPS: median %.2f m, max %.2f m\n",
                   r.registered_images, input.images.size(), r.gps_median_m, r.gps_max_m);

@@ -260,7 +260,7 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   std::ifstream log_in(o.out / "logs" / "gps_adjustment.log");
   std::stringstream log;
   log << log_in.rdbuf();
-  EXPECT_THAT(log.str(), ::testing::ContainsRegex("rig links " + std::to_string(links) + "[ ,]"));
+  EXPECT_THAT(log.str(), ::testing::ContainsRegex("rig links " + std::to_string(links) + "[ ,;]"));
   // Every start was adjusted: the mapper's poses as they are, restarted
   // from the rig, and from the two-view geometries and the GPS heading.
   EXPECT_THAT(log.str(), HasSubstr("starts adjusted: as is "));
