@@ -865,7 +865,8 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   // mapper spun its models only the vehicle start recovers, where it did
   // well its own poses beat the GPS heading. Every start that applies is
   // adjusted and the one ending nearest the GPS positions kept (on the
-  // `small` slices that was also the one nearest the truth).
+  // `small` slices 10 and 20 that was also the one nearest the truth, by
+  // 1 and 3 m; on slice 4 the two ended equally near).
   std::vector<std::pair<Start, std::string>> starts = {{Start::kAsIs, "as is"}};
   if (!o.frame_of_image.empty()) starts.emplace_back(Start::kRigRestart, "rig restart");
   if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
