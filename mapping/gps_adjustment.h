@@ -26,12 +26,12 @@
 //  4. with a rig (frame_of_image), each frame's images are tied to the rig's
 //     relative poses (estimated with the rest, or given and fixed); two
 //     starts are adjusted — the images as they are, and every non-reference
-//     image restarted from its frame's reference image and the rig — and
-//     the one ending nearer the GPS positions is kept;
+//     image restarted from its frame's reference image and the rig;
 //  5. with the database's two-view geometries, a start that ignores the
 //     mapper's poses: rotations from the pairs and the vehicle
-//     (vehicle_rotations.h), centres from the smoothed GPS track; again the
-//     start ending nearer the GPS positions is kept.
+//     (vehicle_rotations.h), centres from the smoothed GPS track.
+// Of all the starts adjusted, the one ending nearest the GPS positions is
+// kept.
 #pragma once
 
 #include <cstdint>
@@ -74,7 +74,7 @@ struct GpsAdjustmentOptions {
   // frame, x_b = R x_a + t), e.g. measured on a map where both cameras came
   // out sound; held fixed. Cameras not listed are estimated.
   std::map<std::uint32_t, Pose> rig_calibration;
-  // The matchers' verified pairs (the map's database): with any, a third
+  // The matchers' verified pairs (the map's database): with any, another
   // start is adjusted, every rotation from the pairs' relative rotations and
   // the GPS heading (vehicle_rotations.h) and every centre from the smoothed
   // GPS track. Why: in open, low-texture scenes the mapper's models come out
