@@ -17,6 +17,7 @@
 #include "eval/accuracy_table.h"
 #include "geometry/input_error.h"
 #include "geometry/reprojection_cost.h"
+#include "mapping/rotation_residual.h"
 #include "mapping/vehicle_rotations.h"
 
 namespace proca {
@@ -137,13 +138,9 @@ struct RigRotationCost {
   double w;
   template <typename T>
   bool operator()(const T* qa, const T* qb, const T* qr, T* r) const {
-    const T qa_inv[4] = {qa[0], -qa[1], -qa[2], -qa[3]};
-    const T qr_inv[4] = {qr[0], -qr[1], -qr[2], -qr[3]};
-    T ba[4], e[4];
-    ceres::QuaternionProduct(qb, qa_inv, ba);
-    ceres::QuaternionProduct(qr_inv, ba, e);
-    const T sign = e[0] < T(0) ? T(-1) : T(1);
-    for (int k = 0; k < 3; ++k) r[k] = T(2 * w) * sign * e[k + 1];
+    T ba[4];
+    RelativeRotation(qa, qb, ba);
+    RotationResidual(qr, ba, w, r);
     return true;
   }
 };
@@ -855,6 +852,21 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
   return out;
 }
 
+// Whether some frame of the rig has images of two cameras in the models:
+// else restarting from the rig changes nothing.
+bool RigHasLinks(const std::vector<ColmapModel>& models, const std::map<std::string, std::string>& frame_of_image) {
+  std::map<std::string, std::uint32_t> camera_of_frame;
+  for (const ColmapModel& m : models) {
+    for (const auto& [id, im] : m.images) {
+      const auto f = frame_of_image.find(im.name);
+      if (f == frame_of_image.end()) continue;
+      const auto [it, fresh] = camera_of_frame.emplace(f->second, im.camera_id);
+      if (!fresh && it->second != im.camera_id) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
@@ -868,7 +880,7 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   // `small` slices 10 and 20 that was also the one nearest the truth, by
   // 1 and 3 m; on slice 4 the two ended equally near).
   std::vector<std::pair<Start, std::string>> starts = {{Start::kAsIs, "as is"}};
-  if (!o.frame_of_image.empty()) starts.emplace_back(Start::kRigRestart, "rig restart");
+  if (RigHasLinks(models, o.frame_of_image)) starts.emplace_back(Start::kRigRestart, "rig restart");
   if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
   ColmapModel best;
   GpsAdjustmentReport best_report;

@@ -4,8 +4,9 @@
 #include <cmath>
 
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
 #include <Eigen/Geometry>
+
+#include "mapping/rotation_residual.h"
 
 namespace proca {
 namespace {
@@ -48,35 +49,28 @@ Eigen::Matrix3d MountFromTravel(const Eigen::Vector3d& forward) {
   return m;
 }
 
-// 2 vec(q_ref^-1 q_b q_a^-1) / sigma: the rotation R_b R_a^T against a
-// measured one (unit quaternions, w first).
+// The rotation R_b R_a^T against a measured one, 1/sigma per radian.
 struct PairRotationCost {
   double ref[4];
   double w;
   template <typename T>
   bool operator()(const T* qa, const T* qb, T* r) const {
-    const T qa_inv[4] = {qa[0], -qa[1], -qa[2], -qa[3]};
-    const T ref_inv[4] = {T(ref[0]), T(-ref[1]), T(-ref[2]), T(-ref[3])};
-    T ba[4], e[4];
-    ceres::QuaternionProduct(qb, qa_inv, ba);
-    ceres::QuaternionProduct(ref_inv, ba, e);
-    const T sign = e[0] < T(0) ? T(-1) : T(1);
-    for (int k = 0; k < 3; ++k) r[k] = T(2 * w) * sign * e[k + 1];
+    const T q_ref[4] = {T(ref[0]), T(ref[1]), T(ref[2]), T(ref[3])};
+    T ba[4];
+    RelativeRotation(qa, qb, ba);
+    RotationResidual(q_ref, ba, w, r);
     return true;
   }
 };
 
-// 2 vec(q_prior^-1 q) / sigma: a rotation pulled to a prior.
+// A rotation pulled to a prior, 1/sigma per radian.
 struct RotationPriorCost {
   double prior[4];
   double w;
   template <typename T>
   bool operator()(const T* q, T* r) const {
-    const T inv[4] = {T(prior[0]), T(-prior[1]), T(-prior[2]), T(-prior[3])};
-    T e[4];
-    ceres::QuaternionProduct(inv, q, e);
-    const T sign = e[0] < T(0) ? T(-1) : T(1);
-    for (int k = 0; k < 3; ++k) r[k] = T(2 * w) * sign * e[k + 1];
+    const T q_ref[4] = {T(prior[0]), T(prior[1]), T(prior[2]), T(prior[3])};
+    RotationResidual(q_ref, q, w, r);
     return true;
   }
 };

@@ -261,11 +261,12 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   std::stringstream log;
   log << log_in.rdbuf();
   EXPECT_THAT(log.str(), ::testing::ContainsRegex("rig links " + std::to_string(links) + "[ ,;]"));
-  // Every start was adjusted: the mapper's poses as they are, restarted
-  // from the rig, and from the two-view geometries and the GPS heading.
+  // Every start that applies was adjusted: the mapper's poses as they are,
+  // from the two-view geometries and the GPS heading, and — when some frame
+  // has both cameras — restarted from the rig.
   EXPECT_THAT(log.str(), HasSubstr("starts adjusted: as is "));
-  EXPECT_THAT(log.str(), HasSubstr(" rig restart "));
   EXPECT_THAT(log.str(), HasSubstr(" vehicle "));
+  EXPECT_EQ(log.str().find(" rig restart ") != std::string::npos, links > 0) << log.str();
 }
 
 TEST(GpsMapTest, TooFewPositionsAreRefused) {
