@@ -110,8 +110,9 @@ void ColmapDatabase::DeleteImage(std::uint32_t id) {
   const std::string i = std::to_string(id);
   Exec("DELETE FROM keypoints WHERE image_id = " + i);
   Exec("DELETE FROM descriptors WHERE image_id = " + i);
-  // Pair ids hold both image ids (REFERENCE §4): 2147483647 * min + max.
-  const std::string pairs = "pair_id % 2147483647 = " + i + " OR pair_id / 2147483647 = " + i;
+  // Pair ids hold both image ids (REFERENCE §4): ColmapPairId.
+  const std::string base = std::to_string(kColmapPairIdBase);
+  const std::string pairs = "pair_id % " + base + " = " + i + " OR pair_id / " + base + " = " + i;
   Exec("DELETE FROM matches WHERE " + pairs);
   Exec("DELETE FROM two_view_geometries WHERE " + pairs);
   Exec("DELETE FROM images WHERE image_id = " + i);
@@ -182,8 +183,8 @@ std::vector<TwoViewGeometry> ColmapDatabase::TwoViewGeometries() const {
     const auto cols = sqlite3_column_int64(st.get(), 2);
     const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(st.get(), 3));
     TwoViewGeometry g;
-    g.image_id1 = static_cast<std::uint32_t>(pair_id / 2147483647ull);
-    g.image_id2 = static_cast<std::uint32_t>(pair_id % 2147483647ull);
+    g.image_id1 = static_cast<std::uint32_t>(pair_id / kColmapPairIdBase);
+    g.image_id2 = static_cast<std::uint32_t>(pair_id % kColmapPairIdBase);
     if (cols != 2 || bytes != rows * 2 * sizeof(std::uint32_t)) {
       throw InputError::InFile(path_, "two-view geometry of images " + std::to_string(g.image_id1) + " and " +
                                           std::to_string(g.image_id2) + " is malformed");

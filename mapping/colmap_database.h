@@ -66,10 +66,11 @@ class ColmapDatabase {
   std::string path_;
 };
 
-// COLMAP's pair id of two image ids.
+// COLMAP's pair id of two image ids: kColmapPairIdBase * smaller + larger.
+inline constexpr std::uint64_t kColmapPairIdBase = 2147483647ull;
 inline std::uint64_t ColmapPairId(std::uint32_t a, std::uint32_t b) {
   if (a > b) std::swap(a, b);
-  return 2147483647ull * a + b;
+  return kColmapPairIdBase * a + b;
 }
 
 }  // namespace proca

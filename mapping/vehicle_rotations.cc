@@ -109,23 +109,21 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
   }
   rep.mounts = mounts;
 
-  // 2. The start, and the vehicle priors.
-  std::map<std::uint32_t, std::array<double, 4>> q, prior;
+  // 2. The start, which is also each image's vehicle prior.
+  std::map<std::uint32_t, std::array<double, 4>> q;
   for (const SequenceImage& im : images) {
     const auto m = mounts.find(im.camera);
     if (m == mounts.end()) continue;
     std::array<double, 4> p;
     ToArray(m->second * im.vehicle.transpose(), p.data());
-    prior.emplace(im.id, p);
     q.emplace(im.id, p);
   }
   // 3. Pairs and priors together.
   ceres::Problem problem;
   for (auto& [id, qi] : q) {
     problem.AddParameterBlock(qi.data(), 4, new ceres::QuaternionManifold());
-    const std::array<double, 4>& p = prior.at(id);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPriorCost, 3, 4>(
-                                 new RotationPriorCost{{p[0], p[1], p[2], p[3]}, 1.0 / (o.vehicle_sigma_deg * kDeg)}),
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPriorCost, 3, 4>(new RotationPriorCost{
+                                 {qi[0], qi[1], qi[2], qi[3]}, 1.0 / (o.vehicle_sigma_deg * kDeg)}),
                              nullptr, qi.data());
   }
   for (const PairRotation& p : pairs) {
