@@ -298,7 +298,7 @@ std::vector<Eigen::Vector3d> LocalCentres(const std::vector<Item>& items, const 
 
 // Vehicle frame per image from the GPS track: x along the heading, z up.
 // The heading is the principal horizontal direction of the GPS positions
-// within `span_m` along the track around the image (a line fit: a third of
+// within `span_m` along the track around the image (a line fit: under half
 // the error of the two end positions' difference at 2 m noise), pointing
 // from the earlier positions to the later. Columns: vehicle-to-ENU.
 std::vector<Eigen::Matrix3d> VehicleFrames(const std::vector<Item>& items, double span_m) {
@@ -852,21 +852,6 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
   return out;
 }
 
-// Whether some frame of the rig has images of two cameras in the models:
-// else restarting from the rig changes nothing.
-bool RigHasLinks(const std::vector<ColmapModel>& models, const std::map<std::string, std::string>& frame_of_image) {
-  std::map<std::string, std::uint32_t> camera_of_frame;
-  for (const ColmapModel& m : models) {
-    for (const auto& [id, im] : m.images) {
-      const auto f = frame_of_image.find(im.name);
-      if (f == frame_of_image.end()) continue;
-      const auto [it, fresh] = camera_of_frame.emplace(f->second, im.camera_id);
-      if (!fresh && it->second != im.camera_id) return true;
-    }
-  }
-  return false;
-}
-
 }  // namespace
 
 ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
@@ -880,15 +865,20 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   // `small` slices 10 and 20 that was also the one nearest the truth, by
   // 1 and 3 m; on slice 4 the two ended equally near).
   std::vector<std::pair<Start, std::string>> starts = {{Start::kAsIs, "as is"}};
-  if (RigHasLinks(models, o.frame_of_image)) starts.emplace_back(Start::kRigRestart, "rig restart");
-  if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
   ColmapModel best;
   GpsAdjustmentReport best_report;
   std::map<std::string, double> ends;
-  for (const auto& [start, name] : starts) {
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const auto [start, name] = starts[k];
     GpsAdjustmentReport r;
     ColmapModel m = AdjustOnce(models, gps, o, start, &r);
     ends[name] = r.final_median_m;
+    if (k == 0) {
+      // The rig restart only where the as-is start linked some images:
+      // otherwise it would repeat it.
+      if (r.rig_links > 0) starts.emplace_back(Start::kRigRestart, "rig restart");
+      if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
+    }
     if (ends.size() == 1 || r.final_median_m < best_report.final_median_m) {
       best = std::move(m);
       best_report = r;
