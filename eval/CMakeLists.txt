@@ -9,6 +9,7 @@ add_library(proca_eval
   cmu_conditions.cc
   cmu_dataset.cc
   image_header.cc
+  output_lock.cc
   pose_list_io.cc
   text_io.cc
   synth/benchmark_files.cc

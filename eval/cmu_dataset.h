@@ -10,6 +10,10 @@
 //   ROOT/slice<N>/sparse/, database<N>.db           COLMAP model of the reference
 //
 // Image names are img_<index>_c<0|1>_<timestamp>us.jpg.
+//
+// A PROCA training split (the authors' label file with its train<X>[O]
+// folders) may carry the poses of its images beside the label file, in the
+// ground-truth format, under bare names: kTrainingPosesFile.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +29,8 @@
 namespace proca {
 
 enum class Area { kUrban, kSuburban, kPark };
+
+inline constexpr const char* kTrainingPosesFile = "ground-truth-training-images.txt";
 
 std::string_view AreaName(Area area);  // "Urban", "Suburban", "Park"
 // Urban 2-8, suburban 9-17, park 18-25; InputError for anything else.

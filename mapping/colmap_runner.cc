@@ -1,7 +1,8 @@
 #include "mapping/colmap_runner.h"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,20 +19,22 @@ extern char** environ;
 namespace proca {
 namespace {
 
-bool OnPath(const std::string& name) {
-  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0;
+// The executable `name` resolves to through PATH; empty if none. Resolved
+// in the parent, so that the child only calls async-signal-safe functions.
+std::string OnPath(const std::string& name) {
+  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
   const char* path = std::getenv("PATH");
-  if (path == nullptr) return false;
+  if (path == nullptr) return "";
   std::string dirs(path);
   std::size_t start = 0;
   while (start <= dirs.size()) {
     const std::size_t end = dirs.find(':', start);
     const std::string dir = dirs.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    if (!dir.empty() && ::access((dir + "/" + name).c_str(), X_OK) == 0) return true;
+    if (!dir.empty() && ::access((dir + "/" + name).c_str(), X_OK) == 0) return dir + "/" + name;
     if (end == std::string::npos) break;
     start = end + 1;
   }
-  return false;
+  return "";
 }
 
 std::string LastLines(const std::filesystem::path& log, std::size_t n) {
@@ -57,7 +60,8 @@ std::string ColmapBinary() {
 void RunColmap(const std::string& command, const std::vector<std::string>& args,
                const std::filesystem::path& log) {
   const std::string binary = ColmapBinary();
-  if (!OnPath(binary)) {
+  const std::string executable = OnPath(binary);
+  if (executable.empty()) {
     throw InputError("the COLMAP binary '" + binary +
                      "' was not found (install it with scripts/install-deps.sh, or set PROCA_COLMAP)");
   }
@@ -67,20 +71,32 @@ void RunColmap(const std::string& command, const std::vector<std::string>& args,
   for (std::string& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, binary.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw InputError("cannot start '" + binary + "': " + std::strerror(rc));
+  // fork + execve rather than posix_spawn: the child must die with proca.
+  // A COLMAP step orphaned by a killed proca would go on writing the
+  // database that the re-run opens.
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw InputError("cannot start '" + binary + "': " + std::strerror(errno));
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);  // proca died before the prctl
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int in = ::open("/dev/null", O_RDONLY);
+    if (out < 0 || in < 0) ::_exit(126);
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(out, STDERR_FILENO);
+    ::dup2(in, STDIN_FILENO);
+    ::execve(executable.c_str(), argv.data(), environ);
+    ::_exit(127);
+  }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) throw InputError("waiting for colmap " + command + " failed");
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  if (WIFEXITED(status) && WEXITSTATUS(status) >= 126 && !std::filesystem::exists(log)) {
+    throw InputError("cannot start '" + binary + "' (cannot open its log " + log.string() + ")");
+  }
   const std::string how = WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
                                             : "signal " + std::to_string(WTERMSIG(status));
   throw InputError("colmap " + command + " failed (" + how + "); " + log.string() + " ends: " + LastLines(log, 3));

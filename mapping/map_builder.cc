@@ -11,6 +11,7 @@
 
 #include "eval/camera_list_io.h"
 #include "eval/cmu_dataset.h"
+#include "eval/output_lock.h"
 #include "eval/image_header.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
@@ -135,7 +136,11 @@ ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDataba
       mi.keypoints = db.Keypoints(id);
       std::size_t rows = 0;
       mi.descriptors = db.Descriptors(id, &rows);
-      if (rows != mi.keypoints.size() || im.points2d.size() != mi.keypoints.size()) {
+      // An image COLMAP could not match (a hedge, the sky, a blank wall) is
+      // written with no observations at all; it stays in the map without
+      // 3D points. Any other count that differs is a broken model.
+      const bool unobserved = im.points2d.empty();
+      if (rows != mi.keypoints.size() || (!unobserved && im.points2d.size() != mi.keypoints.size())) {
         throw InputError("keypoints of " + im.name + " in the COLMAP database disagree with the model");
       }
       mi.point_of_keypoint.assign(mi.keypoints.size(), kNoMapPoint);
@@ -267,6 +272,8 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
   fs::create_directories(logs, ec);
   fs::create_directories(work, ec);
   if (ec) throw InputError::InFile(o.out.string(), "cannot create map folder: " + ec.message());
+  // One build per map folder: two would share COLMAP's database and logs.
+  const OutputLock lock(logs / "build.lock", "map " + o.out.string());
   const fs::path db_path = work / "database.db";
   const fs::path sparse = work / "sparse";
 

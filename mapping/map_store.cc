@@ -1,5 +1,7 @@
 #include "mapping/map_store.h"
 
+#include <algorithm>
+
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -265,6 +267,12 @@ MapStats ComputeMapStats(const ReferenceMap& map) {
       const MapImage& im = map.images[e.image];
       const auto px = map.cameras[im.camera].camera.Project(im.pose.Transform(p.xyz));
       err += px ? (*px - im.keypoints[e.keypoint].cast<double>()).norm() : 0.0;
+    }
+  }
+  for (const MapImage& im : map.images) {
+    if (std::all_of(im.point_of_keypoint.begin(), im.point_of_keypoint.end(),
+                    [](std::int32_t p) { return p == kNoMapPoint; })) {
+      s.images_without_points.push_back(im.name);
     }
   }
   if (s.points > 0) s.mean_track_length = static_cast<double>(s.observations) / s.points;

@@ -71,6 +71,9 @@ struct MapStats {
   double mean_track_length = 0;
   double mean_reprojection_error_px = 0;  // recomputed through the camera models
   double observations_per_image = 0;
+  // Reference images that see no 3D point (kept; they cannot be localized
+  // against, but retrieval may still return them).
+  std::vector<std::string> images_without_points;
 };
 MapStats ComputeMapStats(const ReferenceMap& map);
 

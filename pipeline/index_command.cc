@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "eval/output_lock.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
@@ -22,6 +23,9 @@ struct IndexOptions {
 int Run(const IndexOptions& o, const CommandIo& io) {
   const std::filesystem::path store = std::filesystem::is_directory(o.map) ? MapStorePath(o.map) : o.map;
   const ReferenceMap map = LoadReferenceMap(store);
+  // One run per output: two would share OUT.partial.
+  const OutputLock lock(LockFileBeside(o.out), "the index " + o.out.string());
+  RetrievalIndex::CheckOutput(o.out, MapFingerprint(map));  // before the encoding, not after
   const std::filesystem::path images = o.images.empty() ? MapImageDir(o.map) : o.images;
   spdlog::info("index: {} reference images from {}, method {}", map.images.size(), images.string(),
                o.descriptor.method);

@@ -16,6 +16,7 @@
 #include "eval/image_header.h"
 #include "eval/pose_list_io.h"
 #include "eval/text_io.h"
+#include "eval/output_lock.h"
 #include "geometry/input_error.h"
 #include "geometry/pose_error.h"
 #include "geometry/query_localizer.h"
@@ -105,6 +106,8 @@ std::map<std::string, json> ResumeLog(const fs::path& log) {
 
 int Run(const LocalizeOptions& o, const CommandIo& io) {
   if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
+  // One run per output: two would append the same queries to one log.
+  const OutputLock lock(LockFileBeside(o.out), "the localization " + o.out.string());
   if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
   if (o.same_camera && o.dataset.empty()) {
     throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");

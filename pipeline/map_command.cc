@@ -35,6 +35,11 @@ void PrintStats(std::ostream& out, const MapStats& s) {
                 s.images, s.points, s.observations, s.observations_per_image, s.mean_track_length,
                 s.mean_reprojection_error_px);
   out << buf;
+  if (!s.images_without_points.empty()) {
+    out << s.images_without_points.size() << " reference image(s) see no 3D point (kept, not localizable against):";
+    for (const std::string& name : s.images_without_points) out << ' ' << name;
+    out << '\n';
+  }
 }
 
 // How far a GPS map's camera centres are from reference positions of the
@@ -128,6 +133,7 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
       {"seconds", r.seconds},
       {"seconds_per_image", input.images.empty() ? 0.0 : r.seconds / input.images.size()},
       {"registered_images", r.registered_images},
+      {"images_without_points", r.stats.images_without_points},
       {"input_images", input.images.size()},
       {"steps", steps}};
   nlohmann::json full = report;

@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "eval/accuracy_table.h"
+#include "eval/cmu_dataset.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "mapping/map_builder.h"
@@ -115,6 +116,20 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
   return 0;
 }
 
+// Positives of a query among posed reference images: within the distance
+// and the viewing angle.
+std::vector<char> PositivesOf(const RecallOptions& o, const Pose& truth, const std::vector<Pose>& refs) {
+  const double min_cos = std::cos(o.max_angle_deg * M_PI / 180);
+  const Eigen::Vector3d axis = truth.Rotation().row(2).transpose();
+  std::vector<char> positive(refs.size(), 0);
+  for (std::size_t i = 0; i < refs.size(); ++i) {
+    const bool near = (refs[i].Center() - truth.Center()).norm() <= o.max_distance_m;
+    const bool facing = refs[i].Rotation().row(2).dot(axis.transpose()) >= min_cos;
+    positive[i] = near && facing;
+  }
+  return positive;
+}
+
 int RunMapped(const RecallOptions& o, const CommandIo& io) {
   const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
   const ReferenceMap map = LoadReferenceMap(store);
@@ -124,7 +139,8 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
   std::map<std::string, std::size_t> position;
   for (std::size_t i = 0; i < index.names().size(); ++i) position[index.names()[i]] = i;
   const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
-  const double min_cos = std::cos(o.max_angle_deg * M_PI / 180);
+  std::vector<Pose> map_poses;
+  for (const MapImage& im : map.images) map_poses.push_back(im.pose);
   std::vector<QueryRanking> rankings;
   std::vector<double> encode_s, search_s;
   ProgressBar bar(io.err, "recall", "queries", io.interactive);
@@ -135,11 +151,9 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
     QueryRanking r;
     r.group = q.condition.empty() ? "-" : q.condition;
     r.positive.assign(index.size(), 0);
-    const Eigen::Vector3d axis = q.truth->Rotation().row(2).transpose();
-    for (const MapImage& im : map.images) {
-      const bool near = (im.pose.Center() - q.truth->Center()).norm() <= o.max_distance_m;
-      const bool facing = im.pose.Rotation().row(2).dot(axis.transpose()) >= min_cos;
-      if (near && facing) r.positive[position.at(im.name)] = 1;
+    const std::vector<char> near = PositivesOf(o, *q.truth, map_poses);
+    for (std::size_t i = 0; i < map.images.size(); ++i) {
+      if (near[i]) r.positive[position.at(map.images[i].name)] = 1;
     }
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<float> d = index.descriptor().Encode(q.image);
@@ -161,6 +175,59 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
   io.err << "recall: " << index.method() << ", " << rankings.size() << " queries, " << index.BytesPerImage()
          << " bytes per reference image, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5)
          << " ms, search " << Median(search_s) * 1000 << " ms per query\n";
+  return Report(o, rankings, extra, io);
+}
+
+// No map and no index: the slice's reference images and ground-truth poses
+// encoded with the descriptor options given, searched in memory. What a
+// descriptor retrieves, without building a map first.
+int RunPosed(const RecallOptions& o, const CommandIo& io) {
+  const CmuDataset data = CmuDataset::Open(o.dataset);
+  const std::vector<NamedPose> db = data.DatabasePoses(o.slice);
+  std::vector<fs::path> refs;
+  std::vector<Pose> ref_poses;
+  for (const NamedPose& p : db) {
+    refs.push_back(data.Slice(o.slice).DatabaseDir() / p.name);
+    ref_poses.push_back(p.pose);
+  }
+  if (refs.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no reference images");
+  std::vector<std::vector<float>> ref_desc;
+  ProgressBar bar(io.err, "recall: references", "images", io.interactive);
+  const std::unique_ptr<GlobalDescriptor> d =
+      TrainGlobalDescriptor(o.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
+  bar.Finish();
+  PlaceIndex index(d->Dimension(), o.search);
+  for (std::size_t i = 0; i < refs.size(); ++i) index.Add(db[i].name, CameraIdOfImage(db[i].name), ref_desc[i].data());
+  index.Finish();
+  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
+  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  std::vector<QueryRanking> rankings;
+  std::vector<double> encode_s;
+  ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
+  std::size_t seen = 0;
+  for (const QueryItem& q : queries) {
+    qbar.Update(seen++, queries.size());
+    if (!q.truth) continue;
+    QueryRanking r;
+    r.group = q.condition.empty() ? "-" : q.condition;
+    r.positive = PositivesOf(o, *q.truth, ref_poses);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<float> qd = d->Encode(q.image);
+    encode_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    for (const RetrievalHit& h : index.Search(qd.data(), kmax, o.same_camera ? q.camera_key : "")) {
+      r.ranked.push_back(h.reference);
+    }
+    rankings.push_back(std::move(r));
+  }
+  qbar.Update(queries.size(), queries.size());
+  qbar.Finish();
+  if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
+  io.err << "recall: " << d->Method() << " (no index), " << refs.size() << " references, " << rankings.size()
+         << " queries, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5) << " ms\n";
+  const nlohmann::json extra = {{"method", d->Method()}, {"queries", rankings.size()}, {"references", refs.size()},
+                                {"bytes_per_image", d->Dimension() * sizeof(float)},
+                                {"median_encode_seconds", Median(encode_s)},
+                                {"max_distance_m", o.max_distance_m}, {"max_angle_deg", o.max_angle_deg}};
   return Report(o, rankings, extra, io);
 }
 
@@ -213,10 +280,13 @@ int Run(const RecallOptions& o, const CommandIo& io) {
     if (o.reference.empty() || o.queries.empty()) throw InputError("frame-aligned recall needs --reference and --queries");
     return RunAligned(o, io);
   }
-  if (o.index.empty() || o.map.empty() || o.dataset.empty() || o.slice < 0) {
-    throw InputError("give --index INDEX --map MAP --dataset DIR --slice N, or --reference DIR --queries DIR");
+  if (o.dataset.empty() || o.slice < 0) {
+    throw InputError(
+        "give --index INDEX --map MAP --dataset DIR --slice N, --dataset DIR --slice N --retrieval M (no index), "
+        "or --reference DIR --queries DIR");
   }
-  return RunMapped(o, io);
+  if (o.index.empty() != o.map.empty()) throw InputError("--index and --map go together");
+  return o.index.empty() ? RunPosed(o, io) : RunMapped(o, io);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@ struct TrainCliOptions {
   std::string frames;                // "A:B"
   std::vector<std::string> weights;  // NAME=VALUE
   std::filesystem::path report;
+  bool paper_losses = false;
 };
 
 // The loss weight a user sets with --weight NAME=VALUE.
@@ -44,6 +45,13 @@ void ApplyCliOptions(TrainCliOptions* o) {
     }
     if (!std::isfinite(*w) || *w < 0) throw InputError("--weight " + kv + ": must be finite and >= 0");
   }
+  if (o->paper_losses) {
+    if (!o->train.labels.poses.empty() || o->train.labels.aligned_frames >= 0) {
+      throw InputError("--paper-losses trains without place labels; drop --place-poses / --aligned-frames");
+    }
+    o->train.labels.enabled = false;
+  }
+  if (o->train.labels.aligned_frames >= 0) o->train.place_rule.frames = o->train.labels.aligned_frames;
   if (!o->frames.empty()) {
     const FrameRange r = FrameRange::Parse(o->frames, "--frames");
     o->train.subset.first = r.first;
@@ -54,7 +62,7 @@ void ApplyCliOptions(TrainCliOptions* o) {
 std::string LossLine(const std::map<std::string, double>& l) {
   std::string s;
   char buf[64];
-  for (const char* k : {"self_reconstruction", "cross_cycle", "geometry", "place_adversarial"}) {
+  for (const char* k : {"self_reconstruction", "cross_cycle", "place_adversarial", "place_contrastive"}) {
     const auto it = l.find(k);
     if (it == l.end()) continue;
     std::snprintf(buf, sizeof buf, "%s%s %.3f", s.empty() ? "" : " ", k, it->second);
@@ -69,9 +77,17 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
   spdlog::info("train: PROCA variant {} with profile {} on {} -> {}", t.variant, t.profile, t.data.string(),
                t.out.string());
   ProgressBar load_bar(io.err, "read images", "images", io.interactive);
+  ProcaTrainCallbacks cb;
+  cb.supervision = [&](const std::string& source, std::size_t anchors) {
+    if (source.empty()) {
+      spdlog::info("train: no place labels; the paper's losses only");
+    } else {
+      spdlog::info("train: contrastive place term from {} ({} images with a same-place image in another domain)",
+                   source, anchors);
+    }
+  };
   std::unique_ptr<ProgressBar> bar;
   int first = -1;
-  ProcaTrainCallbacks cb;
   cb.loading = [&](std::size_t d, std::size_t n) {
     load_bar.Update(d, n);
     if (d == n) load_bar.Finish();
@@ -99,6 +115,8 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
                               {"seconds", s.seconds},
                               {"iterations_per_second", s.iterations_per_second},
                               {"checkpoint", s.checkpoint.string()},
+                              {"place_supervision", s.place_source},
+                              {"place_anchors", s.place_anchors},
                               {"first_losses", s.first_losses},
                               {"last_losses", s.last_losses},
                               {"profile", t.profile},
@@ -151,6 +169,31 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
+  cmd->add_option("--place-poses", t.labels.poses,
+                  "Pose list (CMU ground-truth format, bare names) of the training images for the contrastive "
+                  "place term (default: DATA/ground-truth-training-images.txt when present)");
+  cmd->add_option("--aligned-frames", t.labels.aligned_frames,
+                  "Domain folders whose k-th images show one place (Nordland): label by frame, same place "
+                  "within +-N frames")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--paper-losses", o->paper_losses,
+                "The paper's losses only: no place labels, no contrastive place term");
+  cmd->add_option("--place-distance", t.place_rule.max_distance_m, "Same place: centres within this many metres")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--place-angle", t.place_rule.max_angle_deg, "Same place: viewing directions within this angle (deg)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--place-batch", t.place.places, "Places per contrastive batch (two images each)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--place-temperature", t.place.temperature, "Temperature of the contrastive place term")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--place-grid", t.place.grid,
+                  "Average-pool the place code to GRID x GRID for the contrastive term (0: unpooled)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }

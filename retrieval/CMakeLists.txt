@@ -28,6 +28,7 @@ target_link_libraries(proca_retrieval
 add_library(proca_learning
   proca/checkpoint_archive.h
   proca/place_encoder.cc
+  proca/place_labels.cc
   proca/proca_config.cc
   proca/proca_networks.cc
   proca/proca_run.cc

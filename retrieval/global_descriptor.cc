@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <mutex>
 #include <random>
@@ -104,11 +105,45 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, con
 
 std::string KnownRetrievalMethods() { return "tiny, densevlad, proca"; }
 
+void CheckDescriptorOptions(const DescriptorOptions& o, const std::string& origin) {
+  const auto fail = [&](const std::string& what) {
+    throw InputError(origin.empty() ? what : origin + ": " + what);
+  };
+  const auto within = [&](const char* name, long long v, long long lo, long long hi) {
+    if (v < lo || v > hi) {
+      fail(std::string(name) + " " + std::to_string(v) + " is out of range (" + std::to_string(lo) + " to " +
+           std::to_string(hi) + ")");
+    }
+  };
+  within("--encode-threads", o.threads, 1, 1024);
+  if (o.method == "tiny") {
+    within("--tiny-width", o.tiny_width, 1, 4096);
+    within("--tiny-height", o.tiny_height, 1, 4096);
+    within("--tiny-patch", o.tiny_patch, 1, std::max(o.tiny_width, o.tiny_height));
+  } else if (o.method == "densevlad") {
+    within("--max-side", o.max_side, 16, 16384);
+    within("--grid-step", o.grid_step, 1, 256);
+    within("--words", o.words, 1, 65536);
+    within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
+    if (o.bin_sizes.empty()) fail("--bin-sizes needs at least one cell size");
+    for (float b : o.bin_sizes) {
+      if (!std::isfinite(b) || b < 1 || b > 256) fail("--bin-sizes " + std::to_string(b) + " is out of range (1 to 256 px)");
+    }
+  } else if (o.method == "proca") {
+    within("--proca-grid", o.proca_grid, 1, 1024);
+    within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
+  }
+  if (!std::isfinite(o.whitening_shrinkage) || o.whitening_shrinkage < 0) {
+    fail("--whitening-shrinkage must be finite and >= 0");
+  }
+}
+
 std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& o,
                                                         const std::vector<std::filesystem::path>& refs,
                                                         std::vector<std::vector<float>>* out,
                                                         const EncodeProgress& progress) {
   if (refs.empty()) throw InputError("no reference images to encode");
+  CheckDescriptorOptions(o, "");
   if (o.method == "tiny") {
     auto d = MakeTinyDescriptor(o);
     out->assign(refs.size(), {});
@@ -133,6 +168,7 @@ std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::pa
       o.tiny_width = j.at("tiny_width").get<int>();
       o.tiny_height = j.at("tiny_height").get<int>();
       o.tiny_patch = j.at("tiny_patch").get<int>();
+      CheckDescriptorOptions(o, file.string());
       return MakeTinyDescriptor(o);
     }
     if (o.method == "densevlad") {
@@ -142,6 +178,7 @@ std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::pa
       o.words = j.at("words").get<int>();
       o.pca_dimension = j.at("pca_dimension").get<int>();
       o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+      CheckDescriptorOptions(o, file.string());
       FloatMatrix vocabulary = ReadFloatMatrix(dir / "vocabulary.f32");
       PcaWhitening pca;
       pca.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;

@@ -70,6 +70,10 @@ std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions&
 // Reads what Save wrote. Throws InputError for a missing or corrupt file.
 std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::path& dir);
 
+// Throws InputError (prefixed by `origin` when given, e.g. the
+// descriptor.json it was read from) for a parameter out of its range.
+void CheckDescriptorOptions(const DescriptorOptions& options, const std::string& origin);
+
 // "tiny, densevlad, proca"
 std::string KnownRetrievalMethods();
 

@@ -60,7 +60,28 @@ PlaceIndexOptions SearchFromJson(const nlohmann::json& j) {
 
 }  // namespace
 
+void RetrievalIndex::CheckOutput(const fs::path& dir, const std::string& map_fingerprint) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError::InFile(dir.string(), "exists and is not a folder; choose another --out for the index");
+  }
+  if (fs::is_empty(dir, ec)) return;
+  const fs::path manifest = dir / "manifest.json";
+  std::ifstream in(manifest);
+  const nlohmann::json j = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+  if (!j.is_object() || j.value("format", "") != "proca-index") {
+    throw InputError::InFile(dir.string(),
+                             "exists and is not a proca index (no index manifest.json); proca will not replace "
+                             "it — choose another --out or remove it yourself");
+  }
+  if (j.value("map_fingerprint", "") != map_fingerprint) {
+    throw InputError::InFile(dir.string(), "is the index of another map; choose another --out or remove it yourself");
+  }
+}
+
 void RetrievalIndex::Save(const fs::path& dir) const {
+  CheckOutput(dir, map_fingerprint_);
   const fs::path partial = dir.string() + ".partial";
   std::error_code ec;
   fs::remove_all(partial, ec);

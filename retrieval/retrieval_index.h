@@ -27,7 +27,12 @@ class RetrievalIndex {
                               const DescriptorOptions& options, const EncodeProgress& progress = {},
                               const PlaceIndexOptions& search = {});
   // Written next to `dir` and renamed into place: never half-written.
+  // Replaces only an index of the same map (CheckOutput).
   void Save(const std::filesystem::path& dir) const;
+  // Throws InputError unless `dir` is absent, an empty folder or a proca
+  // index of the map with this fingerprint: an index never deletes what
+  // proca did not write (a map folder, unrelated files, a regular file).
+  static void CheckOutput(const std::filesystem::path& dir, const std::string& map_fingerprint);
   // Throws InputError for a missing or corrupt index.
   static RetrievalIndex Load(const std::filesystem::path& dir);
 

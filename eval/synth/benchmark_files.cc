@@ -50,6 +50,7 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
     for (const char* suffix : {"", "O"}) training[std::string("CMU_urban/train") + c.domain + suffix] = json::array();
   }
   std::map<int, std::vector<NamedPose>> db_poses;
+  std::vector<NamedPose> train_poses;
   std::map<int, std::vector<std::string>> test_names;
   std::map<std::pair<int, std::string>, std::vector<NamedPose>> query_poses;
   for (const Job& job : jobs) {
@@ -57,6 +58,7 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
     const bool occluded = job.occlusion > o.occluded_share;
     if (job.role == Job::kTrain) {
       training[std::string("CMU_urban/train") + ctx.condition->domain + (occluded ? "O" : "")].push_back(job.name);
+      train_poses.push_back({job.name, job.pose});
       ++summary->training_images;
       continue;
     }
@@ -114,6 +116,9 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
     }
   }
   WriteFileAtomically(o.out / "training" / "CMU_Seasons_Occlusions.json", training.dump(1) + "\n");
+  // Where each training image was taken, so that place codes can be
+  // supervised by position (proca train reads it when present).
+  WriteCmuPoses(o.out / "training" / kTrainingPosesFile, train_poses);
   WriteFileAtomically(o.out / "gps.txt", gps.str());
   if (o.gps_noise_m > 0) WriteFileAtomically(o.out / "gps-noiseless.txt", gps_true.str());
   json conditions = {{"origin", {{"latitude", kOrigin.latitude_deg}, {"longitude", kOrigin.longitude_deg},

@@ -38,7 +38,8 @@ std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {
           {"place_regression", &place_regression},
           {"kl", &kl},
           {"classification_generator", &classification_generator},
-          {"classification_discriminator", &classification_discriminator}};
+          {"classification_discriminator", &classification_discriminator},
+          {"place_contrastive", &place_contrastive}};
 }
 
 std::vector<std::pair<std::string, double>> ProcaLossWeights::Named() const {

@@ -59,11 +59,25 @@ struct ProcaLossWeights {
   double kl = 0.01;
   double classification_generator = 5;      // eq. 14, generator side
   double classification_discriminator = 1;  // eq. 14, discriminator side
+  // Not in the paper: a supervised contrastive loss on the place code from
+  // place labels (ProcaPlaceSupervision); inactive without labels.
+  double place_contrastive = 1;
 
   // Every weight by the name its term is logged under, in one place for
   // the trainer, the run's model.json and `--weight NAME=VALUE`.
   std::vector<std::pair<std::string, double*>> Named();
   std::vector<std::pair<std::string, double>> Named() const;
+};
+
+// The contrastive place term's batch: `places` anchors, each with one image
+// of the same place from another domain (2 x places images through E^p).
+// The code is average-pooled to grid x grid (0: as it is), flattened and
+// L2-normalised — the descriptor retrieval uses before whitening — and
+// compared by cosine over `temperature`.
+struct ProcaPlaceSupervision {
+  int places = 8;
+  double temperature = 0.1;
+  int grid = 0;
 };
 
 struct ProcaOptimiser {

@@ -57,13 +57,14 @@ std::vector<fs::path> Checkpoints(const fs::path& run) {
 }
 
 void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& trainer, const PairSampler& sampler,
-                     int keep) {
+                     const PlaceSampler& place_sampler, int keep) {
   torch::serialize::OutputArchive archive;
   trainer.Save(archive);
   archive.write("meta/spec", TextTensor(ProcaModelSpecToJson(trainer.Spec())));
   archive.write("meta/iteration", torch::tensor(static_cast<int64_t>(iteration)));
   archive.write("rng/torch", at::detail::getDefaultCPUGenerator().get_state());
   archive.write("rng/sampler", TextTensor(sampler.State()));
+  archive.write("rng/place_sampler", TextTensor(place_sampler.State()));
   const fs::path dir = run / "checkpoints";
   fs::create_directories(dir);
   const fs::path path = dir / (CheckpointName(iteration) + ".pt");
@@ -130,6 +131,16 @@ json OptionsJson(const ProcaTrainOptions& o) {
           {"device", o.device},
           {"subset", {{"first", o.subset.first}, {"last", o.subset.last}}},
           {"weights", json(std::map<std::string, double>(weights.begin(), weights.end()))},
+          {"place_supervision",
+           {{"enabled", o.labels.enabled},
+            {"poses", o.labels.poses.string()},
+            {"aligned_frames", o.labels.aligned_frames},
+            {"max_distance_m", o.place_rule.max_distance_m},
+            {"max_angle_deg", o.place_rule.max_angle_deg},
+            {"frames", o.place_rule.frames},
+            {"places", o.place.places},
+            {"temperature", o.place.temperature},
+            {"grid", o.place.grid}}},
           {"optimiser",
            {{"lr", o.optimiser.lr},
             {"betas", {o.optimiser.beta1, o.optimiser.beta2}},
@@ -171,7 +182,11 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   }
   const torch::Device device = DeviceOf(o.device);
   at::set_num_threads(std::max(1, o.threads));
-  const TrainingSet set = LoadTrainingSet(o.data, o.subset);
+  if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.grid < 0) {
+    throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-grid >= 0");
+  }
+  TrainingSet set = LoadTrainingSet(o.data, o.subset);
+  LoadPlaceLabels(o.labels, &set);
   const ProcaModelSpec spec = SpecFor(o, set);
 
   const fs::path latest = LatestCheckpoint(o.out);
@@ -180,8 +195,15 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
                      "); pass --resume to continue it or choose another --out");
   }
   torch::manual_seed(o.seed);
-  ProcaTrainer trainer(spec, o.weights, o.optimiser, device);
+  ProcaTrainer trainer(spec, o.weights, o.optimiser, device, o.place);
   PairSampler sampler(set, spec.profile, o.seed);
+  // Its own stream, so that runs without labels draw exactly what they did.
+  PlaceSampler place_sampler(set, spec.profile, o.place_rule, o.seed ^ 0x9e3779b97f4a7c15ull);
+  const bool contrastive = place_sampler.Anchors() > 0 && o.weights.place_contrastive > 0;
+  if (!set.places.empty() && place_sampler.Anchors() == 0) {
+    throw InputError(o.data.string() + ": the place labels (" + set.place_source +
+                     ") give no image a same-place image in another domain; widen the rule or check the labels");
+  }
   int start = 0;
   if (!latest.empty()) {
     torch::serialize::InputArchive archive;
@@ -196,6 +218,8 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
       at::Generator generator = at::detail::getDefaultCPUGenerator();
       generator.set_state(rng);
       sampler.SetState(TensorText(sampler_state));
+      torch::Tensor place_state;
+      if (archive.try_read("rng/place_sampler", place_state)) place_sampler.SetState(TensorText(place_state));
     } catch (const c10::Error& e) {
       const std::string what = e.what_without_backtrace();
       throw InputError(latest.string() + ": checkpoint cannot be loaded (" + what.substr(0, what.find('\n')) + ")");
@@ -218,12 +242,16 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   std::ofstream log(log_path, std::ios::app);
   ProcaTrainSummary summary;
   summary.first_iteration = start;
+  summary.place_source = contrastive ? set.place_source : "";
+  summary.place_anchors = place_sampler.Anchors();
+  if (callbacks.supervision) callbacks.supervision(summary.place_source, summary.place_anchors);
   std::vector<std::map<std::string, double>> first, last;
   const auto t0 = std::chrono::steady_clock::now();
   for (int it = start + 1; it <= o.iterations; ++it) {
     std::vector<TrainingPair> pairs;
     for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
-    const std::map<std::string, double> losses = trainer.Step(MakeBatch(spec, set, images, pairs));
+    const PlaceBatch places = contrastive ? place_sampler.Next(o.place.places) : PlaceBatch{};
+    const std::map<std::string, double> losses = trainer.Step(MakeBatch(spec, set, images, pairs, places));
     json line = {{"iteration", it}};
     for (const auto& [name, value] : losses) {
       if (!std::isfinite(value)) {
@@ -240,7 +268,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
       WriteGrid(o.out, it, trainer.LastTranslations(), spec.profile.crop_size);
     }
     if (it % o.checkpoint_every == 0 || it == o.iterations) {
-      WriteCheckpoint(o.out, it, trainer, sampler, o.keep_checkpoints);
+      WriteCheckpoint(o.out, it, trainer, sampler, place_sampler, o.keep_checkpoints);
       summary.checkpoint = o.out / "checkpoints" / (CheckpointName(it) + ".pt");
     }
     if (callbacks.iteration) callbacks.iteration({it, o.iterations, losses});

@@ -8,9 +8,10 @@ namespace F = torch::nn::functional;
 using torch::Tensor;
 
 ProcaBatch ProcaBatch::To(const torch::Device& d) const {
+  const auto to = [&](const Tensor& t) { return t.defined() ? t.to(d) : t; };
   return {x.to(d),           y.to(d),           x_domain.to(d),      y_domain.to(d),
           x_appearance.to(d), y_appearance.to(d), x_occluded.to(d),   y_occluded.to(d),
-          x_place_class.to(d), y_place_class.to(d)};
+          x_place_class.to(d), y_place_class.to(d), to(places),       to(place_relation)};
 }
 
 namespace {
@@ -52,6 +53,22 @@ Tensor MultiScaleGan(const std::vector<Tensor>& scales, bool real) {
   return sum;
 }
 
+// Supervised contrastive loss (Khosla et al.) over the place batch: for each
+// image with a same-place partner, the mean over its partners of
+// -log softmax of their similarity against every partner and every image of
+// another place; pairs that are neither are left out of both.
+Tensor SupervisedContrastiveLoss(const Tensor& embedding, const Tensor& relation, double temperature) {
+  const Tensor logits = embedding.matmul(embedding.t()) / temperature;
+  const Tensor positive = (relation > 0).to(logits.dtype());
+  const Tensor counted = relation != 0;
+  const Tensor masked = logits.masked_fill(counted.logical_not(), -1e9);
+  const Tensor log_prob = logits - torch::logsumexp(masked, 1, true);
+  const Tensor partners = positive.sum(1);
+  const Tensor has = partners > 0;
+  const Tensor per_image = -(log_prob * positive).sum(1) / partners.clamp_min(1);
+  return per_image.masked_select(has).mean();
+}
+
 torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& o) {
   return torch::optim::AdamOptions(lr).betas({o.beta1, o.beta2}).weight_decay(o.weight_decay);
 }
@@ -59,7 +76,8 @@ torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& o) {
 }  // namespace
 
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
-                     const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs) {
+                     const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
+                     const PlaceBatch& places) {
   const int k = spec.Appearances();
   std::vector<Tensor> xs, ys;
   std::vector<int64_t> ax, ay, px, py;
@@ -89,6 +107,14 @@ ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
   b.y_occluded = floats(oy);
   b.x_place_class = longs(px);
   b.y_place_class = longs(py);
+  if (!places.samples.empty()) {
+    std::vector<Tensor> ps;
+    for (const TrainingSample& s : places.samples) ps.push_back(SampleTensor(spec.profile, images, s));
+    b.places = torch::stack(ps);
+    const int64_t n = static_cast<int64_t>(places.samples.size());
+    std::vector<float> rel(places.relation.begin(), places.relation.end());
+    b.place_relation = torch::tensor(rel, torch::kFloat32).view({n, n});
+  }
   return b;
 }
 
@@ -107,11 +133,13 @@ struct ProcaTrainer::Forward {
   Tensor cycle;                      // x̂, ŷ
   Tensor prior, prior_image, prior_regressed;  // appearance latent regression
   Tensor rotated, fake_rotated, cycle_rotated; // geometry: f(inputs), ȳ' x̄', x̂' ŷ'
+  Tensor place_embedding, place_relation;       // the contrastive place term
 };
 
 ProcaTrainer::ProcaTrainer(const ProcaModelSpec& spec, const ProcaLossWeights& weights,
-                           const ProcaOptimiser& optimiser, const torch::Device& device)
-    : spec_(spec), weights_(weights), optimiser_(optimiser), device_(device), nets_(spec) {
+                           const ProcaOptimiser& optimiser, const torch::Device& device,
+                           const ProcaPlaceSupervision& supervision)
+    : spec_(spec), weights_(weights), optimiser_(optimiser), supervision_(supervision), device_(device), nets_(spec) {
   for (const auto& [name, m] : nets_.Named()) m->to(device_);
   generator_opt_ = std::make_unique<torch::optim::Adam>(nets_.EncoderGeneratorParameters(),
                                                         Adam(optimiser.lr, optimiser));
@@ -146,6 +174,14 @@ ProcaTrainer::Forward ProcaTrainer::Run(const ProcaBatch& in) {
 
   f.place = n.place->forward(f.images);
   f.occlusion = occlusion_of(f.images);
+  if (b.places.defined() && weights_.place_contrastive > 0) {
+    Tensor code = n.place->forward(b.places);
+    if (supervision_.grid > 0 && supervision_.grid < code.size(2)) {
+      code = F::adaptive_avg_pool2d(code, F::AdaptiveAvgPool2dFuncOptions(supervision_.grid));
+    }
+    f.place_embedding = F::normalize(code.flatten(1), F::NormalizeFuncOptions().dim(1));
+    f.place_relation = b.place_relation;
+  }
   if (parts.appearance) {
     f.appearance = n.appearance->forward(f.images, f.domains);
     f.appearance_sample = f.appearance.Sample();
@@ -191,6 +227,9 @@ std::map<std::string, Tensor> ProcaTrainer::Losses(const Forward& f) {
   const ProcaLossWeights& w = weights_;
   std::map<std::string, Tensor> l;
   l["self_reconstruction"] = L1PerSample(f.self, f.images).mean();
+  if (f.place_embedding.defined()) {
+    l["place_contrastive"] = SupervisedContrastiveLoss(f.place_embedding, f.place_relation, supervision_.temperature);
+  }
   if (parts.translation) {
     l["cross_cycle"] = L1PerSample(f.cycle, f.images).mean();
     l["place_regression"] = (SwapHalves(f.fake_place) - f.place).abs().mean();

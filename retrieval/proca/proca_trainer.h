@@ -6,6 +6,7 @@
 #include <map>
 #include <string>
 
+#include "retrieval/proca/place_labels.h"
 #include "retrieval/proca/proca_networks.h"
 #include "retrieval/proca/training_data.h"
 
@@ -18,13 +19,17 @@ struct ProcaBatch {
   torch::Tensor x_appearance, y_appearance;  // N, int64
   torch::Tensor x_occluded, y_occluded;      // N, float 1 = with occlusion
   torch::Tensor x_place_class, y_place_class;  // N, int64: D_p's class
+  // The contrastive place term's images (2P x 3 x S x S) and their relation
+  // (2P x 2P: +1 same place, -1 another, 0 neither); undefined without labels.
+  torch::Tensor places, place_relation;
 
   ProcaBatch To(const torch::Device& device) const;
 };
 
 // Crops and flips the sampled images and labels them.
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
-                     const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs);
+                     const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
+                     const PlaceBatch& places = {});
 
 // What one iteration produced, for the PNG grid (first pair, detached).
 struct ProcaTranslations {
@@ -38,7 +43,7 @@ struct ProcaTranslations {
 class ProcaTrainer {
  public:
   ProcaTrainer(const ProcaModelSpec& spec, const ProcaLossWeights& weights, const ProcaOptimiser& optimiser,
-               const torch::Device& device = torch::kCPU);
+               const torch::Device& device = torch::kCPU, const ProcaPlaceSupervision& supervision = {});
 
   // One iteration: the image discriminators, D_p (several steps), then the
   // encoders and the generator. Returns every term (unweighted) by name.
@@ -59,6 +64,7 @@ class ProcaTrainer {
   ProcaModelSpec spec_;
   ProcaLossWeights weights_;
   ProcaOptimiser optimiser_;
+  ProcaPlaceSupervision supervision_;
   torch::Device device_;
   nets::ProcaNetworks nets_;
   std::unique_ptr<torch::optim::Adam> generator_opt_, discriminator_opt_, place_opt_;

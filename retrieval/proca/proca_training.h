@@ -16,6 +16,7 @@
 #include <map>
 #include <string>
 
+#include "retrieval/proca/place_labels.h"
 #include "retrieval/proca/proca_config.h"
 #include "retrieval/proca/training_data.h"
 
@@ -35,6 +36,11 @@ struct ProcaTrainOptions {
   TrainingSetOptions subset;
   ProcaLossWeights weights;
   ProcaOptimiser optimiser;
+  // Place labels for the contrastive place term (weights.place_contrastive);
+  // labels.enabled = false is the paper's training.
+  PlaceLabelOptions labels;
+  PlaceRule place_rule;
+  ProcaPlaceSupervision place;
 };
 
 struct ProcaIteration {
@@ -44,12 +50,17 @@ struct ProcaIteration {
 
 struct ProcaTrainSummary {
   int first_iteration = 0, last_iteration = 0;  // this invocation trained (first, last]
+  std::string place_source;    // the place labels used; empty: none (paper's losses only)
+  std::size_t place_anchors = 0;  // images with a same-place image in another domain
   double seconds = 0, iterations_per_second = 0;
   std::filesystem::path checkpoint;  // the last one written
   std::map<std::string, double> first_losses, last_losses;  // means over the first / last 20 iterations
 };
 
 struct ProcaTrainCallbacks {
+  // Before the first iteration: the place labels in use (empty: none) and
+  // how many images have a same-place image in another domain.
+  std::function<void(const std::string&, std::size_t)> supervision;
   std::function<void(std::size_t, std::size_t)> loading;  // images read
   std::function<void(const ProcaIteration&)> iteration;
 };

@@ -43,15 +43,18 @@ void SplitFolderName(const std::string& folder, std::string* appearance, bool* o
   *appearance = leaf;
 }
 
-void KeepRange(const TrainingSetOptions& o, std::vector<fs::path>* names) {
+// Returns the sorted position of the first image kept.
+int KeepRange(const TrainingSetOptions& o, std::vector<fs::path>* names) {
   const int n = static_cast<int>(names->size());
   const int first = std::clamp(o.first, 0, n);
   const int last = o.last < 0 ? n : std::clamp(o.last, first, n);
   *names = std::vector<fs::path>(names->begin() + first, names->begin() + last);
+  return first;
 }
 
 void AddDomain(TrainingSet* set, const std::string& folder, const std::string& appearance, bool occluded,
-               std::vector<fs::path> images) {
+               std::vector<fs::path> images, int first_position) {
+  set->first_position.push_back(first_position);
   auto it = std::find(set->appearances.begin(), set->appearances.end(), appearance);
   if (it == set->appearances.end()) it = set->appearances.insert(set->appearances.end(), appearance);
   set->domains.push_back({folder, static_cast<int>(it - set->appearances.begin()), occluded});
@@ -83,13 +86,13 @@ void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSet
     }
     std::sort(paths.begin(), paths.end());
     const bool had_images = !paths.empty();
-    KeepRange(o, &paths);
+    const int first = KeepRange(o, &paths);
     if (paths.empty() && had_images && o.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError::InFile(labels.string(), "domain \"" + folder + "\" has no images");
     std::string appearance;
     bool occluded = false;
     SplitFolderName(folder, &appearance, &occluded);
-    AddDomain(set, folder, appearance, occluded, std::move(paths));
+    AddDomain(set, folder, appearance, occluded, std::move(paths), first);
   }
   set->occlusion_labels = true;
   // One-hot order by appearance name, so that the same data gives the same model.
@@ -118,10 +121,10 @@ void LoadFolders(const fs::path& dir, const TrainingSetOptions& o, TrainingSet* 
     }
     std::sort(paths.begin(), paths.end());
     const bool had_images = !paths.empty();
-    KeepRange(o, &paths);
+    const int first = KeepRange(o, &paths);
     if (paths.empty() && had_images && o.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError(f.string() + ": domain folder has no images (.jpg, .png)");
-    AddDomain(set, f.filename().string(), f.filename().string(), false, std::move(paths));
+    AddDomain(set, f.filename().string(), f.filename().string(), false, std::move(paths), first);
   }
   set->occlusion_labels = false;
 }

@@ -31,12 +31,24 @@ struct TrainingSetOptions {
   bool drop_emptied_domains = false;
 };
 
+// Where a training image was taken (place_labels.h fills these in).
+struct PlaceLabel {
+  bool posed = false;
+  double centre[3] = {0, 0, 0};
+  double axis[3] = {0, 0, 0};  // viewing direction (camera z) in the world
+  int frame = -1;              // aligned frames: the sorted position in its folder
+};
+
 struct TrainingSet {
   std::filesystem::path root;
   std::vector<std::string> appearances;  // one-hot order
   std::vector<ProcaDomain> domains;
   std::vector<std::vector<std::filesystem::path>> images;  // per domain
+  std::vector<int> first_position;  // per domain: sorted position of its first kept image
   bool occlusion_labels = false;
+  // Where each image was taken (place_labels.h); empty when unlabelled.
+  std::vector<std::vector<PlaceLabel>> places;
+  std::string place_source;  // what the labels came from, for logs; empty when none
 
   std::size_t ImageCount() const;
 };

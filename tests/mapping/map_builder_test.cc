@@ -18,6 +18,7 @@
 #include "eval/cmu_dataset.h"
 #include "eval/synth/scene_mesh.h"
 #include "geometry/geodetic.h"
+#include "eval/synth/image_files.h"
 #include "eval/synth/synth.h"
 #include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
@@ -155,6 +156,33 @@ TEST_F(TinyMapTest, ResumesAfterAnInterruption) {
   // The same folder with other input is refused, not mixed.
   EXPECT_THAT([&] { BuildMap(MapInputFromCmuSlice(Dataset(), 3), o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("was built from other images, poses or cameras")));
+}
+
+// A reference image that matches nothing (here: noise, like a hedge or the
+// sky) has keypoints but no observation in the model; the map keeps it
+// without 3D points and says so, instead of failing at the store step.
+TEST_F(TinyMapTest, AReferenceImageThatMatchesNothingIsKeptWithoutPoints) {
+  testing::TempDir out;
+  MapInput in = MapInputFromCmuSlice(Dataset(), 3);
+  fs::create_directories(out / "db");
+  for (const MapInputImage& im : in.images) fs::copy_file(in.image_dir / im.name, out / "db" / im.name);
+  in.image_dir = out / "db";
+  const std::string blank = in.images[7].name;
+  const Camera& cam = in.cameras.at(in.images[7].camera);
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(cam.width()) * cam.height() * 3);
+  std::uint32_t state = 12345;
+  for (std::uint8_t& v : rgb) {
+    state = state * 1664525u + 1013904223u;
+    v = static_cast<std::uint8_t>(110 + (state >> 24) % 40);  // low-contrast noise: keypoints, no matches
+  }
+  synth::WriteRgbImage(in.image_dir / blank, cam.width(), cam.height(), rgb);
+  MapBuildOptions o;
+  o.out = out / "map";
+  const MapBuildReport r = BuildMap(in, o);
+  ASSERT_TRUE(r.complete);
+  EXPECT_EQ(r.stats.images, in.images.size());
+  EXPECT_THAT(r.stats.images_without_points, ::testing::Contains(blank));
+  EXPECT_LT(r.stats.images_without_points.size(), 4u);
 }
 
 TEST_F(TinyMapTest, BadInputIsNamed) {

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "eval/output_lock.h"
 #include "pipeline/version.h"
 #include "support/temp_dir.h"
 
@@ -102,6 +103,58 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   EXPECT_EQ(stats.code, kExitOk) << stats.err;
   EXPECT_THAT(stats.out, HasSubstr("point-to-mesh distance: median"));
   EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
+
+  // proca index replaces only an index of this map: never unrelated files,
+  // a regular file or the map itself.
+  dir.Write("unrelated/notes.txt", "mine");
+  const CliRun over = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "unrelated").string()});
+  EXPECT_EQ(over.code, kExitError);
+  EXPECT_THAT(over.err, HasSubstr("is not a proca index"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "unrelated" / "notes.txt"));
+  const CliRun onto_map = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", map});
+  EXPECT_EQ(onto_map.code, kExitError);
+  EXPECT_TRUE(std::filesystem::exists(dir / "m" / "map.proca"));
+  dir.Write("file.txt", "x");
+  EXPECT_THAT(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "file.txt").string()}).err,
+              HasSubstr("exists and is not a folder"));
+  const std::string idx = (dir / "idx").string();
+  ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx}).code, kExitOk);
+  const CliRun reindexed = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx + "/"});
+  EXPECT_EQ(reindexed.code, kExitOk) << reindexed.err;
+  // Descriptor parameters that mean nothing are refused, on the command line
+  // and in a saved descriptor.json (a zero patch used to loop forever).
+  for (const char* bad : {"--tiny-patch=0", "--tiny-patch=-3", "--tiny-width=0", "--tiny-height=100000"}) {
+    const CliRun r = Proca({"index", "--map", map, "--retrieval", "tiny", bad, "--out", (dir / "bad").string()});
+    EXPECT_EQ(r.code, kExitError) << bad;
+    EXPECT_THAT(r.err, HasSubstr("is out of range")) << bad;
+  }
+  {
+    std::ifstream in(dir / "idx" / "descriptor" / "descriptor.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string json = text.str();
+    json.replace(json.find("\"tiny_patch\": 8"), 15, "\"tiny_patch\": 0");
+    dir.Write("idx/descriptor/descriptor.json", json);
+  }
+  const CliRun saved_bad = Proca({"recall", "--index", idx, "--map", map, "--dataset", data, "--slice", "3"});
+  EXPECT_EQ(saved_bad.code, kExitError);
+  EXPECT_THAT(saved_bad.err, HasSubstr("descriptor.json: --tiny-patch 0 is out of range"));
+  // Recall without an index: the slice's references encoded in memory.
+  const CliRun posed = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "tiny"});
+  EXPECT_EQ(posed.code, kExitOk) << posed.err;
+  EXPECT_THAT(posed.out, HasSubstr("All | "));
+  // A second run on an output being written is refused, not mixed in.
+  {
+    const OutputLock held(LockFileBeside(dir / "locked"), "a test");
+    const CliRun second = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "locked").string()});
+    EXPECT_EQ(second.code, kExitError);
+    EXPECT_THAT(second.err, HasSubstr("is being written by another proca run"));
+    const CliRun loc2 = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                               "--out", (dir / "locked").string(), "--limit", "1"});
+    EXPECT_EQ(loc2.code, kExitError);
+    EXPECT_THAT(loc2.err, HasSubstr("is being written by another proca run"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "locked"));
 
   // Localize the slice's queries against it; one query image is broken.
   const std::string poses = (dir / "poses.txt").string();

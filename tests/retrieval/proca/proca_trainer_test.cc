@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "eval/cmu_dataset.h"
 #include "geometry/input_error.h"
 #include "retrieval/proca/checkpoint_archive.h"
 #include "retrieval/proca/place_encoder.h"
@@ -156,7 +157,11 @@ std::map<std::string, torch::Tensor> Weights(const std::filesystem::path& checkp
 TEST(ProcaTrainingTest, ResumeContinuesExactly) {
   testing::TempDir dir;
   testing::WriteProcaLayout(dir / "data");
-  TrainProca(RunOptions(dir / "data", dir / "straight", 20));
+  // With place poses, so that the contrastive place batches resume too.
+  std::ofstream(dir / "data" / kTrainingPosesFile)
+      << "img0.png 1 0 0 0 0 0 0\nimg1.png 1 0 0 0 20 0 0\nimg2.png 1 0 0 0 40 0 0\n";
+  const ProcaTrainSummary first = TrainProca(RunOptions(dir / "data", dir / "straight", 20));
+  EXPECT_THAT(first.place_source, HasSubstr(kTrainingPosesFile));
   TrainProca(RunOptions(dir / "data", dir / "resumed", 10));
   ProcaTrainOptions again = RunOptions(dir / "data", dir / "resumed", 20);
   again.resume = true;
@@ -172,7 +177,10 @@ TEST(ProcaTrainingTest, ResumeContinuesExactly) {
   // The loss log holds each iteration once, and the grids were written.
   std::ifstream log(dir / "resumed" / "losses.jsonl");
   int lines = 0;
-  for (std::string line; std::getline(log, line);) ++lines;
+  for (std::string line; std::getline(log, line);) {
+    ++lines;
+    EXPECT_THAT(line, HasSubstr("\"place_contrastive\""));
+  }
   EXPECT_EQ(lines, 20);
   EXPECT_TRUE(std::filesystem::exists(dir / "resumed" / "grids" / "iter-00000020.png"));
 }

@@ -1,0 +1,28 @@
+// An exclusive lock on an output (a map folder, an index, a localization
+// log), so that a second proca run writing the same output is refused
+// instead of mixing its files with the first's. flock(2) on a lock file:
+// the kernel releases it when the holder exits, however it exits.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace proca {
+
+class OutputLock {
+ public:
+  // Creates `lock_file` (and its folder) if needed and locks it. Throws
+  // InputError naming `what` when another process holds the lock.
+  OutputLock(const std::filesystem::path& lock_file, const std::string& what);
+  ~OutputLock();
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// OUTPUT.lock beside an output file or folder (a trailing '/' ignored).
+std::filesystem::path LockFileBeside(const std::filesystem::path& output);
+
+}  // namespace proca

@@ -1,0 +1,82 @@
+// Weak place supervision for PROCA's place code: which training images show
+// the same place, from one of two sources.
+//
+//   poses           a pose list in the CMU ground-truth format (bare image
+//                   names), e.g. what `proca synth` writes beside its label
+//                   file (kTrainingPosesFile) or CMU-Seasons' published poses
+//                   of the training slices. Same place: centres within
+//                   max_distance_m and viewing directions within
+//                   max_angle_deg.
+//   aligned frames  domain folders whose k-th images show the same place
+//                   (Nordland's seasons): the frame's sorted position is its
+//                   label; same place within +-frames.
+//
+// Pairs farther apart than twice the rule are negatives; pairs in between
+// are neither (a place 7 m on is neither the same nor clearly another).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "retrieval/proca/training_data.h"
+
+namespace proca {
+
+struct PlaceRule {
+  double max_distance_m = 5, max_angle_deg = 30;  // posed labels (the recall positives)
+  int frames = 2;                                  // aligned frames
+};
+
+// +1 same place, -1 another place, 0 neither (or unlabelled).
+int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule);
+
+struct PlaceLabelOptions {
+  // Pose file; empty: DIR/kTrainingPosesFile when it exists.
+  std::filesystem::path poses;
+  // >= 0: label domain folders by frame position instead (positives within
+  // +- this many frames).
+  int aligned_frames = -1;
+  bool enabled = true;  // false: no labels at all (the paper's training)
+};
+
+// Labels the images of `set` (set->places, set->place_source). With poses,
+// every image must have one (the error names the first that has none).
+// Throws InputError for a bad pose file, aligned frames on a label-file
+// layout (its clear / occluded split breaks the alignment) or both sources.
+void LoadPlaceLabels(const PlaceLabelOptions& options, TrainingSet* set);
+
+// The images of one contrastive batch: `places` anchors, each followed by
+// one image of the same place from another domain, and the relation of
+// every pair (row-major, 2P x 2P, diagonal 0).
+struct PlaceBatch {
+  std::vector<TrainingSample> samples;
+  std::vector<std::int8_t> relation;
+};
+
+// Draws PlaceBatches. Crops are random as in PairSampler; no flips (a
+// mirrored street is another place). Deterministic for a seed.
+class PlaceSampler {
+ public:
+  PlaceSampler(const TrainingSet& set, const ProcaProfile& profile, const PlaceRule& rule, std::uint64_t seed);
+  // Images with a same-place image in another domain.
+  std::size_t Anchors() const { return anchors_.size(); }
+  PlaceBatch Next(int places);
+
+  std::string State() const;
+  void SetState(const std::string& state);
+
+ private:
+  TrainingSample Sample(int domain, int index);
+
+  const TrainingSet& set_;
+  PlaceRule rule_;
+  int load_size_, crop_size_;
+  std::vector<std::pair<int, int>> anchors_;                       // (domain, index)
+  std::vector<std::vector<std::pair<int, int>>> positives_;        // per anchor
+  std::mt19937_64 rng_;
+};
+
+}  // namespace proca

@@ -1,0 +1,115 @@
+#include "retrieval/proca/place_labels.h"
+
+#include <fstream>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "eval/cmu_dataset.h"
+#include "geometry/input_error.h"
+#include "retrieval/proca/training_fixture.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+PlaceLabel Posed(double x, double heading_deg) {
+  PlaceLabel l;
+  l.posed = true;
+  l.centre[0] = x;
+  l.axis[0] = std::cos(heading_deg * M_PI / 180);
+  l.axis[1] = std::sin(heading_deg * M_PI / 180);
+  return l;
+}
+
+TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
+  const PlaceRule rule;  // 5 m, 30 deg, 2 frames
+  EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(4.9, 20), rule), 1);
+  EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(7, 0), rule), 0);    // neither
+  EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(10.5, 0), rule), -1);
+  EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(0, 45), rule), 0);
+  EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(0, 90), rule), -1);  // the other camera of the rig
+  PlaceLabel a, b;
+  a.frame = 10;
+  b.frame = 12;
+  EXPECT_EQ(PlaceRelation(a, b, rule), 1);
+  b.frame = 14;
+  EXPECT_EQ(PlaceRelation(a, b, rule), 0);
+  b.frame = 15;
+  EXPECT_EQ(PlaceRelation(a, b, rule), -1);
+  EXPECT_EQ(PlaceRelation(a, PlaceLabel{}, rule), 0);  // unlabelled
+}
+
+TEST(PlaceLabelsTest, AlignedFramesLabelByPositionAndTheSamplerPairsAcrossDomains) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir.path(), 12);
+  TrainingSet set = LoadTrainingSet(dir.path(), {2, 10});
+  PlaceLabelOptions o;
+  o.aligned_frames = 0;
+  LoadPlaceLabels(o, &set);
+  EXPECT_EQ(set.place_source, "aligned frames");
+  ASSERT_EQ(set.places.size(), 2u);
+  EXPECT_EQ(set.places[1][0].frame, 2);  // positions count from the folder's start, not the cut
+  EXPECT_EQ(set.places[1][7].frame, 9);
+  PlaceRule rule;
+  rule.frames = 0;
+  PlaceSampler sampler(set, ProcaProfileByName("cpu"), rule, 7);
+  EXPECT_EQ(sampler.Anchors(), 16u);
+  const PlaceBatch b = sampler.Next(6);
+  ASSERT_EQ(b.samples.size(), 12u);
+  for (std::size_t p = 0; p < 6; ++p) {
+    const TrainingSample& x = b.samples[2 * p];
+    const TrainingSample& y = b.samples[2 * p + 1];
+    EXPECT_NE(x.domain, y.domain);
+    EXPECT_EQ(set.places[x.domain][x.index].frame, set.places[y.domain][y.index].frame);
+    EXPECT_EQ(b.relation[2 * p * 12 + 2 * p + 1], 1);
+    EXPECT_FALSE(x.flip || y.flip);
+  }
+  for (std::size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(b.relation[i * 12 + i], 0);
+    for (std::size_t j = 0; j < 12; ++j) EXPECT_EQ(b.relation[i * 12 + j], b.relation[j * 12 + i]);
+  }
+  // The state round-trips: the same batches follow.
+  const std::string state = sampler.State();
+  const PlaceBatch next = sampler.Next(3);
+  sampler.SetState(state);
+  EXPECT_EQ(sampler.Next(3).relation, next.relation);
+}
+
+TEST(PlaceLabelsTest, PosesBesideTheLabelFileAreFoundAndEveryImageMustHaveOne) {
+  testing::TempDir dir;
+  testing::WriteProcaLayout(dir.path(), 3);
+  // The fixture names image i the same in every folder: one pose per name.
+  std::ofstream(dir / kTrainingPosesFile) << "img0.png 1 0 0 0 0 0 0\nimg1.png 1 0 0 0 20 0 0\n";
+  TrainingSet set = LoadTrainingSet(dir.path());
+  EXPECT_THAT(ErrorOf([&] { LoadPlaceLabels({}, &set); }), HasSubstr("has no pose for the training image"));
+  std::ofstream(dir / kTrainingPosesFile, std::ios::app) << "img2.png 1 0 0 0 40 0 0\n";
+  LoadPlaceLabels({}, &set);
+  EXPECT_THAT(set.place_source, HasSubstr(kTrainingPosesFile));
+  PlaceSampler sampler(set, ProcaProfileByName("cpu"), PlaceRule{}, 1);
+  EXPECT_EQ(sampler.Anchors(), 18u);  // each image has its place in five other folders
+  PlaceLabelOptions off;
+  off.enabled = false;
+  LoadPlaceLabels(off, &set);
+  EXPECT_TRUE(set.places.empty());
+  PlaceLabelOptions aligned;
+  aligned.aligned_frames = 1;
+  EXPECT_THAT(ErrorOf([&] { LoadPlaceLabels(aligned, &set); }), HasSubstr("give poses instead"));
+  aligned.poses = dir / kTrainingPosesFile;
+  EXPECT_THAT(ErrorOf([&] { LoadPlaceLabels(aligned, &set); }), HasSubstr("give one"));
+}
+
+}  // namespace
+}  // namespace proca
