@@ -8,10 +8,16 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
       ->check(CLI::IsMember({"tiny", "densevlad", "proca"}));
   cmd->add_option("--model", o->model, "proca: a run folder (or checkpoint) from proca train");
   cmd->add_option("--descriptor", o->proca_descriptor,
-                  "proca: full (the flattened place code, as the paper) or compact (grid-pooled, PCA-whitened)")
+                  "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
+                  "output; for runs without one, grid-pooled and PCA-whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"full", "compact"}));
   cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side")->capture_default_str();
+  cmd->add_option("--proca-projection", o->proca_projection,
+                  "proca compact without a place head: span (uncentred projection onto the references' principal "
+                  "directions) or whiten (centred PCA-whitening)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"span", "whiten"}));
   cmd->add_option("--tiny-width", o->tiny_width, "tiny: thumbnail width")->capture_default_str();
   cmd->add_option("--tiny-height", o->tiny_height, "tiny: thumbnail height")->capture_default_str();
   cmd->add_option("--tiny-patch", o->tiny_patch, "tiny: normalisation patch size")->capture_default_str();

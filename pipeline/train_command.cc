@@ -190,8 +190,9 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--place-temperature", t.place.temperature, "Temperature of the contrastive place term")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--place-grid", t.place.grid,
-                  "Average-pool the place code to GRID x GRID for the contrastive term (0: unpooled)")
+  cmd->add_option("--place-head", t.place.head_channels,
+                  "Channels of the learned place head (1x1 convolution) whose output is the compact descriptor "
+                  "(0: none; the term then acts on the place code)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");

@@ -39,6 +39,10 @@ struct DescriptorOptions {
   std::filesystem::path model;      // run folder or checkpoint (proca train)
   std::string proca_descriptor = "compact";  // full or compact
   int proca_grid = 16;              // compact: pooling cells per side (16 = the cpu code unpooled)
+  // compact without a place head: "span" projects onto the references'
+  // uncentred principal directions (keeps the full code's ranking when
+  // pca_dimension >= references), "whiten" centres and PCA-whitens.
+  std::string proca_projection = "span";
   std::uint64_t seed = 1;
   int threads = 2;
 };

@@ -9,7 +9,8 @@
 
 namespace proca {
 
-PcaWhitening PcaWhitening::Learn(const std::vector<std::vector<float>>& rows, int dimension, double shrinkage) {
+PcaWhitening PcaWhitening::Learn(const std::vector<std::vector<float>>& rows, int dimension, double shrinkage,
+                                 bool centre, bool whiten) {
   const auto n = static_cast<Eigen::Index>(rows.size());
   if (n < 2) throw InputError("PCA-whitening needs at least 2 reference images");
   const auto D = static_cast<Eigen::Index>(rows.front().size());
@@ -17,12 +18,12 @@ PcaWhitening PcaWhitening::Learn(const std::vector<std::vector<float>>& rows, in
   for (Eigen::Index i = 0; i < n; ++i) {
     for (Eigen::Index j = 0; j < D; ++j) X(i, j) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
   }
-  const Eigen::RowVectorXd mu = X.colwise().mean();
+  const Eigen::RowVectorXd mu = centre ? Eigen::RowVectorXd(X.colwise().mean()) : Eigen::RowVectorXd::Zero(D);
   X.rowwise() -= mu;
   const Eigen::MatrixXd gram = X * X.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
   const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
-  const Eigen::Index d = std::min<Eigen::Index>(dimension, n - 1);
+  const Eigen::Index d = std::min<Eigen::Index>(dimension, centre ? n - 1 : n);
   double mean_var = 0;
   int kept = 0;
   for (Eigen::Index k = 0; k < d; ++k) {
@@ -43,7 +44,7 @@ PcaWhitening PcaWhitening::Learn(const std::vector<std::vector<float>>& rows, in
     const double l = lambda(n - 1 - k);
     // Unit principal direction X^T u / sqrt(lambda), then the whitening scale.
     const Eigen::VectorXd v = X.transpose() * eig.eigenvectors().col(n - 1 - k) / std::sqrt(l);
-    const double scale = 1.0 / std::sqrt(l + shrinkage * mean_var) * std::sqrt(mean_var);
+    const double scale = whiten ? 1.0 / std::sqrt(l + shrinkage * mean_var) * std::sqrt(mean_var) : 1.0;
     for (Eigen::Index j = 0; j < D; ++j) p.projection.data[static_cast<std::size_t>(k * D + j)] = static_cast<float>(v(j) * scale);
   }
   return p;

@@ -15,7 +15,13 @@ struct PcaWhitening {
 
   // `rows`: n descriptors of size D. d = min(dimension, n - 1). Shrinkage s
   // whitens by 1 / sqrt(lambda + s * mean(lambda)).
-  static PcaWhitening Learn(const std::vector<std::vector<float>>& rows, int dimension, double shrinkage);
+  //   centre = false: directions of the uncentred rows (mean stored as 0),
+  //     d = min(dimension, n); with d = n the projection keeps every inner
+  //     product with a reference, so the ranking of the input is kept
+  //     exactly in n floats.
+  //   whiten = false: a plain projection (no rescaling of the directions).
+  static PcaWhitening Learn(const std::vector<std::vector<float>>& rows, int dimension, double shrinkage,
+                            bool centre = true, bool whiten = true);
   // Projects, whitens and L2-normalises.
   std::vector<float> Apply(const std::vector<float>& x) const;
   int OutputDimension() const { return static_cast<int>(projection.rows); }

@@ -2,7 +2,8 @@
 // test-time descriptor: the flattened place code (256 x 54 x 54 floats at
 // the paper profile), L2-normalised. `compact` average-pools the code on a
 // grid x grid layout, L2-normalises, PCA-whitens (learned on the
-// references) and L2-normalises again.
+// references) and L2-normalises again — or, for a run with a learned place
+// head, is the head's output as trained (no PCA).
 #include <cmath>
 #include <fstream>
 
@@ -63,12 +64,20 @@ class ProcaDescriptor : public GlobalDescriptor {
 
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
-    if (o_.proca_descriptor == "full") return encoder_->Channels() * encoder_->Size() * encoder_->Size();
+    const int cells = encoder_->Size() * encoder_->Size();
+    if (o_.proca_descriptor == "full") return encoder_->Channels() * cells;
+    if (UsesHead()) return encoder_->Spec().place_head_channels * cells;
     return pca_.OutputDimension();
   }
+  // compact from a run with a learned place head: its output, as trained
+  // (no PCA learned on the references).
+  bool UsesHead() const { return o_.proca_descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
+  bool UsesPca() const { return o_.proca_descriptor != "full" && !UsesHead(); }
 
-  // Before PCA: the normalised full code or the normalised pooled code.
+  // Before PCA: the head's output, the normalised full code or the
+  // normalised pooled code.
   std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images) const {
+    if (UsesHead()) return encoder_->EncodeHead(images);
     std::vector<std::vector<float>> codes = encoder_->Encode(images);
     for (std::vector<float>& c : codes) {
       if (o_.proca_descriptor == "compact") c = GridPool(c, encoder_->Channels(), encoder_->Size(), o_.proca_grid);
@@ -77,7 +86,7 @@ class ProcaDescriptor : public GlobalDescriptor {
     return codes;
   }
   std::vector<float> Finish(std::vector<float> raw) const {
-    return o_.proca_descriptor == "full" ? raw : pca_.Apply(raw);
+    return UsesPca() ? pca_.Apply(raw) : raw;
   }
 
   std::vector<float> Encode(const GrayImage& image) const override {
@@ -98,13 +107,15 @@ class ProcaDescriptor : public GlobalDescriptor {
     nlohmann::json j = {{"method", "proca"},
                         {"descriptor", o_.proca_descriptor},
                         {"grid", o_.proca_grid},
-                        {"pca_dimension", o_.proca_descriptor == "full" ? 0 : pca_.OutputDimension()},
+                        {"pca_dimension", UsesPca() ? pca_.OutputDimension() : 0},
+                        {"place_head", UsesHead()},
+                        {"projection", o_.proca_projection},
                         {"whitening_shrinkage", o_.whitening_shrinkage},
                         {"checkpoint", ckpt.string()},
                         {"checkpoint_fingerprint", std::to_string(FileFingerprint(ckpt))},
                         {"variant", encoder_->Spec().variant},
                         {"profile", encoder_->Spec().profile.name}};
-    if (o_.proca_descriptor == "compact") {
+    if (UsesPca()) {
       FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
       WriteFloatMatrix(dir / "pca-mean.f32", mean);
       WriteFloatMatrix(dir / "pca-projection.f32", pca_.projection);
@@ -122,6 +133,9 @@ void CheckProcaOptions(const DescriptorOptions& o) {
     throw InputError("--descriptor must be full or compact, got '" + o.proca_descriptor + "'");
   }
   if (o.proca_grid < 1) throw InputError("--proca-grid must be at least 1");
+  if (o.proca_projection != "span" && o.proca_projection != "whiten") {
+    throw InputError("--proca-projection must be span or whiten, got '" + o.proca_projection + "'");
+  }
 }
 
 }  // namespace
@@ -145,7 +159,10 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
     for (std::vector<float>& r : d->Raw(batch)) raw.push_back(std::move(r));
     if (progress) progress(raw.size(), refs.size());
   }
-  if (o.proca_descriptor == "compact") d->pca_ = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage);
+  if (d->UsesPca()) {
+    const bool whiten = o.proca_projection == "whiten";
+    d->pca_ = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage, whiten, whiten);
+  }
   out->clear();
   for (std::vector<float>& r : raw) out->push_back(d->Finish(std::move(r)));
   return d;
@@ -157,6 +174,7 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   o.proca_descriptor = j.at("descriptor").get<std::string>();
   o.proca_grid = j.at("grid").get<int>();
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  o.proca_projection = j.value("projection", "whiten");  // indexes from before the option whitened
   o.model = j.at("checkpoint").get<std::string>();
   CheckProcaOptions(o);
   const fs::path file = dir / "descriptor.json";
@@ -168,7 +186,10 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
                                                 " has changed since; rebuild the index");
   }
   auto d = std::make_unique<ProcaDescriptor>(o, std::shared_ptr<PlaceEncoder>(PlaceEncoder::Load(o.model)));
-  if (o.proca_descriptor == "compact") {
+  if (j.value("place_head", false) != d->UsesHead()) {
+    throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
+  }
+  if (d->UsesPca()) {
     d->pca_.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
     d->pca_.projection = ReadFloatMatrix(dir / "pca-projection.f32");
     const std::size_t pooled = static_cast<std::size_t>(d->encoder_->Channels()) * o.proca_grid * o.proca_grid;

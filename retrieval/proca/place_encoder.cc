@@ -28,7 +28,7 @@ std::unique_ptr<PlaceEncoder> PlaceEncoder::Load(const fs::path& run, int thread
   try {
     for (const auto& [name, m] : impl->nets->Named()) {
       if (name != "place_encoder" && name != "occlusion_encoder" && name != "appearance_encoder" &&
-          name != "generator") {
+          name != "generator" && name != "place_head") {
         continue;
       }
       torch::serialize::InputArchive sub;
@@ -91,6 +91,17 @@ std::vector<std::vector<float>> PlaceEncoder::Encode(const std::vector<RgbImage>
   if (images.empty()) return {};
   torch::NoGradGuard no_grad;
   return Rows(impl_->nets->place->forward(Batch(images, impl_->spec.profile.crop_size)));
+}
+
+std::vector<std::vector<float>> PlaceEncoder::EncodeHead(const std::vector<RgbImage>& images) const {
+  if (!impl_->nets->place_head) {
+    throw InputError(impl_->checkpoint.string() + ": this run has no place head (trained without place labels)");
+  }
+  if (images.empty()) return {};
+  torch::NoGradGuard no_grad;
+  const torch::Tensor code = impl_->nets->place->forward(Batch(images, impl_->spec.profile.crop_size));
+  const torch::Tensor head = impl_->nets->place_head->forward(code).flatten(1);
+  return Rows(torch::nn::functional::normalize(head, torch::nn::functional::NormalizeFuncOptions().dim(1)));
 }
 
 std::vector<std::vector<float>> PlaceEncoder::EncodeAppearance(const std::vector<RgbImage>& images,

@@ -30,6 +30,9 @@ class PlaceEncoder {
   RgbImage Prepare(const std::filesystem::path& image) const;
   // Place codes, channel-major, Channels() * Size() * Size() floats each.
   std::vector<std::vector<float>> Encode(const std::vector<RgbImage>& images) const;
+  // The learned place head's output (Spec().place_head_channels x Size() x
+  // Size() floats each, L2-normalised); throws InputError without a head.
+  std::vector<std::vector<float>> EncodeHead(const std::vector<RgbImage>& images) const;
   // The mean appearance code for images of appearance domain `domain`
   // (empty vectors when the variant has no appearance encoder).
   std::vector<std::vector<float>> EncodeAppearance(const std::vector<RgbImage>& images, int domain) const;

@@ -93,7 +93,8 @@ std::string ProcaModelSpecToJson(const ProcaModelSpec& s) {
               {"appearance", s.parts.appearance},
               {"translation", s.parts.translation}}},
             {"appearances", s.appearances},
-            {"occlusion_labels", s.occlusion_labels}};
+            {"occlusion_labels", s.occlusion_labels},
+            {"place_head_channels", s.place_head_channels}};
   return j.dump(1);
 }
 
@@ -124,6 +125,7 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
     s.parts.translation = parts.at("translation").get<bool>();
     s.appearances = j.at("appearances").get<std::vector<std::string>>();
     s.occlusion_labels = j.at("occlusion_labels").get<bool>();
+    s.place_head_channels = j.value("place_head_channels", 0);  // runs from before the head have none
     return s;
   } catch (const json::exception& e) {
     throw InputError::InFile(origin, std::string("bad PROCA model description: ") + e.what());
@@ -133,7 +135,7 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
 std::string ProcaSpecMismatch(const ProcaModelSpec& want, const ProcaModelSpec& have) {
   const json a = json::parse(ProcaModelSpecToJson(want)), b = json::parse(ProcaModelSpecToJson(have));
   std::string diff;
-  for (const char* key : {"profile", "variant", "parts", "appearances", "occlusion_labels"}) {
+  for (const char* key : {"profile", "variant", "parts", "appearances", "occlusion_labels", "place_head_channels"}) {
     if (a.at(key) != b.at(key)) {
       diff += std::string(diff.empty() ? "" : "; ") + key + " " + b.at(key).dump() + " (asked for " +
               a.at(key).dump() + ")";

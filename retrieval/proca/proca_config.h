@@ -71,13 +71,12 @@ struct ProcaLossWeights {
 
 // The contrastive place term's batch: `places` anchors, each with one image
 // of the same place from another domain (2 x places images through E^p).
-// The code is average-pooled to grid x grid (0: as it is), flattened and
-// L2-normalised — the descriptor retrieval uses before whitening — and
-// compared by cosine over `temperature`.
+// The code — through the place head when there is one — is flattened and
+// L2-normalised, and compared by cosine over `temperature`.
 struct ProcaPlaceSupervision {
   int places = 8;
   double temperature = 0.1;
-  int grid = 0;
+  int head_channels = 0;  // the place head (ProcaModelSpec); 0: the term acts on the code itself
 };
 
 struct ProcaOptimiser {
@@ -101,6 +100,10 @@ struct ProcaModelSpec {
   ProcaParts parts;                       // after the data's limits (no labels: no occlusion parts)
   std::vector<std::string> appearances;   // appearance domain names, one-hot order
   bool occlusion_labels = true;           // the data says which images are occluded
+  // Channels of the learned place head (a 1x1 convolution of the place
+  // code, trained by the contrastive place term; its flattened output is
+  // the compact descriptor). 0: no head (no place labels, or older runs).
+  int place_head_channels = 0;
 
   int Appearances() const { return static_cast<int>(appearances.size()); }
   // D_p's classes: appearance x occlusion when labelled, else appearance.

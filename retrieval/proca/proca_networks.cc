@@ -187,6 +187,9 @@ ProcaNetworks::ProcaNetworks(const ProcaModelSpec& spec) {
     clear_discriminator = MultiScaleDiscriminator(p);
   }
   if (parts.translation) place_discriminator = PlaceDiscriminator(p, spec.PlaceClasses());
+  if (spec.place_head_channels > 0) {
+    place_head = torch::nn::Conv2d(torch::nn::Conv2dOptions(p.PlaceChannels(), spec.place_head_channels, 1));
+  }
 }
 
 std::vector<std::pair<std::string, std::shared_ptr<torch::nn::Module>>> ProcaNetworks::Named() const {
@@ -202,6 +205,7 @@ std::vector<std::pair<std::string, std::shared_ptr<torch::nn::Module>>> ProcaNet
   add("occluded_discriminator", occluded_discriminator ? occluded_discriminator.ptr() : nullptr);
   add("clear_discriminator", clear_discriminator ? clear_discriminator.ptr() : nullptr);
   add("place_discriminator", place_discriminator ? place_discriminator.ptr() : nullptr);
+  add("place_head", place_head ? place_head.ptr() : nullptr);
   return out;
 }
 
@@ -215,6 +219,7 @@ std::vector<torch::Tensor> ProcaNetworks::EncoderGeneratorParameters() const {
   if (occlusion) add(occlusion.ptr());
   if (appearance) add(appearance.ptr());
   add(generator.ptr());
+  if (place_head) add(place_head.ptr());
   return out;
 }
 

@@ -117,6 +117,7 @@ struct ProcaNetworks {
   ImageDiscriminator image_discriminator{nullptr};  // appearance adversarial + classifier
   MultiScaleDiscriminator occluded_discriminator{nullptr}, clear_discriminator{nullptr};
   PlaceDiscriminator place_discriminator{nullptr};
+  torch::nn::Conv2d place_head{nullptr};  // 1x1, place code -> compact descriptor
 
   // (name, module) of every network present, in a fixed order.
   std::vector<std::pair<std::string, std::shared_ptr<torch::nn::Module>>> Named() const;

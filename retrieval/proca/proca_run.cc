@@ -31,6 +31,8 @@ ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   spec.appearances = set.appearances;
   spec.occlusion_labels = set.occlusion_labels;
   if (!set.occlusion_labels) spec.parts.occlusion = false;  // nothing to learn occlusion from
+  // The head learns from place labels only; without them there is none.
+  if (!set.places.empty() && o.weights.place_contrastive > 0) spec.place_head_channels = o.place.head_channels;
   return spec;
 }
 
@@ -140,7 +142,7 @@ json OptionsJson(const ProcaTrainOptions& o) {
             {"frames", o.place_rule.frames},
             {"places", o.place.places},
             {"temperature", o.place.temperature},
-            {"grid", o.place.grid}}},
+            {"head_channels", o.place.head_channels}}},
           {"optimiser",
            {{"lr", o.optimiser.lr},
             {"betas", {o.optimiser.beta1, o.optimiser.beta2}},
@@ -182,8 +184,8 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   }
   const torch::Device device = DeviceOf(o.device);
   at::set_num_threads(std::max(1, o.threads));
-  if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.grid < 0) {
-    throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-grid >= 0");
+  if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.head_channels < 0) {
+    throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
   }
   TrainingSet set = LoadTrainingSet(o.data, o.subset);
   LoadPlaceLabels(o.labels, &set);

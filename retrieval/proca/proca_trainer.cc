@@ -176,9 +176,7 @@ ProcaTrainer::Forward ProcaTrainer::Run(const ProcaBatch& in) {
   f.occlusion = occlusion_of(f.images);
   if (b.places.defined() && weights_.place_contrastive > 0) {
     Tensor code = n.place->forward(b.places);
-    if (supervision_.grid > 0 && supervision_.grid < code.size(2)) {
-      code = F::adaptive_avg_pool2d(code, F::AdaptiveAvgPool2dFuncOptions(supervision_.grid));
-    }
+    if (n.place_head) code = n.place_head->forward(code);
     f.place_embedding = F::normalize(code.flatten(1), F::NormalizeFuncOptions().dim(1));
     f.place_relation = b.place_relation;
   }

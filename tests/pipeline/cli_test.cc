@@ -281,6 +281,41 @@ TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
   EXPECT_THAT(r.err, HasSubstr("at least two appearance domains, found 0"));
 }
 
+double RecallAt(const std::filesystem::path& report, const std::string& k) {
+  std::ifstream in(report);
+  std::stringstream text;
+  text << in.rdbuf();
+  // "group": "All" is the last row; its recall object follows.
+  const std::string s = text.str();
+  const std::size_t all = s.rfind("\"All\"");
+  const std::size_t at = s.find("\"" + k + "\":", all == std::string::npos ? 0 : all);
+  if (all == std::string::npos || at == std::string::npos) return -1;
+  return std::stod(s.substr(at + k.size() + 3));
+}
+
+// A place code that retrieves: a short supervised training on the tiny
+// preset's training split, scored on a slice it never saw, against chance.
+// Seeded; the bounds are margins, not the values of one run. (An untrained
+// encoder is no floor here: its random features already act as a
+// thumbnail — measured R@5 71.7 % against 73.3 % after 150 iterations.)
+TEST(CliTest, TrainedPlaceCodesRetrieveWellAboveChance) {
+  testing::TempDir dir;
+  const std::string data = (dir / "d").string(), run = (dir / "run").string();
+  ASSERT_EQ(Proca({"synth", "--preset", "tiny", "--seed", "2", "--out", data}).code, kExitOk);
+  const CliRun t = Proca({"train", "--data", data + "/training", "--out", run, "--iters", "100", "--lr", "5e-4",
+                          "--place-lr", "2e-4", "--grid-every", "0"});
+  ASSERT_EQ(t.code, kExitOk) << t.err;
+  EXPECT_THAT(t.err, HasSubstr("contrastive place term from poses"));
+  const std::string report = (dir / "r.json").string();
+  const CliRun r = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "proca", "--model", run,
+                          "--max-distance", "2", "--ks", "1,5", "--report", report});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  // 60 references 1 m apart per camera: a query has about 4 positives
+  // within 2 m, so chance is about 7 % at R@1 and 30 % at R@5.
+  EXPECT_GT(RecallAt(report, "R@1"), 30.0);
+  EXPECT_GT(RecallAt(report, "R@5"), 55.0);
+}
+
 TEST(CliTest, LogLevelIsAccepted) {
   const CliRun r = Proca({"--log-level", "debug", "eval", "--help"});
   EXPECT_EQ(r.code, kExitOk);

@@ -50,8 +50,8 @@ TEST_F(ProcaDescriptorTest, FullAndCompactAreDeterministicNormalisedAndFindEachI
     std::vector<std::vector<float>> descriptors;
     const auto d = TrainGlobalDescriptor(Options(kind), refs_, &descriptors);
     EXPECT_EQ(d->Method(), "proca");
-    // full: 64 channels x 16 x 16 at the cpu profile; compact: PCA of 6 references.
-    EXPECT_EQ(d->Dimension(), kind == "full" ? 64 * 16 * 16 : 5);
+    // full: 64 channels x 16 x 16 at the cpu profile; compact: the span of 6 references.
+    EXPECT_EQ(d->Dimension(), kind == "full" ? 64 * 16 * 16 : 6);
     PlaceIndex index(d->Dimension());
     for (std::size_t i = 0; i < refs_.size(); ++i) {
       const std::vector<float>& v = descriptors[i];
@@ -83,6 +83,39 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
   o.model.clear();
   EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs_, &out); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("needs --model")));
+}
+
+// With place labels the run learns a place head; compact is then its
+// output as trained (4 channels x 16 x 16 at the cpu profile), no PCA.
+TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir / "data", 6);
+  ProcaTrainOptions t;
+  t.data = dir / "data";
+  t.out = dir / "run";
+  t.iterations = 3;
+  t.grid_every = 0;
+  t.labels.aligned_frames = 0;
+  t.place_rule.frames = 0;
+  t.place.head_channels = 4;
+  const ProcaTrainSummary s = TrainProca(t);
+  EXPECT_EQ(s.place_source, "aligned frames");
+  std::vector<fs::path> refs;
+  for (int i = 0; i < 6; ++i) refs.push_back(dir / "data" / "summer" / ("frame" + std::to_string(i) + ".png"));
+  DescriptorOptions o;
+  o.method = "proca";
+  o.model = dir / "run";
+  std::vector<std::vector<float>> descriptors;
+  const auto d = TrainGlobalDescriptor(o, refs, &descriptors);
+  EXPECT_EQ(d->Dimension(), 4 * 16 * 16);
+  for (std::size_t i = 0; i < refs.size(); ++i) {
+    const std::vector<float>& v = descriptors[i];
+    EXPECT_NEAR(std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0)), 1.0, 1e-5);
+    EXPECT_EQ(d->Encode(refs[i]), v);
+  }
+  d->Save(dir / "saved");
+  EXPECT_FALSE(fs::exists(dir / "saved" / "pca-projection.f32"));
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(refs[3]), descriptors[3]);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "eval/cmu_dataset.h"
 #include "geometry/input_error.h"
 #include "retrieval/proca/training_fixture.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -16,14 +17,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 PlaceLabel Posed(double x, double heading_deg) {
   PlaceLabel l;

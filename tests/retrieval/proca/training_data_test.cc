@@ -7,6 +7,7 @@
 
 #include "geometry/input_error.h"
 #include "retrieval/proca/training_fixture.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -14,14 +15,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(TrainingDataTest, ReadsTheProcaLayoutWithOcclusionLabels) {
   testing::TempDir dir;
