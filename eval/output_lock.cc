@@ -29,10 +29,14 @@ OutputLock::OutputLock(const std::filesystem::path& lock_file, const std::string
   }
 }
 
+std::filesystem::path WithoutTrailingSeparators(const std::filesystem::path& path) {
+  std::filesystem::path p = path;
+  while (p.has_parent_path() && p.filename().empty() && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+
 std::filesystem::path LockFileBeside(const std::filesystem::path& output) {
-  std::filesystem::path p = output;
-  while (p.has_parent_path() && p.filename().empty()) p = p.parent_path();
-  return p.string() + ".lock";
+  return WithoutTrailingSeparators(output).string() + ".lock";
 }
 
 OutputLock::~OutputLock() {

@@ -22,6 +22,9 @@ class OutputLock {
   int fd_ = -1;
 };
 
+// `path` without trailing separators ("idx/" -> "idx"), so that names
+// derived from it (idx.partial, idx.lock) land beside it, not inside.
+std::filesystem::path WithoutTrailingSeparators(const std::filesystem::path& path);
 // OUTPUT.lock beside an output file or folder (a trailing '/' ignored).
 std::filesystem::path LockFileBeside(const std::filesystem::path& output);
 

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eval/output_lock.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "retrieval/float_matrix_io.h"
@@ -80,7 +81,9 @@ void RetrievalIndex::CheckOutput(const fs::path& dir, const std::string& map_fin
   }
 }
 
-void RetrievalIndex::Save(const fs::path& dir) const {
+void RetrievalIndex::Save(const fs::path& out) const {
+  // "idx/" would put idx/.partial inside the folder that is replaced.
+  const fs::path dir = WithoutTrailingSeparators(out);
   CheckOutput(dir, map_fingerprint_);
   const fs::path partial = dir.string() + ".partial";
   std::error_code ec;

@@ -133,7 +133,9 @@ TEST(CliTest, MapBuildsResumesAndReports) {
     std::stringstream text;
     text << in.rdbuf();
     std::string json = text.str();
-    json.replace(json.find("\"tiny_patch\": 8"), 15, "\"tiny_patch\": 0");
+    const std::size_t at = json.find("\"tiny_patch\": 8");
+    ASSERT_NE(at, std::string::npos) << json;
+    json.replace(at, 15, "\"tiny_patch\": 0");
     dir.Write("idx/descriptor/descriptor.json", json);
   }
   const CliRun saved_bad = Proca({"recall", "--index", idx, "--map", map, "--dataset", data, "--slice", "3"});

@@ -108,14 +108,20 @@ TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   std::vector<std::vector<float>> descriptors;
   const auto d = TrainGlobalDescriptor(o, refs, &descriptors);
   EXPECT_EQ(d->Dimension(), 4 * 16 * 16);
+  // The references went through the network in one batch, a query goes
+  // alone: the head's GEMM rounds the last bit differently.
+  const auto near = [](const std::vector<float>& a, const std::vector<float>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) ASSERT_NEAR(a[k], b[k], 1e-6) << k;
+  };
   for (std::size_t i = 0; i < refs.size(); ++i) {
     const std::vector<float>& v = descriptors[i];
     EXPECT_NEAR(std::sqrt(std::inner_product(v.begin(), v.end(), v.begin(), 0.0)), 1.0, 1e-5);
-    EXPECT_EQ(d->Encode(refs[i]), v);
+    near(d->Encode(refs[i]), v);
   }
   d->Save(dir / "saved");
   EXPECT_FALSE(fs::exists(dir / "saved" / "pca-projection.f32"));
-  EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(refs[3]), descriptors[3]);
+  near(LoadGlobalDescriptor(dir / "saved")->Encode(refs[3]), descriptors[3]);
 }
 
 }  // namespace
