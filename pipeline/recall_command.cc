@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <memory>
 
@@ -130,42 +131,60 @@ std::vector<char> PositivesOf(const RecallOptions& o, const Pose& truth, const s
   return positive;
 }
 
-int RunMapped(const RecallOptions& o, const CommandIo& io) {
-  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
-  const ReferenceMap map = LoadReferenceMap(store);
-  const RetrievalIndex index = RetrievalIndex::Load(o.index);
-  index.CheckBuiltFor(map, "index " + o.index.string());
-  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
-  std::map<std::string, std::size_t> position;
-  for (std::size_t i = 0; i < index.names().size(); ++i) position[index.names()[i]] = i;
-  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
-  std::vector<Pose> map_poses;
-  for (const MapImage& im : map.images) map_poses.push_back(im.pose);
-  std::vector<QueryRanking> rankings;
+struct QueryTimes {
   std::vector<double> encode_s, search_s;
-  ProgressBar bar(io.err, "recall", "queries", io.interactive);
+};
+
+// Every query of the slice that has ground truth: its positives among the
+// references (`ref_poses`, in the order the search numbers them), then
+// encoded and searched. Shared by the mapped and the map-less mode.
+std::vector<QueryRanking> RankSliceQueries(
+    const RecallOptions& o, const std::vector<Pose>& ref_poses, const std::string& label,
+    const std::function<std::vector<float>(const fs::path&)>& encode,
+    const std::function<std::vector<RetrievalHit>(const std::vector<float>&, int, const std::string&)>& search,
+    const CommandIo& io, QueryTimes* times) {
+  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
+  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  std::vector<QueryRanking> rankings;
+  ProgressBar bar(io.err, label, "queries", io.interactive);
   std::size_t seen = 0;
   for (const QueryItem& q : queries) {
     bar.Update(seen++, queries.size());
     if (!q.truth) continue;
     QueryRanking r;
     r.group = q.condition.empty() ? "-" : q.condition;
-    r.positive.assign(index.size(), 0);
-    const std::vector<char> near = PositivesOf(o, *q.truth, map_poses);
-    for (std::size_t i = 0; i < map.images.size(); ++i) {
-      if (near[i]) r.positive[position.at(map.images[i].name)] = 1;
-    }
+    r.positive = PositivesOf(o, *q.truth, ref_poses);
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<float> d = index.descriptor().Encode(q.image);
+    const std::vector<float> d = encode(q.image);
     const auto t1 = std::chrono::steady_clock::now();
-    for (const RetrievalHit& h : index.Search(d, kmax, o.same_camera ? q.camera_key : "")) r.ranked.push_back(h.reference);
-    search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
-    encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    for (const RetrievalHit& h : search(d, kmax, o.same_camera ? q.camera_key : "")) r.ranked.push_back(h.reference);
+    times->search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    times->encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
     rankings.push_back(std::move(r));
   }
   bar.Update(queries.size(), queries.size());
   bar.Finish();
   if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
+  return rankings;
+}
+
+int RunMapped(const RecallOptions& o, const CommandIo& io) {
+  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  const RetrievalIndex index = RetrievalIndex::Load(o.index);
+  index.CheckBuiltFor(map, "index " + o.index.string());
+  // The map's poses in the index's order.
+  std::map<std::string, const Pose*> pose_of;
+  for (const MapImage& im : map.images) pose_of[im.name] = &im.pose;
+  std::vector<Pose> ref_poses;
+  for (const std::string& name : index.names()) ref_poses.push_back(*pose_of.at(name));
+  QueryTimes t;
+  const std::vector<QueryRanking> rankings = RankSliceQueries(
+      o, ref_poses, "recall", [&](const fs::path& image) { return index.descriptor().Encode(image); },
+      [&](const std::vector<float>& d, int k, const std::string& camera) { return index.Search(d, k, camera); }, io,
+      &t);
+  const std::vector<double>& encode_s = t.encode_s;
+  const std::vector<double>& search_s = t.search_s;
   const nlohmann::json extra = {{"method", index.method()}, {"queries", rankings.size()},
                                 {"bytes_per_image", index.BytesPerImage()},
                                 {"index_type", index.search_options().type},
@@ -199,29 +218,12 @@ int RunPosed(const RecallOptions& o, const CommandIo& io) {
   PlaceIndex index(d->Dimension(), o.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(db[i].name, CameraIdOfImage(db[i].name), ref_desc[i].data());
   index.Finish();
-  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
-  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
-  std::vector<QueryRanking> rankings;
-  std::vector<double> encode_s;
-  ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
-  std::size_t seen = 0;
-  for (const QueryItem& q : queries) {
-    qbar.Update(seen++, queries.size());
-    if (!q.truth) continue;
-    QueryRanking r;
-    r.group = q.condition.empty() ? "-" : q.condition;
-    r.positive = PositivesOf(o, *q.truth, ref_poses);
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<float> qd = d->Encode(q.image);
-    encode_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    for (const RetrievalHit& h : index.Search(qd.data(), kmax, o.same_camera ? q.camera_key : "")) {
-      r.ranked.push_back(h.reference);
-    }
-    rankings.push_back(std::move(r));
-  }
-  qbar.Update(queries.size(), queries.size());
-  qbar.Finish();
-  if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
+  QueryTimes t;
+  const std::vector<QueryRanking> rankings = RankSliceQueries(
+      o, ref_poses, "recall: queries", [&](const fs::path& image) { return d->Encode(image); },
+      [&](const std::vector<float>& q, int k, const std::string& camera) { return index.Search(q.data(), k, camera); },
+      io, &t);
+  const std::vector<double>& encode_s = t.encode_s;
   io.err << "recall: " << d->Method() << " (no index), " << refs.size() << " references, " << rankings.size()
          << " queries, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5) << " ms\n";
   const nlohmann::json extra = {{"method", d->Method()}, {"queries", rankings.size()}, {"references", refs.size()},
