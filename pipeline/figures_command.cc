@@ -95,8 +95,9 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
   std::vector<SimilarityPanel> panels;
   auto encode = [&](const PlaceEncoder& enc, const std::string& title, const std::string& kind) {
     std::vector<RgbImage> qi, ri;
-    for (const fs::path& p : qpaths) qi.push_back(enc.Prepare(p));
-    for (const fs::path& p : rpaths) ri.push_back(enc.Prepare(p));
+    const auto prepare = [&](const fs::path& p) { return kind == "place" ? enc.PreparePlace(p) : enc.Prepare(p); };
+    for (const fs::path& p : qpaths) qi.push_back(prepare(p));
+    for (const fs::path& p : rpaths) ri.push_back(prepare(p));
     SimilarityPanel panel{title, {}, {}};
     if (kind == "place") {
       panel.rows = enc.Encode(qi);

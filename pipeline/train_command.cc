@@ -195,6 +195,20 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
                   "(0: none; the term then acts on the place code)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--place-input", t.place.input_size,
+                  "Side of the square images of the contrastive term and of the place code as a descriptor "
+                  "(0: the profile's crop size; the translation losses keep the crop size)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--hard-negatives", t.place_mining.share,
+                  "Share of the contrastive batch's anchors drawn as hard negatives of another anchor: a place "
+                  "just beyond the negative distance, viewing the same way (0: uniform anchors)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--hard-negative-scale", t.place_mining.scale,
+                  "Hard negatives lie within this many times --place-distance (or the aligned frames)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }

@@ -94,11 +94,11 @@ class ProcaDescriptor : public GlobalDescriptor {
     std::vector<std::uint8_t> rgb;
     rgb.reserve(image.pixels.size() * 3);
     for (std::uint8_t v : image.pixels) rgb.insert(rgb.end(), {v, v, v});
-    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, encoder_->Spec().profile.crop_size);
+    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, encoder_->Spec().PlaceInput());
     return Finish(Raw({square}).front());
   }
   std::vector<float> Encode(const fs::path& image) const override {
-    return Finish(Raw({encoder_->Prepare(image)}).front());
+    return Finish(Raw({encoder_->PreparePlace(image)}).front());
   }
 
   void Save(const fs::path& dir) const override {
@@ -155,7 +155,9 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   std::vector<std::vector<float>> raw;
   for (std::size_t i = 0; i < refs.size(); i += kBatch) {
     std::vector<RgbImage> batch;
-    for (std::size_t k = i; k < std::min(refs.size(), i + kBatch); ++k) batch.push_back(d->encoder_->Prepare(refs[k]));
+    for (std::size_t k = i; k < std::min(refs.size(), i + kBatch); ++k) {
+      batch.push_back(d->encoder_->PreparePlace(refs[k]));
+    }
     for (std::vector<float>& r : d->Raw(batch)) raw.push_back(std::move(r));
     if (progress) progress(raw.size(), refs.size());
   }

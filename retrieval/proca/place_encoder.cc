@@ -47,10 +47,14 @@ std::unique_ptr<PlaceEncoder> PlaceEncoder::Load(const fs::path& run, int thread
 const ProcaModelSpec& PlaceEncoder::Spec() const { return impl_->spec; }
 const fs::path& PlaceEncoder::Checkpoint() const { return impl_->checkpoint; }
 int PlaceEncoder::Channels() const { return impl_->spec.profile.PlaceChannels(); }
-int PlaceEncoder::Size() const { return impl_->spec.profile.PlaceSize(); }
+int PlaceEncoder::Size() const { return impl_->spec.PlaceCodeSize(); }
 
 RgbImage PlaceEncoder::Prepare(const fs::path& image) const {
   return ReadTrainingImage(image, impl_->spec.profile.crop_size);
+}
+
+RgbImage PlaceEncoder::PreparePlace(const fs::path& image) const {
+  return ReadTrainingImage(image, impl_->spec.PlaceInput());
 }
 
 namespace {
@@ -75,6 +79,15 @@ torch::Tensor Batch(const std::vector<RgbImage>& images, int size) {
   return nets::ImagesToTensor(rgb, size);
 }
 
+// The side shared by a batch of square images (the place encoder takes any).
+int CommonSize(const std::vector<RgbImage>& images) {
+  const int size = images.front().size;
+  for (const RgbImage& im : images) {
+    if (im.size != size) throw InputError("PlaceEncoder: the images of one batch must have one size");
+  }
+  return size;
+}
+
 std::vector<std::vector<float>> Rows(const torch::Tensor& t) {
   const torch::Tensor flat = t.flatten(1).contiguous().to(torch::kFloat32);
   std::vector<std::vector<float>> out(flat.size(0));
@@ -90,7 +103,7 @@ std::vector<std::vector<float>> Rows(const torch::Tensor& t) {
 std::vector<std::vector<float>> PlaceEncoder::Encode(const std::vector<RgbImage>& images) const {
   if (images.empty()) return {};
   torch::NoGradGuard no_grad;
-  return Rows(impl_->nets->place->forward(Batch(images, impl_->spec.profile.crop_size)));
+  return Rows(impl_->nets->place->forward(Batch(images, CommonSize(images))));
 }
 
 std::vector<std::vector<float>> PlaceEncoder::EncodeHead(const std::vector<RgbImage>& images) const {
@@ -99,7 +112,7 @@ std::vector<std::vector<float>> PlaceEncoder::EncodeHead(const std::vector<RgbIm
   }
   if (images.empty()) return {};
   torch::NoGradGuard no_grad;
-  const torch::Tensor code = impl_->nets->place->forward(Batch(images, impl_->spec.profile.crop_size));
+  const torch::Tensor code = impl_->nets->place->forward(Batch(images, CommonSize(images)));
   const torch::Tensor head = impl_->nets->place_head->forward(code).flatten(1);
   return Rows(torch::nn::functional::normalize(head, torch::nn::functional::NormalizeFuncOptions().dim(1)));
 }

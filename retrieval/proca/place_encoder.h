@@ -22,13 +22,17 @@ class PlaceEncoder {
 
   const ProcaModelSpec& Spec() const;
   const std::filesystem::path& Checkpoint() const;
-  // Shape of a place code: Channels() x Size() x Size().
+  // Shape of the place code of a PreparePlace image: Channels() x Size() x Size().
   int Channels() const;
   int Size() const;
 
-  // Test images are resized straight to the crop size, as the paper does.
+  // Test images are resized straight to a square, as the paper does: to the
+  // crop size for the appearance and occlusion encoders and the generator,
+  // to the place input size (Spec().PlaceInput()) for place codes.
   RgbImage Prepare(const std::filesystem::path& image) const;
-  // Place codes, channel-major, Channels() * Size() * Size() floats each.
+  RgbImage PreparePlace(const std::filesystem::path& image) const;
+  // Place codes, channel-major, Channels() * (side / 4)^2 floats each for
+  // images of one side (Size() for PreparePlace images).
   std::vector<std::vector<float>> Encode(const std::vector<RgbImage>& images) const;
   // The learned place head's output (Spec().place_head_channels x Size() x
   // Size() floats each, L2-normalised); throws InputError without a head.

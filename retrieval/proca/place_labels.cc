@@ -34,6 +34,14 @@ int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rul
   return 0;
 }
 
+bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double scale) {
+  if (PlaceRelation(a, b, rule) != -1) return false;
+  PlaceRule wide = rule;
+  wide.max_distance_m *= scale;
+  wide.frames = static_cast<int>(std::lround(rule.frames * scale));
+  return PlaceRelation(a, b, wide) == 1;
+}
+
 void LoadPlaceLabels(const PlaceLabelOptions& o, TrainingSet* set) {
   set->places.clear();
   set->place_source.clear();
@@ -86,9 +94,9 @@ void LoadPlaceLabels(const PlaceLabelOptions& o, TrainingSet* set) {
   set->place_source = "poses " + poses.string();
 }
 
-PlaceSampler::PlaceSampler(const TrainingSet& set, const ProcaProfile& profile, const PlaceRule& rule,
-                           std::uint64_t seed)
-    : set_(set), rule_(rule), load_size_(profile.load_size), crop_size_(profile.crop_size), rng_(seed) {
+PlaceSampler::PlaceSampler(const TrainingSet& set, int load_size, int crop_size, const PlaceRule& rule,
+                           std::uint64_t seed, const PlaceMining& mining)
+    : set_(set), rule_(rule), mining_(mining), load_size_(load_size), crop_size_(crop_size), rng_(seed) {
   if (set.places.empty()) return;
   // Every same-place image of another domain, per image: O(n^2), a few
   // million label comparisons for the training sets at hand.
@@ -106,6 +114,16 @@ PlaceSampler::PlaceSampler(const TrainingSet& set, const ProcaProfile& profile, 
     anchors_.push_back(a);
     positives_.push_back(std::move(pos));
   }
+  if (mining_.share <= 0) return;
+  hard_negatives_.resize(anchors_.size());
+  for (std::size_t i = 0; i < anchors_.size(); ++i) {
+    const PlaceLabel& a = set.places[anchors_[i].first][anchors_[i].second];
+    for (std::size_t j = 0; j < anchors_.size(); ++j) {
+      if (IsHardNegative(a, set.places[anchors_[j].first][anchors_[j].second], rule_, mining_.scale)) {
+        hard_negatives_[i].push_back(j);
+      }
+    }
+  }
 }
 
 TrainingSample PlaceSampler::Sample(int domain, int index) {
@@ -122,8 +140,15 @@ PlaceBatch PlaceSampler::Next(int places) {
   PlaceBatch b;
   if (anchors_.empty() || places < 1) return b;
   std::uniform_int_distribution<std::size_t> pick(0, anchors_.size() - 1);
+  std::vector<std::size_t> drawn;
   for (int p = 0; p < places; ++p) {
-    const std::size_t a = pick(rng_);
+    std::size_t a = pick(rng_);
+    // Without mining no further draws, so that such runs sample as before.
+    if (mining_.share > 0 && !drawn.empty() && std::uniform_real_distribution<double>(0, 1)(rng_) < mining_.share) {
+      const auto& hard = hard_negatives_[drawn[std::uniform_int_distribution<std::size_t>(0, drawn.size() - 1)(rng_)]];
+      if (!hard.empty()) a = hard[std::uniform_int_distribution<std::size_t>(0, hard.size() - 1)(rng_)];
+    }
+    drawn.push_back(a);
     const auto& pos = positives_[a];
     const auto& q = pos[std::uniform_int_distribution<std::size_t>(0, pos.size() - 1)(rng_)];
     b.samples.push_back(Sample(anchors_[a].first, anchors_[a].second));

@@ -33,6 +33,20 @@ struct PlaceRule {
 // +1 same place, -1 another place, 0 neither (or unlabelled).
 int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule);
 
+// Another place that looks most like this one: within `scale` times the
+// rule's distance (or frames), viewing the same way, yet a negative.
+bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double scale);
+
+// Hard-negative mining for the contrastive batch: each anchor after the
+// first is, with probability `share`, a hard negative of an anchor already
+// drawn (IsHardNegative at `scale`) instead of a uniform draw — places a
+// few metres on along the route are what retrieval confuses, and uniform
+// batches almost never hold two of them.
+struct PlaceMining {
+  double share = 0;
+  double scale = 4;
+};
+
 struct PlaceLabelOptions {
   // Pose file; empty: DIR/kTrainingPosesFile when it exists.
   std::filesystem::path poses;
@@ -60,7 +74,9 @@ struct PlaceBatch {
 // mirrored street is another place). Deterministic for a seed.
 class PlaceSampler {
  public:
-  PlaceSampler(const TrainingSet& set, const ProcaProfile& profile, const PlaceRule& rule, std::uint64_t seed);
+  // Crops of crop_size from images resized to load_size.
+  PlaceSampler(const TrainingSet& set, int load_size, int crop_size, const PlaceRule& rule, std::uint64_t seed,
+               const PlaceMining& mining = {});
   // Images with a same-place image in another domain.
   std::size_t Anchors() const { return anchors_.size(); }
   PlaceBatch Next(int places);
@@ -73,9 +89,11 @@ class PlaceSampler {
 
   const TrainingSet& set_;
   PlaceRule rule_;
+  PlaceMining mining_;
   int load_size_, crop_size_;
   std::vector<std::pair<int, int>> anchors_;                       // (domain, index)
   std::vector<std::vector<std::pair<int, int>>> positives_;        // per anchor
+  std::vector<std::vector<std::size_t>> hard_negatives_;           // per anchor: anchor indices (mining only)
   std::mt19937_64 rng_;
 };
 

@@ -94,7 +94,8 @@ std::string ProcaModelSpecToJson(const ProcaModelSpec& s) {
               {"translation", s.parts.translation}}},
             {"appearances", s.appearances},
             {"occlusion_labels", s.occlusion_labels},
-            {"place_head_channels", s.place_head_channels}};
+            {"place_head_channels", s.place_head_channels},
+            {"place_input_size", s.place_input_size}};
   return j.dump(1);
 }
 
@@ -126,6 +127,10 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
     s.appearances = j.at("appearances").get<std::vector<std::string>>();
     s.occlusion_labels = j.at("occlusion_labels").get<bool>();
     s.place_head_channels = j.value("place_head_channels", 0);  // runs from before the head have none
+    s.place_input_size = j.value("place_input_size", 0);        // and from before this, the crop size
+    if (s.place_input_size != 0 && (s.place_input_size < 16 || s.place_input_size % 4 != 0)) {
+      throw InputError::InFile(origin, "place_input_size must be 0 or a multiple of 4 of at least 16");
+    }
     return s;
   } catch (const json::exception& e) {
     throw InputError::InFile(origin, std::string("bad PROCA model description: ") + e.what());
@@ -135,7 +140,8 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
 std::string ProcaSpecMismatch(const ProcaModelSpec& want, const ProcaModelSpec& have) {
   const json a = json::parse(ProcaModelSpecToJson(want)), b = json::parse(ProcaModelSpecToJson(have));
   std::string diff;
-  for (const char* key : {"profile", "variant", "parts", "appearances", "occlusion_labels", "place_head_channels"}) {
+  for (const char* key : {"profile", "variant", "parts", "appearances", "occlusion_labels", "place_head_channels",
+                          "place_input_size"}) {
     if (a.at(key) != b.at(key)) {
       diff += std::string(diff.empty() ? "" : "; ") + key + " " + b.at(key).dump() + " (asked for " +
               a.at(key).dump() + ")";

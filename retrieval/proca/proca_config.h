@@ -77,6 +77,8 @@ struct ProcaPlaceSupervision {
   int places = 8;
   double temperature = 0.1;
   int head_channels = 0;  // the place head (ProcaModelSpec); 0: the term acts on the code itself
+  // Side of the square images the term encodes (ProcaModelSpec::place_input_size); 0: the crop size.
+  int input_size = 0;
 };
 
 struct ProcaOptimiser {
@@ -104,6 +106,20 @@ struct ProcaModelSpec {
   // code, trained by the contrastive place term; its flattened output is
   // the compact descriptor). 0: no head (no place labels, or older runs).
   int place_head_channels = 0;
+  // Side of the square input of the place code as a descriptor, and of the
+  // contrastive term's images (cropped from images resized in the same
+  // proportion as load_size : crop_size). The encoder is convolutional, so
+  // the translation losses keep their crop size. 0: the crop size (the
+  // paper; runs without place labels; older runs).
+  int place_input_size = 0;
+
+  int PlaceInput() const { return place_input_size > 0 ? place_input_size : profile.crop_size; }
+  int PlaceLoad() const {
+    return PlaceInput() == profile.crop_size ? profile.load_size
+                                             : (PlaceInput() * profile.load_size + profile.crop_size / 2) / profile.crop_size;
+  }
+  // Cells per side of the place code of a PlaceInput() image.
+  int PlaceCodeSize() const { return PlaceInput() / 4; }
 
   int Appearances() const { return static_cast<int>(appearances.size()); }
   // D_p's classes: appearance x occlusion when labelled, else appearance.

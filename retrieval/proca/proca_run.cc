@@ -32,7 +32,10 @@ ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   spec.occlusion_labels = set.occlusion_labels;
   if (!set.occlusion_labels) spec.parts.occlusion = false;  // nothing to learn occlusion from
   // The head learns from place labels only; without them there is none.
-  if (!set.places.empty() && o.weights.place_contrastive > 0) spec.place_head_channels = o.place.head_channels;
+  if (!set.places.empty() && o.weights.place_contrastive > 0) {
+    spec.place_head_channels = o.place.head_channels;
+    if (o.place.input_size != spec.profile.crop_size) spec.place_input_size = o.place.input_size;
+  }
   return spec;
 }
 
@@ -142,7 +145,10 @@ json OptionsJson(const ProcaTrainOptions& o) {
             {"frames", o.place_rule.frames},
             {"places", o.place.places},
             {"temperature", o.place.temperature},
-            {"head_channels", o.place.head_channels}}},
+            {"head_channels", o.place.head_channels},
+            {"input_size", o.place.input_size},
+            {"hard_negative_share", o.place_mining.share},
+            {"hard_negative_scale", o.place_mining.scale}}},
           {"optimiser",
            {{"lr", o.optimiser.lr},
             {"betas", {o.optimiser.beta1, o.optimiser.beta2}},
@@ -187,6 +193,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.head_channels < 0) {
     throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
   }
+  const int input = o.place.input_size;
+  if (input != 0 && (input < 16 || input > 1024 || input % 4 != 0)) {
+    throw InputError("--place-input must be a multiple of 4 from 16 to 1024, got " + std::to_string(input));
+  }
   TrainingSet set = LoadTrainingSet(o.data, o.subset);
   LoadPlaceLabels(o.labels, &set);
   const ProcaModelSpec spec = SpecFor(o, set);
@@ -200,7 +210,11 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   ProcaTrainer trainer(spec, o.weights, o.optimiser, device, o.place);
   PairSampler sampler(set, spec.profile, o.seed);
   // Its own stream, so that runs without labels draw exactly what they did.
-  PlaceSampler place_sampler(set, spec.profile, o.place_rule, o.seed ^ 0x9e3779b97f4a7c15ull);
+  if (!(o.place_mining.share >= 0 && o.place_mining.share <= 1) || !(o.place_mining.scale > 2)) {
+    throw InputError("--hard-negatives must be in [0, 1] and --hard-negative-scale above 2 (the negatives begin at 2)");
+  }
+  PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), o.place_rule, o.seed ^ 0x9e3779b97f4a7c15ull,
+                             o.place_mining);
   const bool contrastive = place_sampler.Anchors() > 0 && o.weights.place_contrastive > 0;
   if (!set.places.empty() && place_sampler.Anchors() == 0) {
     throw InputError(o.data.string() + ": the place labels (" + set.place_source +
@@ -241,6 +255,11 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   WriteFileAtomically(o.out / "model.json", model.dump(1) + "\n");
 
   const std::vector<std::vector<RgbImage>> images = ReadTrainingImages(set, spec.profile.load_size, callbacks.loading);
+  // The contrastive term's images at their own size, when it differs.
+  std::vector<std::vector<RgbImage>> place_images;
+  if (contrastive && spec.PlaceLoad() != spec.profile.load_size) {
+    place_images = ReadTrainingImages(set, spec.PlaceLoad(), callbacks.loading);
+  }
   std::ofstream log(log_path, std::ios::app);
   ProcaTrainSummary summary;
   summary.first_iteration = start;
@@ -253,7 +272,8 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     std::vector<TrainingPair> pairs;
     for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
     const PlaceBatch places = contrastive ? place_sampler.Next(o.place.places) : PlaceBatch{};
-    const std::map<std::string, double> losses = trainer.Step(MakeBatch(spec, set, images, pairs, places));
+    const std::map<std::string, double> losses = trainer.Step(
+        MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
     json line = {{"iteration", it}};
     for (const auto& [name, value] : losses) {
       if (!std::isfinite(value)) {

@@ -17,11 +17,10 @@ ProcaBatch ProcaBatch::To(const torch::Device& d) const {
 namespace {
 
 // The crop (and flip) of one sampled image, as a 3 x S x S tensor in [-1, 1].
-Tensor SampleTensor(const ProcaProfile& p, const std::vector<std::vector<RgbImage>>& images,
-                    const TrainingSample& s) {
+Tensor SampleTensor(int crop_size, const std::vector<std::vector<RgbImage>>& images, const TrainingSample& s) {
   const RgbImage& img = images.at(s.domain).at(s.index);
   Tensor t = nets::ImagesToTensor({img.rgb.data()}, img.size)[0];
-  t = t.slice(1, s.crop_y, s.crop_y + p.crop_size).slice(2, s.crop_x, s.crop_x + p.crop_size);
+  t = t.slice(1, s.crop_y, s.crop_y + crop_size).slice(2, s.crop_x, s.crop_x + crop_size);
   if (s.flip) t = t.flip({2});
   return t.contiguous();
 }
@@ -77,14 +76,14 @@ torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& o) {
 
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
                      const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
-                     const PlaceBatch& places) {
+                     const PlaceBatch& places, const std::vector<std::vector<RgbImage>>* place_images) {
   const int k = spec.Appearances();
   std::vector<Tensor> xs, ys;
   std::vector<int64_t> ax, ay, px, py;
   std::vector<float> ox, oy;
   for (const TrainingPair& pair : pairs) {
-    xs.push_back(SampleTensor(spec.profile, images, pair.x));
-    ys.push_back(SampleTensor(spec.profile, images, pair.y));
+    xs.push_back(SampleTensor(spec.profile.crop_size, images, pair.x));
+    ys.push_back(SampleTensor(spec.profile.crop_size, images, pair.y));
     const ProcaDomain& dx = set.domains.at(pair.x.domain);
     const ProcaDomain& dy = set.domains.at(pair.y.domain);
     ax.push_back(dx.appearance);
@@ -109,7 +108,8 @@ ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
   b.y_place_class = longs(py);
   if (!places.samples.empty()) {
     std::vector<Tensor> ps;
-    for (const TrainingSample& s : places.samples) ps.push_back(SampleTensor(spec.profile, images, s));
+    const auto& source = place_images ? *place_images : images;
+    for (const TrainingSample& s : places.samples) ps.push_back(SampleTensor(spec.PlaceInput(), source, s));
     b.places = torch::stack(ps);
     const int64_t n = static_cast<int64_t>(places.samples.size());
     std::vector<float> rel(places.relation.begin(), places.relation.end());

@@ -26,10 +26,12 @@ struct ProcaBatch {
   ProcaBatch To(const torch::Device& device) const;
 };
 
-// Crops and flips the sampled images and labels them.
+// Crops and flips the sampled images and labels them. The place batch is
+// cropped from `place_images` (at spec.PlaceLoad()), or from `images` when
+// that is null (the place input is the crop size).
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
                      const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
-                     const PlaceBatch& places = {});
+                     const PlaceBatch& places = {}, const std::vector<std::vector<RgbImage>>* place_images = nullptr);
 
 // What one iteration produced, for the PNG grid (first pair, detached).
 struct ProcaTranslations {

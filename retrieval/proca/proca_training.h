@@ -40,6 +40,7 @@ struct ProcaTrainOptions {
   // labels.enabled = false is the paper's training.
   PlaceLabelOptions labels;
   PlaceRule place_rule;
+  PlaceMining place_mining;
   ProcaPlaceSupervision place;
 };
 

@@ -46,6 +46,46 @@ TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
   EXPECT_EQ(PlaceRelation(a, PlaceLabel{}, rule), 0);  // unlabelled
 }
 
+TEST(PlaceLabelsTest, HardNegativesAreNearbyNegativesViewingTheSameWay) {
+  const PlaceRule rule;  // negatives beyond 10 m
+  EXPECT_TRUE(IsHardNegative(Posed(0, 0), Posed(12, 10), rule, 4));
+  EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(4, 0), rule, 4));    // the same place
+  EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(8, 0), rule, 4));    // neither
+  EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(25, 0), rule, 4));   // too far to be confused
+  EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(12, 90), rule, 4));  // looks the other way
+  PlaceLabel a, b;
+  a.frame = 10;
+  b.frame = 17;
+  EXPECT_TRUE(IsHardNegative(a, b, rule, 4));  // 2 frames x 4
+  b.frame = 19;
+  EXPECT_FALSE(IsHardNegative(a, b, rule, 4));
+}
+
+TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUnchanged) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir.path(), 60);
+  TrainingSet set = LoadTrainingSet(dir.path());
+  PlaceLabelOptions o;
+  o.aligned_frames = 1;
+  LoadPlaceLabels(o, &set);
+  PlaceRule rule;
+  rule.frames = 1;  // negatives beyond 2 frames; hard ones within 4
+  PlaceMining all;
+  all.share = 1;
+  PlaceSampler mined(set, 72, 64, rule, 3, all);
+  for (int round = 0; round < 5; ++round) {
+    const PlaceBatch b = mined.Next(4);
+    const int first = set.places[b.samples[0].domain][b.samples[0].index].frame;
+    for (std::size_t p = 1; p < 4; ++p) {
+      const TrainingSample& s = b.samples[2 * p];
+      EXPECT_LE(std::abs(set.places[s.domain][s.index].frame - first), 4 * static_cast<int>(p));
+    }
+  }
+  // A share of 0 draws exactly what a sampler without mining draws.
+  PlaceSampler plain(set, 72, 64, rule, 3), off(set, 72, 64, rule, 3, PlaceMining{});
+  for (int round = 0; round < 3; ++round) EXPECT_EQ(plain.Next(4).relation, off.Next(4).relation);
+}
+
 TEST(PlaceLabelsTest, AlignedFramesLabelByPositionAndTheSamplerPairsAcrossDomains) {
   testing::TempDir dir;
   testing::WriteDomainFolders(dir.path(), 12);
@@ -59,7 +99,7 @@ TEST(PlaceLabelsTest, AlignedFramesLabelByPositionAndTheSamplerPairsAcrossDomain
   EXPECT_EQ(set.places[1][7].frame, 9);
   PlaceRule rule;
   rule.frames = 0;
-  PlaceSampler sampler(set, ProcaProfileByName("cpu"), rule, 7);
+  PlaceSampler sampler(set, 72, 64, rule, 7);
   EXPECT_EQ(sampler.Anchors(), 16u);
   const PlaceBatch b = sampler.Next(6);
   ASSERT_EQ(b.samples.size(), 12u);
@@ -92,7 +132,7 @@ TEST(PlaceLabelsTest, PosesBesideTheLabelFileAreFoundAndEveryImageMustHaveOne) {
   std::ofstream(dir / kTrainingPosesFile, std::ios::app) << "img2.png 1 0 0 0 40 0 0\n";
   LoadPlaceLabels({}, &set);
   EXPECT_THAT(set.place_source, HasSubstr(kTrainingPosesFile));
-  PlaceSampler sampler(set, ProcaProfileByName("cpu"), PlaceRule{}, 1);
+  PlaceSampler sampler(set, 72, 64, PlaceRule{}, 1);
   EXPECT_EQ(sampler.Anchors(), 18u);  // each image has its place in five other folders
   PlaceLabelOptions off;
   off.enabled = false;

@@ -225,7 +225,8 @@ TEST(PlaceEncoderTest, EncodesDeterministicallyAtThePlaceCodeSize) {
   const auto encoder = PlaceEncoder::Load(dir / "run");
   EXPECT_EQ(encoder->Spec().appearances, (std::vector<std::string>{"summer", "winter"}));
   EXPECT_FALSE(encoder->Spec().parts.occlusion);
-  const RgbImage img = encoder->Prepare(dir / "data" / "summer" / "frame0.png");
+  const RgbImage img = encoder->PreparePlace(dir / "data" / "summer" / "frame0.png");
+  EXPECT_EQ(img.size, 64);  // without place labels the place input is the crop size
   const auto codes = encoder->Encode({img, img});
   ASSERT_EQ(codes.size(), 2u);
   EXPECT_EQ(codes[0].size(), static_cast<std::size_t>(encoder->Channels() * encoder->Size() * encoder->Size()));
@@ -233,6 +234,39 @@ TEST(PlaceEncoderTest, EncodesDeterministicallyAtThePlaceCodeSize) {
   EXPECT_EQ(codes[0], encoder->Encode({img})[0]);
   EXPECT_EQ(encoder->EncodeAppearance({img}, 1)[0].size(), 8u);
   EXPECT_TRUE(encoder->EncodeOcclusion({img})[0].empty());  // no occlusion labels, no occlusion encoder
+}
+
+// The contrastive term's images and the place code as a descriptor can be
+// larger than the translation crops: the spec records it, the encoder
+// prepares and codes at it, and translation keeps the crop size.
+TEST(PlaceEncoderTest, ALargerPlaceInputIsTrainedRecordedAndUsed) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir / "data", 6);
+  ProcaTrainOptions o = RunOptions(dir / "data", dir / "run", 2);
+  o.labels.aligned_frames = 0;
+  o.place.places = 2;
+  o.place.input_size = 96;
+  o.place_mining.share = 0.5;
+  TrainProca(o);
+  const auto encoder = PlaceEncoder::Load(dir / "run");
+  EXPECT_EQ(encoder->Spec().place_input_size, 96);
+  EXPECT_EQ(encoder->Spec().PlaceLoad(), 108);  // 72 : 64 as for the crops
+  EXPECT_EQ(encoder->Size(), 24);
+  const RgbImage place = encoder->PreparePlace(dir / "data" / "summer" / "frame0.png");
+  ASSERT_EQ(place.size, 96);
+  EXPECT_EQ(encoder->Encode({place})[0].size(), static_cast<std::size_t>(encoder->Channels() * 24 * 24));
+  const RgbImage crop = encoder->Prepare(dir / "data" / "summer" / "frame0.png");
+  EXPECT_EQ(crop.size, 64);
+  EXPECT_EQ(encoder->Translate({crop}, {crop}, {1})[0].size, 64);
+
+  o.out = dir / "bad";
+  o.place.input_size = 30;
+  try {
+    TrainProca(o);
+    ADD_FAILURE() << "a place input that is not a multiple of 4 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--place-input"));
+  }
 }
 
 }  // namespace
