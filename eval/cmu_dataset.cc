@@ -176,7 +176,10 @@ std::vector<NamedPose> CmuDataset::QueryPoses(int slice) const {
   std::vector<NamedPose> all;
   std::unordered_set<std::string> seen;
   for (const fs::path& file : files) {
-    for (NamedPose& p : ReadCmuPoses(file)) {
+    std::vector<NamedPose> poses = ReadCmuPoses(file);
+    // Its queries would drop out of the benchmark without a word.
+    if (poses.empty()) throw InputError::InFile(file.string(), "holds no poses (an empty query ground-truth file)");
+    for (NamedPose& p : poses) {
       if (!seen.insert(p.name).second) {
         throw InputError::InFile(file.string(),
                                  "image '" + p.name + "' already has a pose in another file");

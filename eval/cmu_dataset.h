@@ -82,7 +82,8 @@ class CmuDataset {
   std::vector<std::string> TestImages(int slice) const;
   bool HasQueryPoses(int slice) const;
   // Query ground truth from camera-poses/*.txt (files in name order); empty
-  // when the slice has none. A name in two files is an error.
+  // when the slice has none. A name in two files, or a file without poses,
+  // is an error.
   std::vector<NamedPose> QueryPoses(int slice) const;
 
  private:

@@ -3,6 +3,8 @@
 #include <array>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 namespace proca {
 namespace {
@@ -54,7 +56,45 @@ std::optional<ImageSize> JpegSize(std::ifstream& in) {
   return std::nullopt;
 }
 
+// Position just after the first start-of-scan marker segment's header,
+// walking the segments before it; 0 when there is none.
+std::size_t FirstScan(const std::string& bytes) {
+  std::size_t i = 2;
+  while (i + 4 <= bytes.size()) {
+    if (static_cast<unsigned char>(bytes[i]) != 0xFF) return 0;
+    const unsigned char marker = static_cast<unsigned char>(bytes[i + 1]);
+    if (marker == 0xFF) {
+      ++i;
+      continue;
+    }
+    if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) || marker == 0x01) {
+      i += 2;
+      continue;
+    }
+    const std::size_t length = BigEndian(reinterpret_cast<const unsigned char*>(bytes.data()) + i + 2, 2);
+    if (length < 2) return 0;
+    if (marker == 0xDA) return i + 2 + length;
+    i += 2 + length;
+  }
+  return 0;
+}
+
 }  // namespace
+
+bool ImageFileIsComplete(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < 8) return false;
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]); };
+  if (byte(0) == 0xFF && byte(1) == 0xD8) {
+    const std::size_t scan = FirstScan(bytes);
+    return scan > 0 && scan < bytes.size() && bytes.find("\xFF\xD9", scan) != std::string::npos;
+  }
+  if (byte(0) == 0x89 && byte(1) == 'P') {
+    return bytes.size() >= 12 && bytes.compare(bytes.size() - 8, 4, "IEND") == 0;
+  }
+  return false;
+}
 
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -16,4 +16,10 @@ struct ImageSize {
 // truncated or corrupt.
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path);
 
+// False for a JPEG without its end-of-image marker after the first scan, or
+// a PNG without its IEND chunk: a file cut short, which decoders fill with
+// grey and warn about instead of failing. (Entropy-coded JPEG data cannot
+// hold the end marker, so trailers after it are allowed.)
+bool ImageFileIsComplete(const std::filesystem::path& path);
+
 }  // namespace proca

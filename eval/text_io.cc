@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <cmath>
@@ -45,6 +46,8 @@ bool TextRecordReader::Next() {
 
 bool TextRecordReader::NextLine() {
   if (std::getline(in_, line_)) {
+    // A UTF-8 byte order mark (editors on Windows write one) is not part of the first field.
+    if (line_number_ == 0 && line_.rfind("\xEF\xBB\xBF", 0) == 0) line_.erase(0, 3);
     ++line_number_;
     SplitFields(line_, &fields_);
     return true;
@@ -136,6 +139,34 @@ void AtomicFileWriter::Commit() {
     std::filesystem::remove(temp_path_, ec);
     throw InputError::InFile(path_.string(), "cannot replace: " + reason);
   }
+}
+
+std::uint64_t FileFingerprint(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::uint64_t h = kFnv1aOffset;
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h = Fnv1a64(buf.data(), static_cast<std::size_t>(in.gcount()), h);
+  }
+  return h;
+}
+
+std::uint64_t FolderFingerprint(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.is_regular_file()) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::uint64_t h = kFnv1aOffset;
+  for (const std::filesystem::path& f : files) {
+    const std::string name = f.filename().string();
+    h = Fnv1a64(name.data(), name.size() + 1, h);  // with the NUL: "ab"+"c" differs from "a"+"bc"
+    const std::uint64_t content = FileFingerprint(f);
+    h = Fnv1a64(&content, sizeof content, h);
+  }
+  return h;
 }
 
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {

@@ -83,6 +83,13 @@ inline std::uint64_t Fnv1a64(const void* data, std::size_t n, std::uint64_t hash
   return hash;
 }
 
+// Fnv1a64 of a file's bytes (0-length or unreadable: the offset basis), and
+// of a folder's regular files (names and bytes, in name order, not
+// recursive): what was read to produce a result, so that a run resumed on
+// other inputs is caught.
+std::uint64_t FileFingerprint(const std::filesystem::path& file);
+std::uint64_t FolderFingerprint(const std::filesystem::path& dir);
+
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
 
 }  // namespace proca

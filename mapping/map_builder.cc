@@ -89,6 +89,7 @@ void CheckImages(const MapInput& input) {
     if (cam == input.cameras.end()) throw InputError("image " + im.name + " has no camera '" + im.camera + "'");
     const std::optional<ImageSize> size = ReadImageSize(p);
     if (!size) throw InputError::InFile(p.string(), "not a readable JPEG or PNG image");
+    if (!ImageFileIsComplete(p)) throw InputError::InFile(p.string(), "image file is cut short (truncated)");
     if (size->width != cam->second.width() || size->height != cam->second.height()) {
       throw InputError::InFile(p.string(), "image is " + std::to_string(size->width) + "x" +
                                                std::to_string(size->height) + " but its camera '" + im.camera +

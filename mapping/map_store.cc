@@ -155,6 +155,10 @@ void SaveReferenceMap(const std::filesystem::path& path, const ReferenceMap& map
 
 ReferenceMap LoadReferenceMap(const std::filesystem::path& path) {
   const std::string p = path.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError::InFile(p, "is a folder, not a map store file (give the map folder or its map.proca file)");
+  }
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError::InFile(p, "cannot open map store");
   // One read into one buffer: the store is tens of MB for a slice.
@@ -175,7 +179,11 @@ ReferenceMap LoadReferenceMap(const std::filesystem::path& path) {
     throw InputError::InFile(p, "map store version " + std::to_string(version) + " (this proca reads " +
                                     std::to_string(kVersion) + ")");
   }
-  if (bytes.size() - kHeader != size) throw InputError::InFile(p, "map store is truncated");
+  if (bytes.size() - kHeader < size) throw InputError::InFile(p, "map store is truncated");
+  if (bytes.size() - kHeader > size) {
+    throw InputError::InFile(p, "map store has " + std::to_string(bytes.size() - kHeader - size) +
+                                    " bytes after its end (appended to?)");
+  }
   if (Checksum(bytes.data() + kHeader, size) != sum) throw InputError::InFile(p, "map store checksum mismatch");
   Reader r(bytes.data() + kHeader, size, p);
   ReferenceMap map;

@@ -14,6 +14,7 @@ add_library(proca_pipeline
   localize_command.cc
   localize_log.cc
   map_command.cc
+  option_checks.cc
   progress_bar.cc
   recall_command.cc
   query_set.cc

@@ -9,6 +9,7 @@
 #include "geometry/input_error.h"
 #include "mapping/colmap_registration.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/query_set.h"
 #include "pipeline/query_subset.h"
 
@@ -84,14 +85,14 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--limit", o->limit, "Only the first N queries");
   cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
   cmd->add_option("--vocabulary-images", o->colmap.vocabulary_images,
                   "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")
       ->capture_default_str();
   cmd->add_option("--retrieved-images", o->colmap.retrieved_images, "Reference images matched per query")
       ->capture_default_str();
-  cmd->add_option("--threads", o->colmap.threads, "COLMAP threads")->capture_default_str();
+  cmd->add_option("--threads", o->colmap.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }
 

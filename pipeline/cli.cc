@@ -1,6 +1,7 @@
 #include "pipeline/cli.h"
 
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -75,6 +76,12 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
     return kExitOk;
   } catch (const InputError& e) {
     err << "proca: error: " << e.what() << '\n';
+    return kExitError;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // An unwritable or vanished path is the user's to fix, not a bug: name it.
+    err << "proca: error: " << e.path1().string() << ": " << e.code().message();
+    if (!e.path2().empty()) err << " (with " << e.path2().string() << ")";
+    err << '\n';
     return kExitError;
   } catch (const std::exception& e) {
     err << "proca: internal error: " << e.what() << '\n';

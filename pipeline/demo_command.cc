@@ -28,6 +28,7 @@
 #include "mapping/map_store.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
 #include "pipeline/localize_log.h"
@@ -417,17 +418,17 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--seed", o->seed, "Seed of the world and the training")->capture_default_str();
   cmd->add_option("--iters", o->iters, "Training iterations of PROCA and PROCA-all")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--ablation-iters", o->ablation_iters, "Training iterations of PROCA-A and PROCA-O")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--lr", o->lr, "Training learning rate")->capture_default_str()->check(CLI::PositiveNumber);
+      ->check(Above(0));
+  cmd->add_option("--lr", o->lr, "Training learning rate")->capture_default_str()->check(Above(0));
   cmd->add_option("--place-lr", o->place_lr, "Training learning rate of D_p")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--query-stride", o->query_stride, "Localize and score every Nth query of each slice")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--colmap-slice", o->colmap_slice, "Slice for the COLMAP peer: first, a number, or none")
       ->capture_default_str();
   cmd->add_option("--colmap-retrieved", o->colmap_retrieved, "COLMAP peer: reference images matched per query")
@@ -438,7 +439,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str();
   cmd->add_option("--sequential-overlap", o->sequential_overlap, "Maps: COLMAP sequential matching overlap")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads of every stage")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads of every stage")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Demo(*o, io).Run(); }; });
 }
 

@@ -14,6 +14,7 @@
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
 #include "pipeline/query_subset.h"
@@ -182,7 +183,7 @@ void AddEvalCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--query-stride", o->query_stride,
                   "Score only every Nth query name (sorted) of each slice, as localize --query-stride did")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--out", o->out, "Write OUT.md, OUT.csv and OUT.json");
   cmd->add_option("--html", o->html, "Also write an HTML page of the tables (needs --out)");
   cmd->add_option("--figures", o->figures, "With --html: a proca figures folder to show on the page");

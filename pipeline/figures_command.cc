@@ -19,6 +19,7 @@
 #include "geometry/input_error.h"
 #include "geometry/pose_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/localize_log.h"
 #include "retrieval/proca/place_encoder.h"
@@ -259,9 +260,9 @@ void AddFiguresCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::IsMember({"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"}));
   cmd->add_option("--camera", o->camera, "Camera of the sequence")->capture_default_str();
-  cmd->add_option("--places", o->places, "Places in the sequence")->capture_default_str()->check(CLI::Range(2, 200));
+  cmd->add_option("--places", o->places, "Places in the sequence")->capture_default_str()->check(Within(2, 200));
   cmd->add_option("--log", o->log, "A proca localize JSONL log: one query / top-1 pair per condition");
-  cmd->add_option("--threads", o->threads, "Encoding threads")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Encoding threads")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--training", o->training,
                   "The run's training data, for translation-check.png (default: DATASET/training if present)");
   cmd->add_option("--out", o->out, "Folder for the PNGs and figures.json")->required();

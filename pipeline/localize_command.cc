@@ -23,6 +23,7 @@
 #include "mapping/map_builder.h"
 #include "mapping/map_candidates.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
 #include "pipeline/query_subset.h"
@@ -57,6 +58,7 @@ double Seconds(std::chrono::steady_clock::time_point t) {
 Camera CameraForImage(const QueryItem& q) {
   const std::optional<ImageSize> size = ReadImageSize(q.image);
   if (!size) throw InputError::InFile(q.image.string(), "cannot read the query image");
+  if (!ImageFileIsComplete(q.image)) throw InputError::InFile(q.image.string(), "query image is cut short (truncated)");
   if (size->width == q.camera.width() && size->height == q.camera.height()) return q.camera;
   const double ax = static_cast<double>(size->width) / q.camera.width();
   const double ay = static_cast<double>(size->height) / q.camera.height();
@@ -80,6 +82,76 @@ std::optional<Pose> PoseFromJson(const json& j) {
   const Eigen::Quaterniond q(p["q"][0].get<double>(), p["q"][1].get<double>(), p["q"][2].get<double>(),
                              p["q"][3].get<double>());
   return Pose(q, Eigen::Vector3d(p["t"][0].get<double>(), p["t"][1].get<double>(), p["t"][2].get<double>()));
+}
+
+// Everything a query's result depends on besides the query: the map, where
+// the candidates come from, and every feature, matching and pose option
+// (threads excepted: results do not depend on them). A resumed run must
+// agree on all of it, or one submission would mix two runs.
+json ResultSettings(const LocalizeOptions& o, const ReferenceMap& map) {
+  json s = {{"map", MapFingerprint(map)}, {"retrieval", o.retrieval},     {"mode", o.mode},
+            {"top_k", o.top_k},           {"same_camera", o.same_camera}};
+  if (o.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(o.index));
+  if (o.retrieval == "oracle") s["oracle_max_angle_deg"] = o.oracle_max_angle_deg;
+  if (o.mode == "refine") {
+    const AbsolutePoseOptions& p = o.localizer.pose;
+    s["sift"] = {{"max_features", o.sift.max_features},
+                 {"contrast_threshold", o.sift.contrast_threshold},
+                 {"edge_threshold", o.sift.edge_threshold}};
+    s["matching"] = {{"ratio", o.localizer.matching.ratio},
+                     {"mutual", o.localizer.matching.mutual},
+                     {"max_distance", o.localizer.matching.max_distance}};
+    s["pose"] = {{"max_error_px", p.max_error_px},
+                 {"max_iterations", p.max_iterations},
+                 {"confidence", p.confidence},
+                 {"min_inliers", p.min_inliers},
+                 {"seed", p.seed},
+                 {"refine", p.refine},
+                 {"loss", p.refinement.loss == RobustLoss::kCauchy ? "cauchy" : "huber"},
+                 {"loss_scale_px", p.refinement.loss_scale_px},
+                 {"refine_iterations", p.refinement.max_iterations}};
+  }
+  return s;
+}
+
+// "key before (now after)" for every leaf that differs, dotted paths.
+void Differences(const json& before, const json& now, const std::string& prefix, std::vector<std::string>* out) {
+  std::set<std::string> keys;
+  for (const auto& [k, v] : before.items()) keys.insert(k);
+  for (const auto& [k, v] : now.items()) keys.insert(k);
+  for (const std::string& k : keys) {
+    const json a = before.contains(k) ? before.at(k) : json("none");
+    const json b = now.contains(k) ? now.at(k) : json("none");
+    if (a.is_object() && b.is_object()) {
+      Differences(a, b, prefix + k + ".", out);
+    } else if (a != b) {
+      out->push_back(prefix + k + " " + a.dump() + " (now " + b.dump() + ")");
+    }
+  }
+}
+
+// Refuses to resume `log` under other settings than those it was written
+// with (recorded beside it), then records the current ones.
+void CheckResumeSettings(const fs::path& log, bool resuming, const json& settings) {
+  const fs::path record = log.string() + ".settings.json";
+  if (resuming) {
+    std::ifstream in(record);
+    const json before = in ? json::parse(in, nullptr, false) : json();
+    if (!before.is_object()) {
+      throw InputError::InFile(log.string(), "has no readable settings record (" + record.filename().string() +
+                                                 "), so resuming it could mix two runs; give another --log (or "
+                                                 "delete it)");
+    }
+    std::vector<std::string> diffs;
+    Differences(before, settings, "", &diffs);
+    if (!diffs.empty()) {
+      std::string text;
+      for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+      throw InputError::InFile(log.string(), "was written by a run with other settings: " + text +
+                                                 "; give another --log (or delete it)");
+    }
+  }
+  WriteFileAtomically(record, settings.dump(1) + "\n");
 }
 
 // Valid lines of an earlier run's log, by query name. A line cut by an
@@ -147,23 +219,12 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
   const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
   std::map<std::string, json> done = ResumeLog(log_path);
   std::size_t resumed = 0;
-  for (const QueryItem& q : queries) {
-    const auto it = done.find(q.name);
-    if (it == done.end()) continue;
-    // Resuming with other settings would mix two runs in one submission.
-    const json& j = it->second;
-    if (j.value("retrieval", "") != o.retrieval || j.value("mode", "") != o.mode || j.value("top_k", -1) != o.top_k) {
-      throw InputError::InFile(log_path.string(), "was written by a run with --retrieval " + j.value("retrieval", "?") +
-                                                      " --mode " + j.value("mode", "?") + " --top-k " +
-                                                      std::to_string(j.value("top_k", -1)) +
-                                                      "; give another --log (or delete it)");
-    }
-    ++resumed;
-  }
-  if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
+  for (const QueryItem& q : queries) resumed += done.count(q.name);
   for (const fs::path& f : {log_path, o.out}) {
     if (f.has_parent_path()) fs::create_directories(f.parent_path());
   }
+  CheckResumeSettings(log_path, !done.empty(), ResultSettings(o, map));
+  if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
@@ -335,27 +396,35 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::IsMember({"index", "oracle", "exhaustive"}));
   cmd->add_option("--index", o->index, "Retrieval index (from proca index) for --retrieval index");
-  cmd->add_option("--top-k", o->top_k, "Candidates per query")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--top-k", o->top_k, "Candidates per query")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--mode", o->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
   cmd->add_flag("--same-camera", o->same_camera, "Index and oracle: only reference images of the query's camera");
   cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Within(0, 180));
   cmd->add_option("--out", o->out, "Submission file: name qw qx qy qz tx ty tz")->required();
   cmd->add_option("--log", o->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
   cmd->add_option("--report", o->report, "JSON report: status counts, median stage times, accuracy");
   cmd->add_option("--limit", o->limit, "Only the first N queries");
   cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")->capture_default_str();
+      ->check(Above(0));
+  cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   cmd->add_option("--ransac-px", o->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(Above(0));
   cmd->add_option("--min-inliers", o->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")
-      ->capture_default_str();
-  cmd->add_option("--ratio", o->localizer.matching.ratio, "Matching ratio test")->capture_default_str();
-  cmd->add_option("--threads", o->localizer.threads, "Matching threads")->capture_default_str();
+      ->capture_default_str()
+      ->check(AtLeast(3));  // a pose needs three points
+  cmd->add_option("--ratio", o->localizer.matching.ratio, "Matching ratio test (1: off)")
+      ->capture_default_str()
+      ->check(Above(0))
+      ->check(Within(0, 1));
+  cmd->add_option("--threads", o->localizer.threads, "Matching threads")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--seed", o->localizer.pose.seed, "RANSAC seed")->capture_default_str();
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }

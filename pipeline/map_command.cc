@@ -16,6 +16,7 @@
 #include "mapping/point_cloud.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 
 namespace proca {
 namespace {
@@ -172,12 +173,12 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--gps-sigma", o->build.gps_sigma_m,
                   "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--path-sigma", o->build.path_sigma_m,
                   "GPS-only mode: smooth-path prior of the adjustment, sigma (m) of a camera's second differences "
                   "of consecutive centres (0: off)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_flag("--rig", o->build.rig,
                 "GPS-only mode: tie the cameras of one CMU-Seasons frame (img_<index>_c<k>_<ts>us) into a rigid "
                 "rig in the adjustment");
@@ -197,10 +198,12 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
                   "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against");
   cmd->add_option("--mesh", o->mesh, "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
   cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(AtLeast(1));
   cmd->add_option("--spatial-neighbors", o->build.spatial_neighbors, "Spatial matching neighbours")
-      ->capture_default_str();
-  cmd->add_option("--threads", o->build.threads, "COLMAP threads")->capture_default_str();
+      ->capture_default_str()
+      ->check(AtLeast(1));
+  cmd->add_option("--threads", o->build.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }
 

@@ -6,6 +6,7 @@
 #include "eval/synth/synth.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 
 namespace proca {
@@ -30,7 +31,7 @@ void AddSynthCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--occluded-share", options->occluded_share,
                   "An image is occluded when dynamic objects cover more than this share")
       ->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Rendering threads")->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Rendering threads")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, options] {
     *run = [options](const CommandIo& io) {
       spdlog::info("synth: preset {}, seed {}, into {}", options->preset, options->seed, options->out.string());

@@ -8,6 +8,7 @@
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "retrieval/proca/proca_training.h"
@@ -147,27 +148,28 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str();
   cmd->add_option("--batch-pairs", t.batch_pairs, "Unpaired pairs per iteration (0: the profile's, 1)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_option("--iters", t.iterations, "Total iterations (a resumed run continues up to this)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(AtLeast(1));
   cmd->add_flag("--resume", t.resume, "Continue the run in --out from its newest checkpoint");
-  cmd->add_option("--checkpoint-every", t.checkpoint_every, "Iterations between checkpoints")->capture_default_str();
-  cmd->add_option("--keep-checkpoints", t.keep_checkpoints, "Checkpoints kept")->capture_default_str();
-  cmd->add_option("--grid-every", t.grid_every, "Iterations between PNG grids (0: none)")->capture_default_str();
+  cmd->add_option("--checkpoint-every", t.checkpoint_every, "Iterations between checkpoints")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--keep-checkpoints", t.keep_checkpoints, "Checkpoints kept")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--grid-every", t.grid_every, "Iterations between PNG grids (0: none)")->capture_default_str()->check(AtLeast(0));
   cmd->add_option("--device", t.device, "cpu or cuda")->capture_default_str();
-  cmd->add_option("--threads", t.threads, "CPU threads (at::set_num_threads)")->capture_default_str();
+  cmd->add_option("--threads", t.threads, "CPU threads (at::set_num_threads)")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
   cmd->add_option("--frames", o->frames,
                   "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");
   cmd->add_option("--lr", t.optimiser.lr, "Adam learning rate of the encoders, generator and image discriminators")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--place-lr", t.optimiser.place_discriminator_lr, "Adam learning rate of D_p")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--weight-decay", t.optimiser.weight_decay, "Adam's (L2) weight decay of every network")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
   cmd->add_option("--place-poses", t.labels.poses,
                   "Pose list (CMU ground-truth format, bare names) of the training images for the contrastive "
@@ -175,40 +177,40 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--aligned-frames", t.labels.aligned_frames,
                   "Domain folders whose k-th images show one place (Nordland): label by frame, same place "
                   "within +-N frames")
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_flag("--paper-losses", o->paper_losses,
                 "The paper's losses only: no place labels, no contrastive place term");
   cmd->add_option("--place-distance", t.place_rule.max_distance_m, "Same place: centres within this many metres")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--place-angle", t.place_rule.max_angle_deg, "Same place: viewing directions within this angle (deg)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--place-batch", t.place.places, "Places per contrastive batch (two images each)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--place-temperature", t.place.temperature, "Temperature of the contrastive place term")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--place-head", t.place.head_channels,
                   "Channels of the learned place head (1x1 convolution) whose output is the compact descriptor "
                   "(0: none; the term then acts on the place code)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_option("--place-input", t.place.input_size,
                   "Side of the square images of the contrastive term and of the place code as a descriptor "
                   "(0: the profile's crop size; the translation losses keep the crop size)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   cmd->add_option("--hard-negatives", t.place_mining.share,
                   "Share of the contrastive batch's anchors drawn as hard negatives of another anchor: a place "
                   "just beyond the negative distance, viewing the same way (0: uniform anchors)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(Within(0.0, 1.0));
   cmd->add_option("--hard-negative-scale", t.place_mining.scale,
                   "Hard negatives lie within this many times --place-distance (or the aligned frames)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(Above(0));
   cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }

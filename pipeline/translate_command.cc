@@ -7,6 +7,7 @@
 
 #include "eval/text_io.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "retrieval/proca/translation_check.h"
@@ -75,12 +76,12 @@ void AddTranslateCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--frames", o->frames, "FIRST:LAST: check on these sorted positions of each domain folder "
                                          "(the frames held out of training)");
   cmd->add_option("--pairs", c.pairs, "Pairs (x, y) of different appearance")->capture_default_str()->check(
-      CLI::PositiveNumber);
+      Above(0));
   cmd->add_option("--seed", c.seed, "Seed of the pair draw")->capture_default_str();
   cmd->add_option("--sheet", c.sheet, "PNG: rows of x | y | x in y's appearance | x reconstructed");
   cmd->add_option("--sheet-rows", c.sheet_rows, "Pairs on the sheet")->capture_default_str()->check(
-      CLI::PositiveNumber);
-  cmd->add_option("--threads", c.threads, "CPU threads")->capture_default_str();
+      Above(0));
+  cmd->add_option("--threads", c.threads, "CPU threads")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--report", o->report, "Write the scores as JSON here");
   cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
 }

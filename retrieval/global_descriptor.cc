@@ -130,7 +130,7 @@ void CheckDescriptorOptions(const DescriptorOptions& o, const std::string& origi
       if (!std::isfinite(b) || b < 1 || b > 256) fail("--bin-sizes " + std::to_string(b) + " is out of range (1 to 256 px)");
     }
   } else if (o.method == "proca") {
-    within("--proca-grid", o.proca_grid, 1, 1024);
+    within("--proca-grid", o.proca_grid, 0, 1024);
     within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
   }
   if (!std::isfinite(o.whitening_shrinkage) || o.whitening_shrinkage < 0) {

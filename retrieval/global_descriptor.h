@@ -38,7 +38,7 @@ struct DescriptorOptions {
   // proca
   std::filesystem::path model;      // run folder or checkpoint (proca train)
   std::string proca_descriptor = "compact";  // full or compact
-  int proca_grid = 16;              // compact: pooling cells per side (16 = the cpu code unpooled)
+  int proca_grid = 0;               // compact: pooling cells per side (0: the code's own, unpooled)
   // compact without a place head: "span" projects onto the references'
   // uncentred principal directions (keeps the full code's ranking when
   // pca_dimension >= references), "whiten" centres and PCA-whitens.

@@ -1,9 +1,12 @@
 // The PROCA place code as a retrieval descriptor. `full` is the paper's
 // test-time descriptor: the flattened place code (256 x 54 x 54 floats at
-// the paper profile), L2-normalised. `compact` average-pools the code on a
-// grid x grid layout, L2-normalises, PCA-whitens (learned on the
-// references) and L2-normalises again — or, for a run with a learned place
-// head, is the head's output as trained (no PCA).
+// the paper profile), L2-normalised. `compact` optionally average-pools the
+// code on a grid x grid layout (default: not), L2-normalises, projects onto
+// the references' principal directions — `span`: uncentred and unwhitened,
+// which ranks exactly as the code does in as many floats as references;
+// `whiten`: centred PCA-whitening — and L2-normalises again; for a run with
+// a learned place head it is the head's output as trained (no PCA). Images
+// are coded at the run's place input size (ProcaModelSpec::PlaceInput).
 #include <cmath>
 #include <fstream>
 
@@ -46,17 +49,6 @@ std::vector<float> GridPool(const std::vector<float>& code, int channels, int si
   return out;
 }
 
-std::uint64_t FileFingerprint(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::uint64_t h = kFnv1aOffset;
-  std::vector<char> buf(1 << 16);
-  while (in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    h = Fnv1a64(buf.data(), static_cast<std::size_t>(in.gcount()), h);
-  }
-  return h;
-}
-
 class ProcaDescriptor : public GlobalDescriptor {
  public:
   ProcaDescriptor(const DescriptorOptions& o, std::shared_ptr<PlaceEncoder> encoder)
@@ -73,6 +65,8 @@ class ProcaDescriptor : public GlobalDescriptor {
   // (no PCA learned on the references).
   bool UsesHead() const { return o_.proca_descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
   bool UsesPca() const { return o_.proca_descriptor != "full" && !UsesHead(); }
+  // Pooling cells per side; 0 asks for the code's own.
+  int Grid() const { return o_.proca_grid > 0 ? o_.proca_grid : encoder_->Size(); }
 
   // Before PCA: the head's output, the normalised full code or the
   // normalised pooled code.
@@ -80,7 +74,7 @@ class ProcaDescriptor : public GlobalDescriptor {
     if (UsesHead()) return encoder_->EncodeHead(images);
     std::vector<std::vector<float>> codes = encoder_->Encode(images);
     for (std::vector<float>& c : codes) {
-      if (o_.proca_descriptor == "compact") c = GridPool(c, encoder_->Channels(), encoder_->Size(), o_.proca_grid);
+      if (o_.proca_descriptor == "compact") c = GridPool(c, encoder_->Channels(), encoder_->Size(), Grid());
       Normalise(&c);
     }
     return codes;
@@ -132,7 +126,7 @@ void CheckProcaOptions(const DescriptorOptions& o) {
   if (o.proca_descriptor != "full" && o.proca_descriptor != "compact") {
     throw InputError("--descriptor must be full or compact, got '" + o.proca_descriptor + "'");
   }
-  if (o.proca_grid < 1) throw InputError("--proca-grid must be at least 1");
+  if (o.proca_grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
   if (o.proca_projection != "span" && o.proca_projection != "whiten") {
     throw InputError("--proca-projection must be span or whiten, got '" + o.proca_projection + "'");
   }
@@ -194,7 +188,7 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   if (d->UsesPca()) {
     d->pca_.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
     d->pca_.projection = ReadFloatMatrix(dir / "pca-projection.f32");
-    const std::size_t pooled = static_cast<std::size_t>(d->encoder_->Channels()) * o.proca_grid * o.proca_grid;
+    const std::size_t pooled = static_cast<std::size_t>(d->encoder_->Channels()) * d->Grid() * d->Grid();
     if (d->pca_.projection.cols != pooled || d->pca_.mean.size() != pooled) {
       throw InputError::InFile(dir.string(), "PCA parameters do not fit the model's pooled code");
     }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -88,6 +89,17 @@ void RetrievalIndex::Save(const fs::path& out) const {
   const fs::path partial = dir.string() + ".partial";
   std::error_code ec;
   fs::remove_all(partial, ec);
+  try {
+    SaveInto(partial);
+  } catch (...) {
+    fs::remove_all(partial, ec);  // nothing half-written stays behind
+    throw;
+  }
+  fs::remove_all(dir, ec);
+  fs::rename(partial, dir);
+}
+
+void RetrievalIndex::SaveInto(const fs::path& partial) const {
   fs::create_directories(partial);
   descriptor_->Save(partial / "descriptor");
   FloatMatrix m{descriptors_.size(), static_cast<std::size_t>(descriptor_->Dimension()), {}};
@@ -102,8 +114,6 @@ void RetrievalIndex::Save(const fs::path& out) const {
                                    {"encode_seconds", encode_seconds_}, {"search", SearchJson(index_->options())},
                                    {"index_bytes_per_image", IndexBytesPerImage()}, {"images", images}};
   WriteFileAtomically(partial / "manifest.json", manifest.dump(1) + "\n");
-  fs::remove_all(dir, ec);
-  fs::rename(partial, dir);
 }
 
 RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
@@ -111,8 +121,12 @@ RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
   std::ifstream in(file);
   if (!in) throw InputError::InFile(file.string(), "cannot open (not a proca index?)");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || j.value("format", "") != "proca-index") {
+  if (!j.is_object() || j.value("format", "") != "proca-index") {
     throw InputError::InFile(file.string(), "not a proca index manifest");
+  }
+  if (j.value("version", 0) != 1) {
+    throw InputError::InFile(file.string(), "index format version " + j.value("version", nlohmann::json()).dump() +
+                                                ", this proca reads version 1; rebuild the index");
   }
   RetrievalIndex r;
   try {
@@ -127,6 +141,15 @@ RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
     throw InputError::InFile(file.string(), std::string("bad field: ") + e.what());
   }
   r.descriptor_ = LoadGlobalDescriptor(dir / "descriptor");
+  if (r.descriptor_->Method() != r.method_) {
+    throw InputError::InFile(file.string(), "names method \"" + r.method_ + "\" but its descriptor is " +
+                                                r.descriptor_->Method());
+  }
+  if (j.value("dimension", nlohmann::json()) != r.descriptor_->Dimension()) {
+    throw InputError::InFile(file.string(), "dimension " + j.value("dimension", nlohmann::json()).dump() +
+                                                " disagrees with its descriptor's " +
+                                                std::to_string(r.descriptor_->Dimension()));
+  }
   const FloatMatrix m = ReadFloatMatrix(dir / "descriptors.f32");
   if (m.rows != r.names_.size() || m.cols != static_cast<std::size_t>(r.descriptor_->Dimension())) {
     throw InputError::InFile((dir / "descriptors.f32").string(),
@@ -158,6 +181,12 @@ void RetrievalIndex::CheckBuiltFor(const ReferenceMap& map, const std::string& w
   if (MapFingerprint(map) != map_fingerprint_) {
     throw InputError(what + " was built for another map (fingerprint " + map_fingerprint_ + ", this map " +
                      MapFingerprint(map) + "); rebuild it with proca index");
+  }
+  // The fingerprint covers the map, not an edited manifest.
+  std::set<std::string> in_map;
+  for (const MapImage& im : map.images) in_map.insert(im.name);
+  for (const std::string& name : names_) {
+    if (!in_map.count(name)) throw InputError(what + " lists the image " + name + ", which is not in the map");
   }
 }
 

@@ -55,6 +55,7 @@ class RetrievalIndex {
 
  private:
   void BuildSearch(const PlaceIndexOptions& options);
+  void SaveInto(const std::filesystem::path& partial) const;
 
   std::string method_, map_fingerprint_;
   std::unique_ptr<GlobalDescriptor> descriptor_;

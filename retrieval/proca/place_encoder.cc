@@ -35,6 +35,7 @@ std::unique_ptr<PlaceEncoder> PlaceEncoder::Load(const fs::path& run, int thread
       archive.read("net/" + name, sub);
       m->load(sub);
       m->eval();
+      CheckFiniteWeights(*m, impl->checkpoint.string() + ": net/" + name);
     }
   } catch (const c10::Error& e) {
     const std::string what = e.what_without_backtrace();

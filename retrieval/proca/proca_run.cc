@@ -75,9 +75,13 @@ void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& tra
   const fs::path path = dir / (CheckpointName(iteration) + ".pt");
   const fs::path tmp = dir / (CheckpointName(iteration) + ".pt.partial");
   archive.save_to(tmp.string());
+  WriteFileAtomically(ChecksumFile(path), std::to_string(FileFingerprint(tmp)) + "\n");
   fs::rename(tmp, path);
   std::vector<fs::path> all = Checkpoints(run);
-  for (std::size_t i = 0; i + keep < all.size(); ++i) fs::remove(all[i]);
+  for (std::size_t i = 0; i + keep < all.size(); ++i) {
+    fs::remove(all[i]);
+    fs::remove(ChecksumFile(all[i]));
+  }
 }
 
 // One tile per tensor (3 x S x S in [-1, 1]); undefined tensors are grey.
@@ -202,6 +206,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   const ProcaModelSpec spec = SpecFor(o, set);
 
   const fs::path latest = LatestCheckpoint(o.out);
+  // A mistyped --out with --resume would otherwise start a new run silently.
+  if (latest.empty() && o.resume) {
+    throw InputError(o.out.string() + ": --resume, but there is no training run here (no checkpoints/iter-*.pt)");
+  }
   if (!latest.empty() && !o.resume) {
     throw InputError(o.out.string() + ": already holds a training run (" + latest.filename().string() +
                      "); pass --resume to continue it or choose another --out");
@@ -239,6 +247,8 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     } catch (const c10::Error& e) {
       const std::string what = e.what_without_backtrace();
       throw InputError(latest.string() + ": checkpoint cannot be loaded (" + what.substr(0, what.find('\n')) + ")");
+    } catch (const InputError& e) {
+      throw InputError(latest.string() + ": " + e.what());
     }
     start = h.iteration;
     if (start >= o.iterations) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "retrieval/proca/checkpoint_archive.h"
+
 namespace proca {
 
 namespace F = torch::nn::functional;
@@ -359,6 +361,7 @@ void ProcaTrainer::Load(torch::serialize::InputArchive& archive) {
     torch::serialize::InputArchive sub;
     archive.read("net/" + name, sub);
     m->load(sub);
+    CheckFiniteWeights(*m, "net/" + name);
     m->to(device_);
   }
   const auto load_opt = [&](const char* name, const std::unique_ptr<torch::optim::Adam>& opt) {

@@ -116,6 +116,26 @@ TEST(CmuDatasetTest, QueryPoseInTwoFilesIsAnError) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("c.txt: image")));
 }
 
+TEST(CmuDatasetTest, AnEmptyQueryPoseFileIsAnError) {
+  testing::TempDir dir;
+  MakeDataset(dir);
+  dir.Write("slice2/camera-poses/query-20110421.txt", "# no poses\n");
+  const CmuDataset ds = CmuDataset::Open(dir.path());
+  EXPECT_THAT([&] { ds.QueryPoses(2); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("query-20110421.txt: holds no poses")));
+}
+
+// Editors on Windows start text files with a byte order mark; it is not part
+// of the first name (nor does it turn a comment into a record).
+TEST(CmuDatasetTest, AByteOrderMarkIsIgnored) {
+  testing::TempDir dir;
+  MakeDataset(dir);
+  dir.Write("intrinsics.txt", std::string("\xEF\xBB\xBF") + kIntrinsics);
+  dir.Write("slice2/camera-poses/a.txt", "\xEF\xBB\xBFimg_00100_c0_1283347879534213us.jpg 1 0 0 0 4 5 7\n");
+  const CmuDataset ds = CmuDataset::Open(dir.path());
+  EXPECT_EQ(ds.QueryPoses(2).front().name, "img_00100_c0_1283347879534213us.jpg");
+}
+
 TEST(CmuDatasetTest, DuplicateTestImageIsAnError) {
   testing::TempDir dir;
   MakeDataset(dir);

@@ -40,5 +40,29 @@ TEST(ImageHeaderTest, RefusesMissingTruncatedAndForeignFiles) {
   EXPECT_FALSE(ReadImageSize(dir.Write("cut.png", "\x89PNG\r\n\x1a\n")));
 }
 
+// Half a JPEG still has a readable header (and decoders fill the rest with
+// grey): only the missing end marker tells.
+TEST(ImageHeaderTest, FilesCutShortAreIncomplete) {
+  testing::TempDir dir;
+  std::vector<std::uint8_t> rgb(64 * 48 * 3);
+  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>((i * 7919) % 251);
+  for (const char* name : {"a.jpg", "a.png"}) {
+    SCOPED_TRACE(name);
+    synth::WriteRgbImage(dir / name, 64, 48, rgb);
+    EXPECT_TRUE(ImageFileIsComplete(dir / name));
+    std::ifstream in(dir / name, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const fs::path half = dir.Write(std::string("half-") + name, bytes.substr(0, bytes.size() / 2));
+    EXPECT_TRUE(ReadImageSize(half));
+    EXPECT_FALSE(ImageFileIsComplete(half));
+    // Bytes after the end (camera trailers) are allowed for JPEG.
+    if (std::string(name) == "a.jpg") {
+      EXPECT_TRUE(ImageFileIsComplete(dir.Write("trailer.jpg", bytes + "TRAILER")));
+    }
+  }
+  EXPECT_FALSE(ImageFileIsComplete(dir / "missing.jpg"));
+  EXPECT_FALSE(ImageFileIsComplete(dir.Write("text.jpg", "not an image at all")));
+}
+
 }  // namespace
 }  // namespace proca

@@ -87,8 +87,12 @@ TEST(MapStoreTest, TruncatedCorruptedOrForeignFilesAreRefused) {
   newer[8] = 9;
   expect_error(newer, "map store version 9");
   expect_error("hello", "not a proca map store");
+  expect_error(good + "garbage", "has 7 bytes after its end");
   EXPECT_THAT([&] { LoadReferenceMap(dir / "missing.proca"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("cannot open map store")));
+  fs::create_directories(dir / "folder.proca");
+  EXPECT_THAT([&] { LoadReferenceMap(dir / "folder.proca"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("folder.proca: is a folder, not a map store file")));
 }
 
 TEST(MapStoreTest, InconsistentMapsAreNotWritten) {

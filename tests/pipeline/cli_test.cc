@@ -59,6 +59,36 @@ TEST(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_THAT(r.err, HasSubstr("--log-level"));
 }
 
+// Numbers that mean nothing are refused when the line is parsed, in words.
+TEST(CliTest, MeaninglessNumbersAreRefusedAtParseTime) {
+  const std::vector<std::string> localize = {"localize", "--map", "m", "--dataset", "d", "--slice", "1", "--out", "o"};
+  const auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = localize;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Proca(args);
+  };
+  CliRun r = with({"--top-k", "0"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_THAT(r.err, HasSubstr("--top-k: must be at least 1, got 0"));
+  r = with({"--ransac-px", "nan"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_THAT(r.err, HasSubstr("must be a number, got 'nan'"));
+  for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+           {"--ransac-px", "-1"}, {"--ransac-px", "0"}, {"--ratio", "0"}, {"--ratio", "1.5"},
+           {"--max-features", "0"}, {"--threads", "0"}, {"--threads", "-2"}, {"--oracle-max-angle", "-1"},
+           {"--min-inliers", "0"}}) {
+    r = with(bad);
+    EXPECT_EQ(r.code, kExitUsage) << bad[0] << " " << bad[1];
+    EXPECT_THAT(r.err, HasSubstr(bad[0] + ": must be")) << bad[0] << " " << bad[1];
+  }
+  r = Proca({"train", "--data", "d", "--out", "o", "--grid-every", "-1"});
+  EXPECT_THAT(r.err, HasSubstr("--grid-every: must be at least 0, got -1"));
+  r = Proca({"train", "--data", "d", "--out", "o", "--threads", "0"});
+  EXPECT_THAT(r.err, HasSubstr("--threads: must be at least 1, got 0"));
+  r = Proca({"map", "--dataset", "d", "--slice", "1", "--out", "o", "--sequential-overlap", "-1"});
+  EXPECT_THAT(r.err, HasSubstr("--sequential-overlap: must be at least 1, got -1"));
+}
+
 TEST(CliTest, SynthRendersTheTinyPreset) {
   testing::TempDir dir;
   const CliRun r = Proca({"synth", "--preset", "tiny", "--out", (dir / "b").string()});
@@ -117,6 +147,17 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   dir.Write("file.txt", "x");
   EXPECT_THAT(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "file.txt").string()}).err,
               HasSubstr("exists and is not a folder"));
+  // An --out that cannot be written is the user's error, named, and leaves nothing half-written.
+  const CliRun unwritable = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "file.txt/idx").string()});
+  EXPECT_EQ(unwritable.code, kExitError);
+  EXPECT_THAT(unwritable.err, HasSubstr("proca: error: " + (dir / "file.txt/idx").string()));
+  EXPECT_THAT(unwritable.err, HasSubstr("Not a directory"));
+  EXPECT_THAT(unwritable.err, ::testing::Not(HasSubstr("internal error")));
+  // And so is a map store given as a folder.
+  std::filesystem::create_directories(dir / "fake" / "map.proca");
+  EXPECT_THAT(Proca({"localize", "--map", (dir / "fake").string(), "--dataset", data, "--slice", "3", "--out",
+                     (dir / "fake.txt").string()}).err,
+              HasSubstr("is a folder, not a map store file"));
   const std::string idx = (dir / "idx").string();
   ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx}).code, kExitOk);
   const CliRun reindexed = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx + "/"});
@@ -186,7 +227,19 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   other.insert(other.end(), {"--top-k", "3"});
   const CliRun mixed = Proca(other);
   EXPECT_EQ(mixed.code, kExitError);
-  EXPECT_THAT(mixed.err, HasSubstr("was written by a run with --retrieval oracle --mode refine --top-k 10"));
+  EXPECT_THAT(mixed.err, HasSubstr("was written by a run with other settings: top_k 10 (now 3)"));
+  // So is any other setting the poses depend on, and a log without its settings record.
+  other = localize;
+  other.insert(other.end(), {"--ransac-px", "4", "--max-features", "1000"});
+  const CliRun mixed2 = Proca(other);
+  EXPECT_EQ(mixed2.code, kExitError);
+  EXPECT_THAT(mixed2.err, HasSubstr("pose.max_error_px 8.0 (now 4.0), sift.max_features 2048 (now 1000)"));
+  std::filesystem::copy_file(poses + ".jsonl", dir / "old.jsonl");
+  other = localize;
+  other.insert(other.end(), {"--log", (dir / "old.jsonl").string()});
+  const CliRun unrecorded = Proca(other);
+  EXPECT_EQ(unrecorded.code, kExitError);
+  EXPECT_THAT(unrecorded.err, HasSubstr("has no readable settings record"));
   // Copy mode: the top-1 reference pose for every query, broken ones too.
   const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
                              "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
@@ -261,6 +314,11 @@ TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
   r = Proca({"train", "--data", data, "--out", run, "--iters", "4"});
   EXPECT_EQ(r.code, kExitError);
   EXPECT_THAT(r.err, HasSubstr("pass --resume"));
+  // --resume into a mistyped folder does not start a new run.
+  r = Proca({"train", "--data", data, "--out", (dir / "rnu").string(), "--iters", "4", "--resume"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("--resume, but there is no training run here"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "rnu"));
   r = Proca({"train", "--data", (dir / "none").string(), "--out", (dir / "r2").string()});
   EXPECT_EQ(r.code, kExitError);
   EXPECT_THAT(r.err, HasSubstr("proca: error: " + (dir / "none").string() + ": training data folder not found\n"));

@@ -104,5 +104,45 @@ TEST(RetrievalIndexTest, BadInputIsRefused) {
               ::testing::ThrowsMessage<InputError>(HasSubstr(map.images[2].name + ": cannot read the image")));
 }
 
+// A hand-edited or foreign manifest is refused with its file named, never
+// an internal error.
+TEST(RetrievalIndexTest, AnEditedManifestIsRefused) {
+  testing::TempDir dir;
+  const ReferenceMap map = MakeMap(dir.path(), 4);
+  DescriptorOptions o;
+  o.method = "tiny";
+  RetrievalIndex::Build(map, dir.path(), o).Save(dir / "index");
+  std::string manifest;
+  {
+    std::ifstream in(dir / "index/manifest.json");
+    manifest.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string m = manifest;
+    const std::size_t at = m.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) m.replace(at, from.size(), to);
+    dir.Write("index/manifest.json", m);
+  };
+  const auto error = [&] {
+    try {
+      RetrievalIndex::Load(dir / "index").CheckBuiltFor(map, "index X");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  edited("\"version\": 1", "\"version\": 2");
+  EXPECT_THAT(error(), HasSubstr("manifest.json: index format version 2"));
+  edited("\"method\": \"tiny\"", "\"method\": \"sift\"");
+  EXPECT_THAT(error(), HasSubstr("names method \"sift\""));
+  edited("\"dimension\": 3072", "\"dimension\": -1");
+  EXPECT_THAT(error(), HasSubstr("dimension -1 disagrees"));
+  edited("\"name\": \"img_2.png\"", "\"name\": \"img_9.png\"");
+  EXPECT_THAT(error(), HasSubstr("index X lists the image img_9.png, which is not in the map"));
+  dir.Write("index/manifest.json", "[1, 2]");
+  EXPECT_THAT(error(), HasSubstr("manifest.json: not a proca index manifest"));
+}
+
 }  // namespace
 }  // namespace proca

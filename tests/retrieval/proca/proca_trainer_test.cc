@@ -208,6 +208,28 @@ TEST(ProcaTrainingTest, MismatchedAndBrokenCheckpointsAreRefused) {
   }
 
   const std::filesystem::path ckpt = LatestCheckpoint(dir / "run");
+  // One flipped byte in the weights (torch's reader checks no CRC): the checksum beside it catches it.
+  {
+    std::fstream f(ckpt, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(std::filesystem::file_size(ckpt) / 2));
+    const char c = static_cast<char>(f.peek());
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(ckpt) / 2));
+    f.put(static_cast<char>(c ^ 0x10));
+  }
+  try {
+    PlaceEncoder::Load(dir / "run");
+    ADD_FAILURE() << "a corrupted checkpoint was loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(ckpt.string() + ": checkpoint is corrupted"));
+  }
+  // Weights that are not finite are named.
+  torch::nn::Linear linear(2, 2);
+  torch::NoGradGuard no_grad;
+  linear->weight[0][1] = std::nan("");
+  EXPECT_THAT([&] { CheckFiniteWeights(*linear, "net/x"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("net/x holds weights that are not finite")));
+
+  std::filesystem::remove(ChecksumFile(ckpt));  // as a checkpoint from before checksums
   std::filesystem::resize_file(ckpt, std::filesystem::file_size(ckpt) / 2);
   try {
     PlaceEncoder::Load(dir / "run");

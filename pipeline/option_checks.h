@@ -1,0 +1,14 @@
+// Range checks for numeric options that say what is wrong in words
+// ("must be at least 1, got 0") and refuse NaN, which CLI11's own range
+// validators let through or report with 300-digit bounds.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace proca {
+
+CLI::Validator AtLeast(double min);             // min <= x
+CLI::Validator Above(double min);               // min < x
+CLI::Validator Within(double lo, double hi);    // lo <= x <= hi
+
+}  // namespace proca
