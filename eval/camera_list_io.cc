@@ -1,5 +1,6 @@
 #include "eval/camera_list_io.h"
 
+#include <optional>
 #include <sstream>
 #include <unordered_set>
 
@@ -34,11 +35,15 @@ Camera ParseCameraFields(const TextRecordReader& reader) {
   for (std::size_t i = 0; i < num_params; ++i) {
     params.push_back(reader.Double(4 + i, "camera parameter"));
   }
+  std::optional<Camera> camera;
   try {
-    return Camera(model, static_cast<int>(width), static_cast<int>(height), std::move(params));
+    camera.emplace(model, static_cast<int>(width), static_cast<int>(height), std::move(params));
   } catch (const InputError& e) {
     reader.Fail(e.what());
   }
+  const std::string problem = DistortionProblem(*camera);
+  if (!problem.empty()) reader.Fail(problem);
+  return *camera;
 }
 
 std::vector<NamedCamera> ReadCameraList(const std::filesystem::path& path) {

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/LU>
 
@@ -219,6 +220,40 @@ Camera Camera::Rescaled(int new_width, int new_height) const {
 bool Camera::operator==(const Camera& other) const {
   return model_ == other.model_ && width_ == other.width_ && height_ == other.height_ &&
          params_ == other.params_;
+}
+
+std::string DistortionProblem(const Camera& camera) {
+  if (!camera.HasDistortion()) return "";
+  const double cx = camera.PrincipalX(), cy = camera.PrincipalY();
+  const double w = camera.width(), h = camera.height();
+  constexpr int kSteps = 64;
+  // Rays to the corners and the middles of the sides.
+  const double ends[8][2] = {{0, 0}, {w, 0}, {0, h}, {w, h}, {w / 2, 0}, {w / 2, h}, {0, h / 2}, {w, h / 2}};
+  for (const auto& end : ends) {
+    double previous = -1;
+    for (int k = 1; k <= kSteps; ++k) {
+      const double x = cx + (end[0] - cx) * k / kSteps, y = cy + (end[1] - cy) * k / kSteps;
+      const Eigen::Vector2d d((x - cx) / camera.FocalX(), (y - cy) / camera.FocalY());
+      const std::optional<Eigen::Vector2d> u = camera.Undistort(d);
+      char where[64];
+      std::snprintf(where, sizeof where, "pixel (%.0f, %.0f)", x, y);
+      if (!u) return std::string("the distortion cannot be inverted at ") + where;
+      const double r = u->norm();
+      if (r <= previous) return std::string("the distortion folds back (is not monotonic) at ") + where;
+      previous = r;
+      if (k == kSteps && d.norm() > 0) {
+        const double factor = r / d.norm();
+        if (factor > 3 || factor < 1.0 / 3) {
+          char text[160];
+          std::snprintf(text, sizeof text,
+                        "the distortion scales the field of view by %.3g at %s (no lens does more than 3)", factor,
+                        where);
+          return text;
+        }
+      }
+    }
+  }
+  return "";
 }
 
 }  // namespace proca

@@ -91,4 +91,13 @@ class Camera {
   std::vector<double> params_;
 };
 
+// Empty when the camera's distortion is a plausible lens over its whole
+// image: every pixel undistorts, the undistorted radius grows along every
+// ray from the principal point to the border (the model is monotonic, so
+// one pixel is one direction), and at the border it is within a factor of 3
+// of the distorted radius. Else what is wrong, for an error message.
+// Cameras read from user files are checked with it (a k1 of 1e6 otherwise
+// "localizes" a query hundreds of metres off).
+std::string DistortionProblem(const Camera& camera);
+
 }  // namespace proca

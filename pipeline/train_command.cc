@@ -199,7 +199,8 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->check(AtLeast(0));
   cmd->add_option("--place-input", t.place.input_size,
                   "Side of the square images of the contrastive term and of the place code as a descriptor "
-                  "(0: the profile's crop size; the translation losses keep the crop size)")
+                  "(0: the profile's, 128 for cpu and the crop size for paper; the translation losses keep "
+                  "the crop size)")
       ->capture_default_str()
       ->check(AtLeast(0));
   cmd->add_option("--hard-negatives", t.place_mining.share,

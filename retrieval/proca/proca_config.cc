@@ -26,6 +26,8 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
   return p;
 }
 
+int DefaultPlaceInput(const ProcaProfile& profile) { return profile.name == "cpu" ? 128 : profile.crop_size; }
+
 std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {
   return {{"self_reconstruction", &self_reconstruction},
           {"cross_cycle", &cross_cycle},

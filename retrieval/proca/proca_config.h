@@ -31,6 +31,12 @@ struct ProcaProfile {
 // "paper" or "cpu"; throws InputError for anything else.
 ProcaProfile ProcaProfileByName(const std::string& name);
 
+// The place input a profile trains the contrastive term at unless told
+// (ProcaModelSpec::place_input_size): 128 for `cpu`, whose 64 px crops lose
+// the detail that tells places apart (measured in the README); the crop
+// size otherwise.
+int DefaultPlaceInput(const ProcaProfile& profile);
+
 // Which parts of PROCA take part. The four variants of the paper's
 // evaluation are four settings of these flags on one code path.
 struct ProcaParts {
@@ -77,7 +83,7 @@ struct ProcaPlaceSupervision {
   int places = 8;
   double temperature = 0.1;
   int head_channels = 0;  // the place head (ProcaModelSpec); 0: the term acts on the code itself
-  // Side of the square images the term encodes (ProcaModelSpec::place_input_size); 0: the crop size.
+  // Side of the square images the term encodes (ProcaModelSpec::place_input_size); 0: DefaultPlaceInput.
   int input_size = 0;
 };
 

@@ -34,7 +34,8 @@ ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   // The head learns from place labels only; without them there is none.
   if (!set.places.empty() && o.weights.place_contrastive > 0) {
     spec.place_head_channels = o.place.head_channels;
-    if (o.place.input_size != spec.profile.crop_size) spec.place_input_size = o.place.input_size;
+    const int input = o.place.input_size > 0 ? o.place.input_size : DefaultPlaceInput(spec.profile);
+    if (input != spec.profile.crop_size) spec.place_input_size = input;
   }
   return spec;
 }

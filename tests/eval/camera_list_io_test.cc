@@ -80,6 +80,18 @@ TEST(CameraListIoTest, BadLinesNameFileAndLine) {
               HasSubstr(":2: 'c0' listed twice"));
 }
 
+// Distortion that is no lens is refused where the camera is read, not
+// discovered as a pose hundreds of metres off.
+TEST(CameraListIoTest, ImplausibleDistortionIsRefused) {
+  EXPECT_THAT(ErrorOf("c0 OPENCV 1024 768 869 866 526 420 1e6 0 0 0\n"), HasSubstr(":1: the distortion"));
+  EXPECT_THAT(ErrorOf("c0 SIMPLE_RADIAL 1024 768 500 512 384 -1.5\n"),
+              HasSubstr(":1: the distortion"));
+  // CMU-Seasons' own cameras pass.
+  EXPECT_EQ(ErrorOf("c0 OPENCV 1024 768 868.993378 866.063001 525.942323 420.042529 -0.399431 0.188924 0.000153 "
+                    "0.000571\n"),
+            "no error");
+}
+
 TEST(CameraListIoTest, EmptyIntrinsicsAreAnError) {
   testing::TempDir dir;
   EXPECT_THROW(ReadIntrinsics(dir.Write("intrinsics.txt", "# nothing\n")), InputError);
