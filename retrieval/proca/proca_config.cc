@@ -1,5 +1,7 @@
 #include "retrieval/proca/proca_config.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "geometry/input_error.h"
@@ -26,7 +28,11 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
   return p;
 }
 
-int DefaultPlaceInput(const ProcaProfile& profile) { return profile.name == "cpu" ? 128 : profile.crop_size; }
+int DefaultPlaceInput(const ProcaProfile& profile, int image_side) {
+  if (profile.name != "cpu") return profile.crop_size;
+  const int side = image_side > 0 ? std::min(128, image_side / 4 * 4) : 128;
+  return std::max(profile.crop_size, side);
+}
 
 std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {
   return {{"self_reconstruction", &self_reconstruction},

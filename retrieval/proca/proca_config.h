@@ -33,9 +33,11 @@ ProcaProfile ProcaProfileByName(const std::string& name);
 
 // The place input a profile trains the contrastive term at unless told
 // (ProcaModelSpec::place_input_size): 128 for `cpu`, whose 64 px crops lose
-// the detail that tells places apart (measured in the README); the crop
-// size otherwise.
-int DefaultPlaceInput(const ProcaProfile& profile);
+// the detail that tells places apart (measured in the README), but never
+// more than the images' shorter side (`image_side`; 0 when unknown), nor
+// less than the crop size: upsampling adds no detail (measured on 64 x 32
+// Nordland frames: worse). The crop size for other profiles.
+int DefaultPlaceInput(const ProcaProfile& profile, int image_side);
 
 // Which parts of PROCA take part. The four variants of the paper's
 // evaluation are four settings of these flags on one code path.

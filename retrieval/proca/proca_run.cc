@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eval/image_header.h"
 #include "eval/text_io.h"
 #include "retrieval/proca/checkpoint_archive.h"
 #include "retrieval/proca/proca_trainer.h"
@@ -34,7 +35,10 @@ ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   // The head learns from place labels only; without them there is none.
   if (!set.places.empty() && o.weights.place_contrastive > 0) {
     spec.place_head_channels = o.place.head_channels;
-    const int input = o.place.input_size > 0 ? o.place.input_size : DefaultPlaceInput(spec.profile);
+    // The first image stands for the set's size (CMU-Seasons and Nordland folders are uniform).
+    const std::optional<ImageSize> size = ReadImageSize(set.images.at(0).at(0));
+    const int side = size ? std::min(size->width, size->height) : 0;
+    const int input = o.place.input_size > 0 ? o.place.input_size : DefaultPlaceInput(spec.profile, side);
     if (input != spec.profile.crop_size) spec.place_input_size = input;
   }
   return spec;

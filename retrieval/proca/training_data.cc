@@ -114,6 +114,24 @@ void LoadFolders(const fs::path& dir, const TrainingSetOptions& o, TrainingSet* 
   if (folders.empty()) {
     throw InputError(dir.string() + ": no label file (*.json) and no domain folders inside");
   }
+  // The folder a PROCA label file names (CMU_urban/ with trainA, trainAO,
+  // ..., masks/) read as domain folders would make every occluded folder,
+  // and the masks, an appearance of its own.
+  const bool proca_names = std::any_of(folders.begin(), folders.end(), [](const fs::path& f) {
+    const std::string n = f.filename().string();
+    return n == "masks" || (n.rfind("train", 0) == 0 && n.size() > 6 && n.back() == 'O');
+  });
+  if (proca_names) {
+    std::string label;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir.parent_path(), ec)) {
+      if (e.is_regular_file() && e.path().extension() == ".json") label = e.path().string();
+    }
+    throw InputError(dir.string() + ": this is one folder of the PROCA layout (train<X>O / masks folders); give the "
+                     "folder that holds its label file" +
+                     (label.empty() ? std::string(" (none found in ") + dir.parent_path().string() + ")"
+                                    : ": " + dir.parent_path().string() + " (" + label + ")"));
+  }
   for (const fs::path& f : folders) {
     std::vector<fs::path> paths;
     for (const auto& e : fs::directory_iterator(f)) {

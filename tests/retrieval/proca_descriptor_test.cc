@@ -86,8 +86,8 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
 }
 
 // With place labels the run learns a place head; compact is then its
-// output as trained (4 channels x 32 x 32 at the cpu profile, whose place
-// input is 128 px), no PCA.
+// output as trained (4 channels x 16 x 16: the fixture's 64 x 48 images
+// are not upsampled past the cpu profile's crop size), no PCA.
 TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   testing::TempDir dir;
   testing::WriteDomainFolders(dir / "data", 6);
@@ -108,7 +108,7 @@ TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   o.model = dir / "run";
   std::vector<std::vector<float>> descriptors;
   const auto d = TrainGlobalDescriptor(o, refs, &descriptors);
-  EXPECT_EQ(d->Dimension(), 4 * 32 * 32);
+  EXPECT_EQ(d->Dimension(), 4 * 16 * 16);
   // The references went through the network in one batch, a query goes
   // alone: the head's GEMM rounds the last bit differently.
   const auto near = [](const std::vector<float>& a, const std::vector<float>& b) {

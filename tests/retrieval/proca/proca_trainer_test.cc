@@ -258,6 +258,15 @@ TEST(PlaceEncoderTest, EncodesDeterministicallyAtThePlaceCodeSize) {
   EXPECT_TRUE(encoder->EncodeOcclusion({img})[0].empty());  // no occlusion labels, no occlusion encoder
 }
 
+TEST(PlaceEncoderTest, TheDefaultPlaceInputNeverUpsamples) {
+  const ProcaProfile cpu = ProcaProfileByName("cpu"), paper = ProcaProfileByName("paper");
+  EXPECT_EQ(DefaultPlaceInput(cpu, 384), 128);  // CMU-Seasons-like images
+  EXPECT_EQ(DefaultPlaceInput(cpu, 0), 128);    // size unknown
+  EXPECT_EQ(DefaultPlaceInput(cpu, 102), 100);  // a multiple of 4 within the image
+  EXPECT_EQ(DefaultPlaceInput(cpu, 32), 64);    // Nordland's 64 x 32: the crop size
+  EXPECT_EQ(DefaultPlaceInput(paper, 768), 216);
+}
+
 // The contrastive term's images and the place code as a descriptor can be
 // larger than the translation crops: the spec records it, the encoder
 // prepares and codes at it, and translation keeps the crop size.

@@ -78,6 +78,13 @@ TEST(TrainingDataTest, BadDataIsNamed) {
   const TrainingSet set = LoadTrainingSet(dir / "broken");
   EXPECT_THAT(ErrorOf([&] { ReadTrainingImages(set, 32); }), HasSubstr("frame9.png: cannot read image"));
 
+  // The folder the label file names, given instead of the label file's own.
+  testing::WriteProcaLayout(dir / "layout");
+  EXPECT_THAT(ErrorOf([&] { LoadTrainingSet(dir / "layout" / "CMU_urban"); }),
+              HasSubstr("this is one folder of the PROCA layout"));
+  EXPECT_THAT(ErrorOf([&] { LoadTrainingSet(dir / "layout" / "CMU_urban"); }),
+              HasSubstr((dir / "layout" / "labels.json").string()));
+
   testing::WriteDomainFolders(dir / "one");
   std::filesystem::remove_all(dir / "one" / "winter");
   EXPECT_THAT(ErrorOf([&] { LoadTrainingSet(dir / "one"); }), HasSubstr("at least two appearance domains"));
