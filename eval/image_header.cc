@@ -1,6 +1,5 @@
 #include "eval/image_header.h"
 
-#include <array>
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -9,100 +8,86 @@
 namespace proca {
 namespace {
 
-std::uint32_t BigEndian(const unsigned char* b, int n) {
+std::uint32_t BigEndian(const std::string& b, std::size_t at, int n) {
   std::uint32_t v = 0;
-  for (int i = 0; i < n; ++i) v = (v << 8) | b[i];
+  for (int i = 0; i < n; ++i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
   return v;
 }
 
-std::optional<ImageSize> PngSize(std::ifstream& in) {
+std::optional<ImageSize> PngSize(const std::string& b) {
   // Signature (8), IHDR length (4) and type (4), then width and height.
-  std::array<unsigned char, 24> h{};
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(h.data()), h.size())) return std::nullopt;
-  if (BigEndian(h.data() + 12, 4) != 0x49484452u) return std::nullopt;  // "IHDR"
-  const std::uint32_t w = BigEndian(h.data() + 16, 4), ht = BigEndian(h.data() + 20, 4);
-  if (w == 0 || ht == 0 || w > 1u << 30 || ht > 1u << 30) return std::nullopt;
-  return ImageSize{static_cast<int>(w), static_cast<int>(ht)};
+  if (b.size() < 24 || BigEndian(b, 12, 4) != 0x49484452u) return std::nullopt;  // "IHDR"
+  const std::uint32_t w = BigEndian(b, 16, 4), h = BigEndian(b, 20, 4);
+  if (w == 0 || h == 0 || w > 1u << 30 || h > 1u << 30) return std::nullopt;
+  return ImageSize{static_cast<int>(w), static_cast<int>(h)};
 }
 
-std::optional<ImageSize> JpegSize(std::ifstream& in) {
-  in.seekg(2);
-  unsigned char m[2];
-  // Walk the marker segments up to the first start-of-frame.
-  while (in.read(reinterpret_cast<char*>(m), 2)) {
-    if (m[0] != 0xFF) return std::nullopt;
-    const unsigned char marker = m[1];
-    if (marker == 0xFF) {  // fill byte
-      in.seekg(-1, std::ios::cur);
-      continue;
-    }
-    if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) || marker == 0x01) continue;  // no length
-    if (marker == 0xD9 || marker == 0xDA) return std::nullopt;  // end or scan before any frame header
-    unsigned char len[2];
-    if (!in.read(reinterpret_cast<char*>(len), 2)) return std::nullopt;
-    const std::uint32_t length = BigEndian(len, 2);
-    if (length < 2) return std::nullopt;
-    const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-    if (frame) {
-      unsigned char f[5];  // precision, height, width
-      if (length < 7 || !in.read(reinterpret_cast<char*>(f), 5)) return std::nullopt;
-      const std::uint32_t h = BigEndian(f + 1, 2), w = BigEndian(f + 3, 2);
-      if (w == 0 || h == 0) return std::nullopt;
-      return ImageSize{static_cast<int>(w), static_cast<int>(h)};
-    }
-    in.seekg(length - 2, std::ios::cur);
-  }
-  return std::nullopt;
-}
+// One walk over a JPEG's marker segments up to its first start of scan: the
+// size from the first frame header before it, and where the scan's
+// entropy-coded data begins (0: no scan header).
+struct JpegHeader {
+  std::optional<ImageSize> size;
+  std::size_t scan_data = 0;
+};
 
-// Position just after the first start-of-scan marker segment's header,
-// walking the segments before it; 0 when there is none.
-std::size_t FirstScan(const std::string& bytes) {
+JpegHeader ParseJpegHeader(const std::string& b) {
+  JpegHeader h;
   std::size_t i = 2;
-  while (i + 4 <= bytes.size()) {
-    if (static_cast<unsigned char>(bytes[i]) != 0xFF) return 0;
-    const unsigned char marker = static_cast<unsigned char>(bytes[i + 1]);
-    if (marker == 0xFF) {
+  while (i + 2 <= b.size()) {
+    if (static_cast<unsigned char>(b[i]) != 0xFF) return h;
+    const unsigned char marker = static_cast<unsigned char>(b[i + 1]);
+    if (marker == 0xFF) {  // fill byte
       ++i;
       continue;
     }
-    if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) || marker == 0x01) {
+    if (marker == 0xD8 || (marker >= 0xD0 && marker <= 0xD7) || marker == 0x01) {  // no length
       i += 2;
       continue;
     }
-    const std::size_t length = BigEndian(reinterpret_cast<const unsigned char*>(bytes.data()) + i + 2, 2);
-    if (length < 2) return 0;
-    if (marker == 0xDA) return i + 2 + length;
+    if (marker == 0xD9 || i + 4 > b.size()) return h;  // end of image, or cut inside the headers
+    const std::uint32_t length = BigEndian(b, i + 2, 2);
+    if (length < 2) return h;
+    if (marker == 0xDA) {
+      h.scan_data = i + 2 + length;
+      return h;
+    }
+    const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (frame && !h.size) {
+      // Precision, height, width.
+      if (length < 7 || i + 9 > b.size()) return h;
+      const std::uint32_t height = BigEndian(b, i + 5, 2), width = BigEndian(b, i + 7, 2);
+      if (width == 0 || height == 0) return h;
+      h.size = ImageSize{static_cast<int>(width), static_cast<int>(height)};
+    }
     i += 2 + length;
   }
-  return 0;
+  return h;
 }
+
+bool IsJpeg(const std::string& b) {
+  return b.size() >= 2 && static_cast<unsigned char>(b[0]) == 0xFF && static_cast<unsigned char>(b[1]) == 0xD8;
+}
+bool IsPng(const std::string& b) { return b.size() >= 2 && static_cast<unsigned char>(b[0]) == 0x89 && b[1] == 'P'; }
 
 }  // namespace
 
-bool ImageFileIsComplete(const std::filesystem::path& path) {
+ImageFileCheck CheckImageFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < 8) return false;
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(bytes[i]); };
-  if (byte(0) == 0xFF && byte(1) == 0xD8) {
-    const std::size_t scan = FirstScan(bytes);
-    return scan > 0 && scan < bytes.size() && bytes.find("\xFF\xD9", scan) != std::string::npos;
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ImageFileCheck c;
+  if (IsJpeg(b)) {
+    const JpegHeader h = ParseJpegHeader(b);
+    c.size = h.size;
+    c.complete = h.scan_data > 0 && h.scan_data < b.size() && b.find("\xFF\xD9", h.scan_data) != std::string::npos;
+  } else if (IsPng(b)) {
+    c.size = PngSize(b);
+    c.complete = b.size() >= 12 && b.compare(b.size() - 8, 4, "IEND") == 0;
   }
-  if (byte(0) == 0x89 && byte(1) == 'P') {
-    return bytes.size() >= 12 && bytes.compare(bytes.size() - 8, 4, "IEND") == 0;
-  }
-  return false;
+  return c;
 }
 
-std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char magic[2];
-  if (!in || !in.read(reinterpret_cast<char*>(magic), 2)) return std::nullopt;
-  if (magic[0] == 0xFF && magic[1] == 0xD8) return JpegSize(in);
-  if (magic[0] == 0x89 && magic[1] == 'P') return PngSize(in);
-  return std::nullopt;
-}
+std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path) { return CheckImageFile(path).size; }
+
+bool ImageFileIsComplete(const std::filesystem::path& path) { return CheckImageFile(path).complete; }
 
 }  // namespace proca

@@ -1,6 +1,6 @@
-// The pixel size of a JPEG or PNG file from its header, without decoding
-// it: cheap enough to check every reference image against its camera
-// before COLMAP runs.
+// The pixel size of a JPEG or PNG file from its header, and whether the
+// file is whole, without decoding it: cheap enough to check every reference
+// image against its camera before COLMAP runs.
 #pragma once
 
 #include <filesystem>
@@ -15,6 +15,14 @@ struct ImageSize {
 // nullopt for a file that is missing, not JPEG or PNG, or whose header is
 // truncated or corrupt.
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path);
+
+// Both at once, from one read of the file (what `map` and `localize` check
+// for every image).
+struct ImageFileCheck {
+  std::optional<ImageSize> size;  // as ReadImageSize
+  bool complete = false;          // as ImageFileIsComplete
+};
+ImageFileCheck CheckImageFile(const std::filesystem::path& path);
 
 // False for a JPEG without its end-of-image marker after the first scan, or
 // a PNG without its IEND chunk: a file cut short, which decoders fill with

@@ -87,9 +87,10 @@ void CheckImages(const MapInput& input) {
     if (fs::file_size(p, ec) == 0) throw InputError::InFile(p.string(), "image file is empty");
     const auto cam = input.cameras.find(im.camera);
     if (cam == input.cameras.end()) throw InputError("image " + im.name + " has no camera '" + im.camera + "'");
-    const std::optional<ImageSize> size = ReadImageSize(p);
+    const ImageFileCheck check = CheckImageFile(p);
+    const std::optional<ImageSize>& size = check.size;
     if (!size) throw InputError::InFile(p.string(), "not a readable JPEG or PNG image");
-    if (!ImageFileIsComplete(p)) throw InputError::InFile(p.string(), "image file is cut short (truncated)");
+    if (!check.complete) throw InputError::InFile(p.string(), "image file is cut short (truncated)");
     if (size->width != cam->second.width() || size->height != cam->second.height()) {
       throw InputError::InFile(p.string(), "image is " + std::to_string(size->width) + "x" +
                                                std::to_string(size->height) + " but its camera '" + im.camera +

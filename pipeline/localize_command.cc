@@ -56,9 +56,10 @@ double Seconds(std::chrono::steady_clock::time_point t) {
 // The camera for the image as it is on disk: intrinsics given for another
 // resolution of the same aspect are rescaled.
 Camera CameraForImage(const QueryItem& q) {
-  const std::optional<ImageSize> size = ReadImageSize(q.image);
+  const ImageFileCheck check = CheckImageFile(q.image);
+  const std::optional<ImageSize>& size = check.size;
   if (!size) throw InputError::InFile(q.image.string(), "cannot read the query image");
-  if (!ImageFileIsComplete(q.image)) throw InputError::InFile(q.image.string(), "query image is cut short (truncated)");
+  if (!check.complete) throw InputError::InFile(q.image.string(), "query image is cut short (truncated)");
   if (size->width == q.camera.width() && size->height == q.camera.height()) return q.camera;
   const double ax = static_cast<double>(size->width) / q.camera.width();
   const double ay = static_cast<double>(size->height) / q.camera.height();
