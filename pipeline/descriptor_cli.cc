@@ -12,7 +12,11 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
                   "output; for runs without one, grid-pooled and PCA-whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"full", "compact"}));
-  cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side (0: none, the code's own cells)")->capture_default_str();
+  cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
+  cmd->add_option("--proca-input", o->proca_input,
+                  "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
+                  "times the run's place input, at most the images' shorter side)")
+      ->capture_default_str();
   cmd->add_option("--proca-projection", o->proca_projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")

@@ -131,6 +131,10 @@ void CheckDescriptorOptions(const DescriptorOptions& o, const std::string& origi
     }
   } else if (o.method == "proca") {
     within("--proca-grid", o.proca_grid, 0, 1024);
+    if (o.proca_input != 0) {
+      within("--proca-input", o.proca_input, 16, 4096);
+      if (o.proca_input % 4 != 0) fail("--proca-input " + std::to_string(o.proca_input) + " is not a multiple of 4");
+    }
     within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
   }
   if (!std::isfinite(o.whitening_shrinkage) || o.whitening_shrinkage < 0) {

@@ -38,7 +38,10 @@ struct DescriptorOptions {
   // proca
   std::filesystem::path model;      // run folder or checkpoint (proca train)
   std::string proca_descriptor = "compact";  // full or compact
-  int proca_grid = 0;               // compact: pooling cells per side (0: the code's own, unpooled)
+  int proca_grid = 0;               // compact: pooling cells per side (0: the trained code's, e.g. 32 for a 128 px run)
+  // Side of the square each image is resized to before its place code is
+  // computed (a multiple of 4); 0: DefaultPlaceTestInput of the run.
+  int proca_input = 0;
   // compact without a place head: "span" projects onto the references'
   // uncentred principal directions (keeps the full code's ranking when
   // pca_dimension >= references), "whiten" centres and PCA-whitens.

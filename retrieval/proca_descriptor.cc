@@ -1,17 +1,21 @@
 // The PROCA place code as a retrieval descriptor. `full` is the paper's
 // test-time descriptor: the flattened place code (256 x 54 x 54 floats at
-// the paper profile), L2-normalised. `compact` optionally average-pools the
-// code on a grid x grid layout (default: not), L2-normalises, projects onto
-// the references' principal directions — `span`: uncentred and unwhitened,
-// which ranks exactly as the code does in as many floats as references;
-// `whiten`: centred PCA-whitening — and L2-normalises again; for a run with
-// a learned place head it is the head's output as trained (no PCA). Images
-// are coded at the run's place input size (ProcaModelSpec::PlaceInput).
+// the paper profile), L2-normalised. `compact` average-pools the code on a
+// grid x grid layout (default: the cells of the code at the run's place
+// input), L2-normalises, projects onto the references' principal
+// directions — `span`: uncentred and unwhitened, which ranks exactly as the
+// pooled code does in as many floats as references; `whiten`: centred
+// PCA-whitening — and L2-normalises again; for a run with a learned place
+// head it is the head's output as trained (no PCA). Images are resized to
+// an `input` x `input` square first (DescriptorOptions::proca_input, by
+// default DefaultPlaceTestInput of the run and the first reference image),
+// recorded with the index.
 #include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "eval/image_header.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "retrieval/descriptor_methods.h"
@@ -51,12 +55,12 @@ std::vector<float> GridPool(const std::vector<float>& code, int channels, int si
 
 class ProcaDescriptor : public GlobalDescriptor {
  public:
-  ProcaDescriptor(const DescriptorOptions& o, std::shared_ptr<PlaceEncoder> encoder)
-      : o_(o), encoder_(std::move(encoder)) {}
+  ProcaDescriptor(const DescriptorOptions& o, std::shared_ptr<PlaceEncoder> encoder, int input)
+      : o_(o), encoder_(std::move(encoder)), input_(input) {}
 
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
-    const int cells = encoder_->Size() * encoder_->Size();
+    const int cells = Cells() * Cells();
     if (o_.proca_descriptor == "full") return encoder_->Channels() * cells;
     if (UsesHead()) return encoder_->Spec().place_head_channels * cells;
     return pca_.OutputDimension();
@@ -65,8 +69,14 @@ class ProcaDescriptor : public GlobalDescriptor {
   // (no PCA learned on the references).
   bool UsesHead() const { return o_.proca_descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
   bool UsesPca() const { return o_.proca_descriptor != "full" && !UsesHead(); }
-  // Pooling cells per side; 0 asks for the code's own.
-  int Grid() const { return o_.proca_grid > 0 ? o_.proca_grid : encoder_->Size(); }
+  // Pooling cells per side; 0 asks for the trained code's (so a code
+  // computed at three times the place input is average-pooled over 3 x 3
+  // cells: as many floats as at the place input, and measured no worse than
+  // unpooled).
+  int Grid() const { return o_.proca_grid > 0 ? o_.proca_grid : std::min(encoder_->Size(), Cells()); }
+  // Cells per side of the place code of an input_ x input_ image.
+  int Cells() const { return input_ / 4; }
+  RgbImage Prepare(const fs::path& image) const { return ReadTrainingImage(image, input_); }
 
   // Before PCA: the head's output, the normalised full code or the
   // normalised pooled code.
@@ -74,7 +84,7 @@ class ProcaDescriptor : public GlobalDescriptor {
     if (UsesHead()) return encoder_->EncodeHead(images);
     std::vector<std::vector<float>> codes = encoder_->Encode(images);
     for (std::vector<float>& c : codes) {
-      if (o_.proca_descriptor == "compact") c = GridPool(c, encoder_->Channels(), encoder_->Size(), Grid());
+      if (o_.proca_descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder_->Channels(), Cells(), Grid());
       Normalise(&c);
     }
     return codes;
@@ -88,11 +98,11 @@ class ProcaDescriptor : public GlobalDescriptor {
     std::vector<std::uint8_t> rgb;
     rgb.reserve(image.pixels.size() * 3);
     for (std::uint8_t v : image.pixels) rgb.insert(rgb.end(), {v, v, v});
-    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, encoder_->Spec().PlaceInput());
+    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, input_);
     return Finish(Raw({square}).front());
   }
   std::vector<float> Encode(const fs::path& image) const override {
-    return Finish(Raw({encoder_->PreparePlace(image)}).front());
+    return Finish(Raw({Prepare(image)}).front());
   }
 
   void Save(const fs::path& dir) const override {
@@ -101,6 +111,7 @@ class ProcaDescriptor : public GlobalDescriptor {
     nlohmann::json j = {{"method", "proca"},
                         {"descriptor", o_.proca_descriptor},
                         {"grid", o_.proca_grid},
+                        {"input", input_},
                         {"pca_dimension", UsesPca() ? pca_.OutputDimension() : 0},
                         {"place_head", UsesHead()},
                         {"projection", o_.proca_projection},
@@ -119,6 +130,7 @@ class ProcaDescriptor : public GlobalDescriptor {
 
   DescriptorOptions o_;
   std::shared_ptr<PlaceEncoder> encoder_;
+  int input_;
   PcaWhitening pca_;
 };
 
@@ -139,10 +151,17 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
                                                        const EncodeProgress& progress) {
   CheckProcaOptions(o);
   if (o.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
-  auto d = std::make_unique<ProcaDescriptor>(o, std::shared_ptr<PlaceEncoder>(PlaceEncoder::Load(o.model, o.threads)));
-  if (o.proca_grid > d->encoder_->Size()) {
+  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.model, o.threads));
+  int input = o.proca_input;
+  if (input == 0) {
+    // The first reference stands for the map's size (CMU-Seasons slices are uniform).
+    const std::optional<ImageSize> size = ReadImageSize(refs.front());
+    input = DefaultPlaceTestInput(encoder->Spec(), size ? std::min(size->width, size->height) : 0);
+  }
+  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), input);
+  if (o.proca_grid > d->Cells()) {
     throw InputError("--proca-grid " + std::to_string(o.proca_grid) + " exceeds the place code's " +
-                     std::to_string(d->encoder_->Size()) + " cells per side");
+                     std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
   }
   // Batches of images through the network (torch parallelises inside).
   constexpr std::size_t kBatch = 8;
@@ -150,7 +169,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   for (std::size_t i = 0; i < refs.size(); i += kBatch) {
     std::vector<RgbImage> batch;
     for (std::size_t k = i; k < std::min(refs.size(), i + kBatch); ++k) {
-      batch.push_back(d->encoder_->PreparePlace(refs[k]));
+      batch.push_back(d->Prepare(refs[k]));
     }
     for (std::vector<float>& r : d->Raw(batch)) raw.push_back(std::move(r));
     if (progress) progress(raw.size(), refs.size());
@@ -181,7 +200,12 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
     throw InputError::InFile(file.string(), "built with another model: " + o.model.string() +
                                                 " has changed since; rebuild the index");
   }
-  auto d = std::make_unique<ProcaDescriptor>(o, std::shared_ptr<PlaceEncoder>(PlaceEncoder::Load(o.model)));
+  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.model));
+  // Indexes from before the option coded at the run's place input.
+  o.proca_input = j.value("input", encoder->Spec().PlaceInput());
+  if (o.proca_input == 0) throw InputError::InFile(file.string(), "input 0 is not a place input size");
+  CheckDescriptorOptions(o, file.string());
+  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), o.proca_input);
   if (j.value("place_head", false) != d->UsesHead()) {
     throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
   }

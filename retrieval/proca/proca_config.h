@@ -134,6 +134,15 @@ struct ProcaModelSpec {
   int PlaceClasses() const { return occlusion_labels ? 2 * Appearances() : Appearances(); }
 };
 
+// The side a `cpu` run's place code is computed at as a descriptor unless
+// told (DescriptorOptions::proca_input): three times the run's place input,
+// at most the images' shorter side (`image_side`; 0 when unknown: the place
+// input), never less than the place input. The encoder is convolutional, so
+// a larger test image gives a finer code of the same filters; measured on
+// the urban slice, R@1 rises from 128 to 384 px and flattens beyond
+// (README). Other profiles: the place input, as the paper tests.
+int DefaultPlaceTestInput(const ProcaModelSpec& spec, int image_side);
+
 // JSON text of a spec, and back. FromJson throws InputError naming `origin`.
 std::string ProcaModelSpecToJson(const ProcaModelSpec& spec);
 ProcaModelSpec ProcaModelSpecFromJson(const std::string& json, const std::string& origin);

@@ -5,11 +5,13 @@
 #include <numeric>
 
 #include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
 #include <gtest/gtest.h>
 
 #include "geometry/input_error.h"
 #include "retrieval/global_descriptor.h"
 #include "retrieval/place_index.h"
+#include "retrieval/proca/proca_config.h"
 #include "retrieval/proca/proca_training.h"
 #include "retrieval/proca/training_fixture.h"
 #include "support/temp_dir.h"
@@ -63,6 +65,53 @@ TEST_F(ProcaDescriptorTest, FullAndCompactAreDeterministicNormalisedAndFindEachI
     d->Save(dir_ / kind);
     EXPECT_EQ(LoadGlobalDescriptor(dir_ / kind)->Encode(refs_[2]), descriptors[2]);
   }
+}
+
+// The place code can be computed at another input size than the run was
+// trained at (the encoder is convolutional): the index records it and codes
+// queries at it; an index from before the option codes at the run's place
+// input.
+TEST_F(ProcaDescriptorTest, ThePlaceInputSizeIsChosenRecordedAndReloaded) {
+  std::vector<std::vector<float>> descriptors;
+  DescriptorOptions o = Options("full");
+  o.proca_input = 96;
+  const auto d = TrainGlobalDescriptor(o, refs_, &descriptors);
+  EXPECT_EQ(d->Dimension(), 64 * 24 * 24);
+  d->Save(dir_ / "at96");
+  const auto loaded = LoadGlobalDescriptor(dir_ / "at96");
+  EXPECT_EQ(loaded->Dimension(), 64 * 24 * 24);
+  EXPECT_EQ(loaded->Encode(refs_[3]), descriptors[3]);
+
+  // An older descriptor.json without "input".
+  std::ifstream in(dir_ / "at96" / "descriptor.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  j.erase("input");
+  std::ofstream(dir_ / "at96" / "descriptor.json") << j.dump();
+  EXPECT_EQ(LoadGlobalDescriptor(dir_ / "at96")->Dimension(), 64 * 16 * 16);
+  j["input"] = 30;
+  std::ofstream(dir_ / "at96" / "descriptor.json") << j.dump();
+  EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "at96"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not a multiple of 4")));
+
+  o.proca_input = 8;
+  EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs_, &descriptors); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--proca-input 8 is out of range")));
+}
+
+TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInputWithinTheImage) {
+  ProcaModelSpec cpu;
+  cpu.profile = ProcaProfileByName("cpu");
+  cpu.place_input_size = 128;
+  EXPECT_EQ(DefaultPlaceTestInput(cpu, 384), 384);  // the synthetic world's 512 x 384
+  EXPECT_EQ(DefaultPlaceTestInput(cpu, 768), 384);  // CMU-Seasons' 1024 x 768: capped
+  EXPECT_EQ(DefaultPlaceTestInput(cpu, 250), 248);  // a multiple of 4 within the image
+  EXPECT_EQ(DefaultPlaceTestInput(cpu, 0), 128);    // size unknown: as trained
+  cpu.place_input_size = 0;                         // trained at the 64 px crops
+  EXPECT_EQ(DefaultPlaceTestInput(cpu, 32), 64);    // Nordland's 64 x 32: never below the place input
+  ProcaModelSpec paper;
+  paper.profile = ProcaProfileByName("paper");
+  EXPECT_EQ(DefaultPlaceTestInput(paper, 768), 216);  // the paper tests at its crop size
 }
 
 TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
