@@ -1,5 +1,6 @@
 #include "eval/image_header.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -87,6 +88,11 @@ ImageFileCheck CheckImageFile(const std::filesystem::path& path) {
 }
 
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path) { return CheckImageFile(path).size; }
+
+int ShorterImageSide(const std::filesystem::path& path) {
+  const std::optional<ImageSize> size = ReadImageSize(path);
+  return size ? std::min(size->width, size->height) : 0;
+}
 
 bool ImageFileIsComplete(const std::filesystem::path& path) { return CheckImageFile(path).complete; }
 

@@ -15,6 +15,9 @@ struct ImageSize {
 // nullopt for a file that is missing, not JPEG or PNG, or whose header is
 // truncated or corrupt.
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path);
+// The smaller of width and height; 0 when ReadImageSize gives nullopt
+// (what the PROCA input-size defaults take as "unknown").
+int ShorterImageSide(const std::filesystem::path& path);
 
 // Both at once, from one read of the file (what `map` and `localize` check
 // for every image).

@@ -155,8 +155,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   int input = o.proca_input;
   if (input == 0) {
     // The first reference stands for the map's size (CMU-Seasons slices are uniform).
-    const std::optional<ImageSize> size = ReadImageSize(refs.front());
-    input = DefaultPlaceTestInput(encoder->Spec(), size ? std::min(size->width, size->height) : 0);
+    input = DefaultPlaceTestInput(encoder->Spec(), ShorterImageSide(refs.front()));
   }
   auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), input);
   if (o.proca_grid > d->Cells()) {

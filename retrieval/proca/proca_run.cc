@@ -36,9 +36,8 @@ ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
   if (!set.places.empty() && o.weights.place_contrastive > 0) {
     spec.place_head_channels = o.place.head_channels;
     // The first image stands for the set's size (CMU-Seasons and Nordland folders are uniform).
-    const std::optional<ImageSize> size = ReadImageSize(set.images.at(0).at(0));
-    const int side = size ? std::min(size->width, size->height) : 0;
-    const int input = o.place.input_size > 0 ? o.place.input_size : DefaultPlaceInput(spec.profile, side);
+    const int input = o.place.input_size > 0 ? o.place.input_size
+                                              : DefaultPlaceInput(spec.profile, ShorterImageSide(set.images.at(0).at(0)));
     if (input != spec.profile.crop_size) spec.place_input_size = input;
   }
   return spec;
