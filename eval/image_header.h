@@ -16,7 +16,7 @@ struct ImageSize {
 // truncated or corrupt.
 std::optional<ImageSize> ReadImageSize(const std::filesystem::path& path);
 // The smaller of width and height; 0 when ReadImageSize gives nullopt
-// (what the PROCA input-size defaults take as "unknown").
+// (what the PROCA place-input default takes as "unknown").
 int ShorterImageSide(const std::filesystem::path& path);
 
 // Both at once, from one read of the file (what `map` and `localize` check

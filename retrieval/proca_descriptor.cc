@@ -8,14 +8,12 @@
 // PCA-whitening — and L2-normalises again; for a run with a learned place
 // head it is the head's output as trained (no PCA). Images are resized to
 // an `input` x `input` square first (DescriptorOptions::proca_input, by
-// default DefaultPlaceTestInput of the run and the first reference image),
-// recorded with the index.
+// default DefaultPlaceTestInput of the run), recorded with the index.
 #include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
-#include "eval/image_header.h"
 #include "eval/text_io.h"
 #include "geometry/input_error.h"
 #include "retrieval/descriptor_methods.h"
@@ -152,11 +150,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   CheckProcaOptions(o);
   if (o.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
   std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.model, o.threads));
-  int input = o.proca_input;
-  if (input == 0) {
-    // The first reference stands for the map's size (CMU-Seasons slices are uniform).
-    input = DefaultPlaceTestInput(encoder->Spec(), ShorterImageSide(refs.front()));
-  }
+  const int input = o.proca_input > 0 ? o.proca_input : DefaultPlaceTestInput(encoder->Spec());
   auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), input);
   if (o.proca_grid > d->Cells()) {
     throw InputError("--proca-grid " + std::to_string(o.proca_grid) + " exceeds the place code's " +

@@ -34,10 +34,9 @@ int DefaultPlaceInput(const ProcaProfile& profile, int image_side) {
   return std::max(profile.crop_size, side);
 }
 
-int DefaultPlaceTestInput(const ProcaModelSpec& spec, int image_side) {
+int DefaultPlaceTestInput(const ProcaModelSpec& spec) {
   const int trained = spec.PlaceInput();
-  if (spec.profile.name != "cpu" || image_side <= 0) return trained;
-  return std::max(trained, std::min(3 * trained, image_side) / 4 * 4);
+  return spec.profile.name == "cpu" ? 3 * trained : trained;
 }
 
 std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {

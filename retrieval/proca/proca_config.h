@@ -136,12 +136,13 @@ struct ProcaModelSpec {
 
 // The side a `cpu` run's place code is computed at as a descriptor unless
 // told (DescriptorOptions::proca_input): three times the run's place input,
-// at most the images' shorter side (`image_side`; 0 when unknown: the place
-// input), never less than the place input. The encoder is convolutional, so
-// a larger test image gives a finer code of the same filters; measured on
-// the urban slice, R@1 rises from 128 to 384 px and flattens beyond
-// (README). Other profiles: the place input, as the paper tests.
-int DefaultPlaceTestInput(const ProcaModelSpec& spec, int image_side);
+// whatever the images' size. The encoder is convolutional, so a larger test
+// image gives a finer code of the same filters; measured, R@1 rises from
+// 128 to 384 px on the synthetic urban slice and flattens beyond, and on
+// Nordland's 64 x 32 frames (place input 64) it rises from 52.7 at 64 px to
+// 61.1 at 192 although that upsamples them (README). Other profiles: the
+// place input, as the paper tests.
+int DefaultPlaceTestInput(const ProcaModelSpec& spec);
 
 // JSON text of a spec, and back. FromJson throws InputError naming `origin`.
 std::string ProcaModelSpecToJson(const ProcaModelSpec& spec);

@@ -288,7 +288,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     const PlaceBatch places = contrastive ? place_sampler.Next(o.place.places) : PlaceBatch{};
     const std::map<std::string, double> losses = trainer.Step(
         MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
-    json line = {{"iteration", it}};
+    // Wall time since this invocation's first iteration: the rate of any
+    // stretch of a long run (late denormals would show as a slower tail).
+    json line = {{"iteration", it},
+                 {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
     for (const auto& [name, value] : losses) {
       if (!std::isfinite(value)) {
         throw InputError("training diverged at iteration " + std::to_string(it) + ": " + name +

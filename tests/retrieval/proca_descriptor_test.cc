@@ -52,8 +52,9 @@ TEST_F(ProcaDescriptorTest, FullAndCompactAreDeterministicNormalisedAndFindEachI
     std::vector<std::vector<float>> descriptors;
     const auto d = TrainGlobalDescriptor(Options(kind), refs_, &descriptors);
     EXPECT_EQ(d->Method(), "proca");
-    // full: 64 channels x 16 x 16 at the cpu profile; compact: the span of 6 references.
-    EXPECT_EQ(d->Dimension(), kind == "full" ? 64 * 16 * 16 : 6);
+    // full: 64 channels x 48 x 48 (the cpu profile's 64 px place input, coded
+    // at three times it); compact: the span of 6 references.
+    EXPECT_EQ(d->Dimension(), kind == "full" ? 64 * 48 * 48 : 6);
     PlaceIndex index(d->Dimension());
     for (std::size_t i = 0; i < refs_.size(); ++i) {
       const std::vector<float>& v = descriptors[i];
@@ -99,19 +100,16 @@ TEST_F(ProcaDescriptorTest, ThePlaceInputSizeIsChosenRecordedAndReloaded) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("--proca-input 8 is out of range")));
 }
 
-TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInputWithinTheImage) {
+TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInput) {
   ProcaModelSpec cpu;
   cpu.profile = ProcaProfileByName("cpu");
   cpu.place_input_size = 128;
-  EXPECT_EQ(DefaultPlaceTestInput(cpu, 384), 384);  // the synthetic world's 512 x 384
-  EXPECT_EQ(DefaultPlaceTestInput(cpu, 768), 384);  // CMU-Seasons' 1024 x 768: capped
-  EXPECT_EQ(DefaultPlaceTestInput(cpu, 250), 248);  // a multiple of 4 within the image
-  EXPECT_EQ(DefaultPlaceTestInput(cpu, 0), 128);    // size unknown: as trained
-  cpu.place_input_size = 0;                         // trained at the 64 px crops
-  EXPECT_EQ(DefaultPlaceTestInput(cpu, 32), 64);    // Nordland's 64 x 32: never below the place input
+  EXPECT_EQ(DefaultPlaceTestInput(cpu), 384);  // 512 x 384 synthetic and 1024 x 768 CMU images alike
+  cpu.place_input_size = 0;                    // trained at the 64 px crops (Nordland's 64 x 32 frames)
+  EXPECT_EQ(DefaultPlaceTestInput(cpu), 192);  // upsampled: measured better than 64 (README)
   ProcaModelSpec paper;
   paper.profile = ProcaProfileByName("paper");
-  EXPECT_EQ(DefaultPlaceTestInput(paper, 768), 216);  // the paper tests at its crop size
+  EXPECT_EQ(DefaultPlaceTestInput(paper), 216);  // the paper tests at its crop size
 }
 
 TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {

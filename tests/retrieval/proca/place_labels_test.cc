@@ -29,7 +29,8 @@ PlaceLabel Posed(double x, double heading_deg) {
 }
 
 TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
-  const PlaceRule rule;  // 5 m, 30 deg, 2 frames
+  PlaceRule rule;
+  rule.max_distance_m = 5, rule.max_angle_deg = 30;  // the recall positives; 2 frames
   EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(4.9, 20), rule), 1);
   EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(7, 0), rule), 0);    // neither
   EXPECT_EQ(PlaceRelation(Posed(0, 0), Posed(10.5, 0), rule), -1);
@@ -47,7 +48,8 @@ TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
 }
 
 TEST(PlaceLabelsTest, HardNegativesAreNearbyNegativesViewingTheSameWay) {
-  const PlaceRule rule;  // negatives beyond 10 m
+  PlaceRule rule;
+  rule.max_distance_m = 5, rule.max_angle_deg = 30;  // negatives beyond 10 m
   EXPECT_TRUE(IsHardNegative(Posed(0, 0), Posed(12, 10), rule, 4));
   EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(4, 0), rule, 4));    // the same place
   EXPECT_FALSE(IsHardNegative(Posed(0, 0), Posed(8, 0), rule, 4));    // neither

@@ -180,6 +180,7 @@ TEST(ProcaTrainingTest, ResumeContinuesExactly) {
   for (std::string line; std::getline(log, line);) {
     ++lines;
     EXPECT_THAT(line, HasSubstr("\"place_contrastive\""));
+    EXPECT_THAT(line, HasSubstr("\"seconds\""));
   }
   EXPECT_EQ(lines, 20);
   EXPECT_TRUE(std::filesystem::exists(dir / "resumed" / "grids" / "iter-00000020.png"));
