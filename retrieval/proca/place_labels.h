@@ -28,7 +28,8 @@ namespace proca {
 // Positives are what should look the same, tighter than the recall
 // tolerance (5 m, 30 deg): training at 5 m / 30 deg taught the code to equate
 // views that share little (seed 1 R@1 82.7 / 74.2 / 43.1 on slices 4 / 10 /
-// 20, against 89.5 / 87.1 / 57.8 at 2 m / 15 deg; README).
+// 20, against 89.5 / 87.1 / 57.8 at 2 m / 15 deg; over two worlds' six
+// slices the mean rose from 72.5 to 77.2; README).
 struct PlaceRule {
   double max_distance_m = 2, max_angle_deg = 15;  // posed labels
   int frames = 2;                                  // aligned frames
