@@ -36,7 +36,8 @@ int DefaultPlaceInput(const ProcaProfile& profile, int image_side) {
 
 int DefaultPlaceTestInput(const ProcaModelSpec& spec) {
   const int trained = spec.PlaceInput();
-  return spec.profile.name == "cpu" ? 3 * trained : trained;
+  // A place head's output is the descriptor as trained, so it stays at the scale it was trained at.
+  return spec.profile.name == "cpu" && spec.place_head_channels == 0 ? 3 * trained : trained;
 }
 
 std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {

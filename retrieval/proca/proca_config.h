@@ -140,8 +140,9 @@ struct ProcaModelSpec {
 // image gives a finer code of the same filters; measured, R@1 rises from
 // 128 to 384 px on the synthetic urban slice and flattens beyond, and on
 // Nordland's 64 x 32 frames (place input 64) it rises from 52.7 at 64 px to
-// 61.1 at 192 although that upsamples them (README). Other profiles: the
-// place input, as the paper tests.
+// 61.1 at 192 although that upsamples them (README). Runs with a place
+// head, and other profiles: the place input (the head's output as trained;
+// the paper's protocol).
 int DefaultPlaceTestInput(const ProcaModelSpec& spec);
 
 // JSON text of a spec, and back. FromJson throws InputError naming `origin`.

@@ -107,6 +107,8 @@ TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInput) 
   EXPECT_EQ(DefaultPlaceTestInput(cpu), 384);  // 512 x 384 synthetic and 1024 x 768 CMU images alike
   cpu.place_input_size = 0;                    // trained at the 64 px crops (Nordland's 64 x 32 frames)
   EXPECT_EQ(DefaultPlaceTestInput(cpu), 192);  // upsampled: measured better than 64 (README)
+  cpu.place_head_channels = 4;
+  EXPECT_EQ(DefaultPlaceTestInput(cpu), 64);   // a place head's output stays as trained
   ProcaModelSpec paper;
   paper.profile = ProcaProfileByName("paper");
   EXPECT_EQ(DefaultPlaceTestInput(paper), 216);  // the paper tests at its crop size
@@ -133,8 +135,8 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
 }
 
 // With place labels the run learns a place head; compact is then its
-// output as trained (4 channels x 16 x 16: the fixture's 64 x 48 images
-// are not upsampled past the cpu profile's crop size), no PCA.
+// output as trained (4 channels x 16 x 16: a head run codes at its place
+// input, the cpu profile's 64 px crop size here), no PCA.
 TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   testing::TempDir dir;
   testing::WriteDomainFolders(dir / "data", 6);
