@@ -20,16 +20,24 @@ option(PROCA_BUILD_BENCH "Build the benchmarks (target bench runs them)" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ProcaDependencies)
 
-# Modules, in dependency order: each depends only on the ones above it.
-#   geometry   cameras, poses, pose error                     (Eigen, OpenGV)
-#   eval       CMU-Seasons formats, dataset reader, metrics   (geometry)
-#   mapping    reference maps                                 (eval)
-#   retrieval  place descriptors and the image index          (mapping)
-#   pipeline   the `proca` command line                       (retrieval)
+# Modules along the data flow; each depends only on the ones above it.
+#   core          errors, text I/O, atomic writes, locks, statistics
+#   geometry      cameras, poses, pose error, ENU              (Eigen)
+#   dataset       CMU-Seasons formats and reader, synthetic benchmark
+#   mapping       COLMAP runner and models, map builder, map store
+#   learning      PROCA in LibTorch: model, training, place encoder
+#   retrieval     place descriptors and the image index (FAISS)
+#   localization  features, 2D-3D matching, RANSAC PnP, refinement
+#   eval          accuracy tables, figures, the COLMAP peer
+#   pipeline      the `proca` command line
+add_subdirectory(core)
 add_subdirectory(geometry)
-add_subdirectory(eval)
+add_subdirectory(dataset)
 add_subdirectory(mapping)
+add_subdirectory(learning)
 add_subdirectory(retrieval)
+add_subdirectory(localization)
+add_subdirectory(eval)
 add_subdirectory(pipeline)
 
 if(PROCA_BUILD_TESTS)

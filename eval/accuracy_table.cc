@@ -2,12 +2,9 @@
 
 #include <algorithm>
 
+#include "core/statistics.h"
+
 namespace proca {
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 namespace {
 

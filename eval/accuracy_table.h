@@ -21,9 +21,6 @@ struct AccuracyRow {
   double median_position_m = 0, median_rotation_deg = 0;  // over queries with a pose
 };
 
-// The median (upper median for an even count); 0 for no values.
-double Median(std::vector<double> values);
-
 // Groups in the order given, then any others in first-seen order; groups
 // with no queries are left out; "All" last.
 std::vector<AccuracyRow> AccuracyByGroup(const std::vector<GroupedOutcome>& outcomes,

@@ -1,8 +1,8 @@
 #include "eval/benchmark_tables.h"
 
-#include "eval/cmu_conditions.h"
-#include "eval/cmu_dataset.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "dataset/cmu_conditions.h"
+#include "dataset/cmu_dataset.h"
 
 namespace proca {
 

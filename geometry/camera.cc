@@ -6,7 +6,7 @@
 
 #include <Eigen/LU>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 namespace {

@@ -1,22 +1,19 @@
 # proca_mapping: reference maps. COLMAP 3.8 sparse models (text and binary)
-# and its database (SQLite), the COLMAP subprocess runner, the map builder,
-# the map store and its point cloud (PCL, private). Depends on proca_eval for the dataset layout and text
-# I/O.
+# and its database (SQLite), the COLMAP subprocess runner, the map builder
+# from known poses or GPS, the map store and its point cloud (PCL, private).
 add_library(proca_mapping
   colmap_database.cc
   colmap_model_io.cc
-  colmap_registration.cc
   colmap_runner.cc
   gps_adjustment.cc
   map_builder.cc
-  map_candidates.cc
   map_store.cc
   point_cloud.cc
   two_view_geometry.cc
   vehicle_rotations.cc
 )
 target_link_libraries(proca_mapping
-  PUBLIC proca_eval
+  PUBLIC proca_dataset
   PRIVATE SQLite::SQLite3 Ceres::ceres ${PCL_LIBRARIES}
 )
 # PCL only in point_cloud.cc; its include folders stay private.

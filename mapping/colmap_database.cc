@@ -4,7 +4,7 @@
 
 #include <cstring>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 namespace {

@@ -5,9 +5,9 @@
 #include <sstream>
 #include <type_traits>
 
-#include "eval/camera_list_io.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/camera_list_io.h"
 
 namespace fs = std::filesystem;
 

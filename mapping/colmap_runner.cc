@@ -12,7 +12,7 @@
 #include <deque>
 #include <fstream>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 extern char** environ;
 

@@ -14,8 +14,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
-#include "eval/accuracy_table.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/statistics.h"
 #include "geometry/reprojection_cost.h"
 #include "mapping/rotation_residual.h"
 #include "mapping/vehicle_rotations.h"

@@ -9,12 +9,12 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "eval/camera_list_io.h"
-#include "eval/cmu_dataset.h"
-#include "eval/output_lock.h"
-#include "eval/image_header.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/output_lock.h"
+#include "core/text_io.h"
+#include "dataset/camera_list_io.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/image_header.h"
 #include "mapping/colmap_database.h"
 #include "mapping/colmap_model.h"
 #include "mapping/colmap_runner.h"

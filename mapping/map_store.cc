@@ -8,8 +8,8 @@
 #include <sstream>
 #include <type_traits>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
 
 namespace proca {
 namespace {

@@ -9,8 +9,8 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
 
 namespace proca {
 namespace {

@@ -24,7 +24,7 @@ add_library(proca_pipeline
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline
-  PUBLIC proca_retrieval proca_learning
+  PUBLIC proca_retrieval proca_localization proca_eval
   PRIVATE CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
 )
 

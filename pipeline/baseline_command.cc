@@ -4,10 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval/pose_list_io.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
-#include "mapping/colmap_registration.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/pose_list_io.h"
+#include "eval/colmap_registration.h"
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_set.h"

@@ -12,7 +12,7 @@
 
 #include <unistd.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 #include "pipeline/commands.h"
 #include "pipeline/version.h"
 

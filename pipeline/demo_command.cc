@@ -19,21 +19,21 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "eval/cmu_dataset.h"
-#include "eval/pose_list_io.h"
-#include "eval/synth/synth.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/pose_list_io.h"
+#include "dataset/synth/synth.h"
+#include "learning/proca_training.h"
 #include "mapping/map_builder.h"
 #include "mapping/map_store.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
 #include "pipeline/localize_log.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/version.h"
-#include "retrieval/proca/proca_training.h"
 
 namespace proca {
 namespace {

@@ -8,15 +8,15 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/pose_list_io.h"
 #include "eval/benchmark_tables.h"
-#include "eval/cmu_dataset.h"
-#include "eval/pose_list_io.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
 #include "pipeline/commands.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/query_subset.h"
 
 namespace proca {

@@ -11,20 +11,20 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/cmu_conditions.h"
+#include "dataset/cmu_dataset.h"
 #include "eval/benchmark_tables.h"
-#include "eval/cmu_conditions.h"
-#include "eval/cmu_dataset.h"
 #include "eval/figure_images.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
 #include "geometry/pose_error.h"
+#include "learning/place_encoder.h"
+#include "learning/proca_training.h"
+#include "learning/translation_check.h"
 #include "pipeline/commands.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/figures.h"
 #include "pipeline/localize_log.h"
-#include "retrieval/proca/place_encoder.h"
-#include "retrieval/proca/proca_training.h"
-#include "retrieval/proca/translation_check.h"
+#include "pipeline/option_checks.h"
 
 namespace proca {
 

@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/input_error.h"
+#include "core/text_io.h"
 #include "eval/benchmark_tables.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
 #include "pipeline/version.h"
 
 namespace proca {

@@ -3,8 +3,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "eval/output_lock.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/output_lock.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"

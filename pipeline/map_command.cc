@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "eval/synth/scene_mesh.h"
-#include "eval/text_io.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "dataset/synth/scene_mesh.h"
 #include "geometry/geodetic.h"
-#include "geometry/input_error.h"
 #include "mapping/map_builder.h"
 #include "mapping/point_cloud.h"
 #include "pipeline/cli.h"

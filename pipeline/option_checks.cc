@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "eval/text_io.h"
+#include "core/text_io.h"
 
 namespace proca {
 namespace {

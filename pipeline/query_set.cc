@@ -2,11 +2,11 @@
 
 #include <map>
 
-#include "eval/camera_list_io.h"
-#include "eval/cmu_conditions.h"
-#include "eval/cmu_dataset.h"
-#include "eval/pose_list_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "dataset/camera_list_io.h"
+#include "dataset/cmu_conditions.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/pose_list_io.h"
 
 namespace proca {
 

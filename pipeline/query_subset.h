@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 

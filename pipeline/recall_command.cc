@@ -13,10 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "eval/accuracy_table.h"
-#include "eval/cmu_dataset.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/statistics.h"
+#include "core/text_io.h"
+#include "dataset/cmu_dataset.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"

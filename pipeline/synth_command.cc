@@ -3,7 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "eval/synth/synth.h"
+#include "dataset/synth/synth.h"
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"

@@ -5,13 +5,13 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "learning/proca_training.h"
 #include "pipeline/commands.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/frame_range.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
-#include "retrieval/proca/proca_training.h"
 
 namespace proca {
 namespace {

@@ -5,12 +5,12 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include "eval/text_io.h"
+#include "core/text_io.h"
+#include "learning/translation_check.h"
 #include "pipeline/commands.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/frame_range.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
-#include "retrieval/proca/translation_check.h"
 
 namespace proca {
 namespace {

@@ -7,8 +7,8 @@
 #include <faiss/IndexFlat.h>
 #include <nlohmann/json.hpp>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
 #include "retrieval/dense_sift.h"
 #include "retrieval/descriptor_methods.h"
 

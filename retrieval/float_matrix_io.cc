@@ -6,8 +6,8 @@
 #include <iterator>
 #include <string>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
 
 namespace proca {
 namespace {

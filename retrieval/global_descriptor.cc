@@ -12,7 +12,7 @@
 #include <faiss/IndexFlat.h>
 #include <nlohmann/json.hpp>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 #include "retrieval/descriptor_methods.h"
 
 namespace proca {

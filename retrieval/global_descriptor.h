@@ -4,7 +4,7 @@
 //              single-frame matcher): the floor any learned method must beat
 //   densevlad  dense multi-scale RootSIFT (dense_sift.h), VLAD over a k-means vocabulary,
 //              signed square root, intra-normalisation, PCA-whitening
-//   proca      a trained run's place code (retrieval/proca/place_encoder.h):
+//   proca      a trained run's place code (learning/place_encoder.h):
 //              `full` keeps the flattened code as the paper does; `compact`
 //              average-pools it on a grid, L2-normalises, PCA-whitens
 // Descriptors are L2-normalised, so inner product is cosine similarity.

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 

@@ -5,7 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 

@@ -13,7 +13,7 @@
 #include <faiss/impl/io.h>
 #include <faiss/index_io.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 #include "retrieval/inner_product_scan.h"
 
 namespace proca {

@@ -14,10 +14,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/text_io.h"
+#include "learning/place_encoder.h"
 #include "retrieval/descriptor_methods.h"
-#include "retrieval/proca/place_encoder.h"
 
 namespace proca {
 namespace {

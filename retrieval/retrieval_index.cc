@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "eval/output_lock.h"
-#include "eval/text_io.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "core/output_lock.h"
+#include "core/text_io.h"
 #include "retrieval/float_matrix_io.h"
 
 namespace proca {

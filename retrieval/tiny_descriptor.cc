@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "eval/text_io.h"
+#include "core/text_io.h"
 #include "retrieval/descriptor_methods.h"
 
 namespace proca {

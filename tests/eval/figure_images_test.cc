@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "eval/image_header.h"
-#include "eval/synth/image_files.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "dataset/image_header.h"
+#include "dataset/synth/image_files.h"
 #include "support/temp_dir.h"
 
 namespace proca {

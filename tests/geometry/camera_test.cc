@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 namespace {

@@ -5,8 +5,9 @@ proca_add_test_suite(mapping_tests
 )
 
 # Drives the real colmap binary on the tiny benchmark (about a minute);
-# renders the benchmark once for all its tests.
+# renders the benchmark once for all its tests. The localization test
+# lives here because it needs the map this suite builds.
 proca_add_test_suite(mapping_builder_tests ONE_PROCESS
   SOURCES map_builder_test.cc map_localization_test.cc
-  LIBS proca_mapping nlohmann_json::nlohmann_json
+  LIBS proca_mapping proca_localization nlohmann_json::nlohmann_json
 )

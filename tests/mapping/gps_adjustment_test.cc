@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 
 namespace proca {
 namespace {

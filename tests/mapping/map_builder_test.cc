@@ -15,12 +15,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "eval/cmu_dataset.h"
-#include "eval/synth/scene_mesh.h"
+#include "core/input_error.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/synth/image_files.h"
+#include "dataset/synth/scene_mesh.h"
+#include "dataset/synth/synth.h"
 #include "geometry/geodetic.h"
-#include "eval/synth/image_files.h"
-#include "eval/synth/synth.h"
-#include "geometry/input_error.h"
 #include "mapping/colmap_database.h"
 #include "mapping/colmap_model.h"
 #include "mapping/two_view_geometry.h"

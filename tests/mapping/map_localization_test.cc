@@ -7,13 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/input_error.h"
+#include "dataset/cmu_conditions.h"
+#include "dataset/cmu_dataset.h"
 #include "eval/accuracy_table.h"
-#include "eval/cmu_conditions.h"
-#include "eval/cmu_dataset.h"
-#include "geometry/input_error.h"
 #include "geometry/pose_error.h"
-#include "geometry/query_localizer.h"
-#include "mapping/map_candidates.h"
+#include "localization/map_candidates.h"
+#include "localization/query_localizer.h"
 #include "tiny_map_fixture.h"
 
 namespace proca {

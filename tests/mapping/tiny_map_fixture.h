@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "eval/synth/synth.h"
+#include "dataset/synth/synth.h"
 #include "mapping/map_builder.h"
 #include "support/temp_dir.h"
 

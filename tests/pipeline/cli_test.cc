@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "eval/output_lock.h"
+#include "core/output_lock.h"
 #include "pipeline/version.h"
 #include "support/temp_dir.h"
 

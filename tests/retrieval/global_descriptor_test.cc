@@ -10,10 +10,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "eval/cmu_dataset.h"
-#include "eval/synth/image_files.h"
-#include "eval/synth/synth.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "dataset/cmu_dataset.h"
+#include "dataset/synth/image_files.h"
+#include "dataset/synth/synth.h"
 #include "retrieval/place_index.h"
 #include "support/temp_dir.h"
 

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
 #include "support/temp_dir.h"
 
 namespace proca {

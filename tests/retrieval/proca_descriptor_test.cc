@@ -8,12 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <gtest/gtest.h>
 
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "learning/proca_config.h"
+#include "learning/proca_training.h"
+#include "learning/training_fixture.h"
 #include "retrieval/global_descriptor.h"
 #include "retrieval/place_index.h"
-#include "retrieval/proca/proca_config.h"
-#include "retrieval/proca/proca_training.h"
-#include "retrieval/proca/training_fixture.h"
 #include "support/temp_dir.h"
 
 namespace proca {

@@ -7,8 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "eval/synth/image_files.h"
-#include "geometry/input_error.h"
+#include "core/input_error.h"
+#include "dataset/synth/image_files.h"
 #include "support/temp_dir.h"
 
 namespace proca {

@@ -1,0 +1,10 @@
+# proca_core: what every stage shares — the input-error type, line-oriented
+# text files and atomic writes, output locks, summary statistics, a
+# parallel-for and deterministic randomness. Standard library only.
+add_library(proca_core
+  output_lock.cc
+  statistics.cc
+  text_io.cc
+)
+target_include_directories(proca_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(proca_core PUBLIC Threads::Threads)

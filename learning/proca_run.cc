@@ -1,0 +1,323 @@
+// The training loop of `proca train`: data, checkpoints, logs and grids
+// around ProcaTrainer.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/text_io.h"
+#include "dataset/image_header.h"
+#include "learning/checkpoint_archive.h"
+#include "learning/proca_trainer.h"
+#include "learning/proca_training.h"
+
+namespace proca {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
+  ProcaModelSpec spec;
+  spec.profile = ProcaProfileByName(o.profile);
+  if (o.batch_pairs > 0) spec.profile.batch_pairs = o.batch_pairs;
+  spec.variant = o.variant;
+  spec.parts = ProcaPartsOfVariant(o.variant);
+  spec.appearances = set.appearances;
+  spec.occlusion_labels = set.occlusion_labels;
+  if (!set.occlusion_labels) spec.parts.occlusion = false;  // nothing to learn occlusion from
+  // The head learns from place labels only; without them there is none.
+  if (!set.places.empty() && o.weights.place_contrastive > 0) {
+    spec.place_head_channels = o.place.head_channels;
+    // The first image stands for the set's size (CMU-Seasons and Nordland folders are uniform).
+    const int input = o.place.input_size > 0 ? o.place.input_size
+                                              : DefaultPlaceInput(spec.profile, ShorterImageSide(set.images.at(0).at(0)));
+    if (input != spec.profile.crop_size) spec.place_input_size = input;
+  }
+  return spec;
+}
+
+namespace {
+
+std::string CheckpointName(int iteration) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "iter-%08d", iteration);
+  return buf;
+}
+
+std::vector<fs::path> Checkpoints(const fs::path& run) {
+  std::vector<fs::path> out;
+  const fs::path dir = run / "checkpoints";
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.rfind("iter-", 0) == 0 && e.path().extension() == ".pt") {
+      out.push_back(e.path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& trainer, const PairSampler& sampler,
+                     const PlaceSampler& place_sampler, int keep) {
+  torch::serialize::OutputArchive archive;
+  trainer.Save(archive);
+  archive.write("meta/spec", TextTensor(ProcaModelSpecToJson(trainer.Spec())));
+  archive.write("meta/iteration", torch::tensor(static_cast<int64_t>(iteration)));
+  archive.write("rng/torch", at::detail::getDefaultCPUGenerator().get_state());
+  archive.write("rng/sampler", TextTensor(sampler.State()));
+  archive.write("rng/place_sampler", TextTensor(place_sampler.State()));
+  const fs::path dir = run / "checkpoints";
+  fs::create_directories(dir);
+  const fs::path path = dir / (CheckpointName(iteration) + ".pt");
+  const fs::path tmp = dir / (CheckpointName(iteration) + ".pt.partial");
+  archive.save_to(tmp.string());
+  WriteFileAtomically(ChecksumFile(path), std::to_string(FileFingerprint(tmp)) + "\n");
+  fs::rename(tmp, path);
+  std::vector<fs::path> all = Checkpoints(run);
+  for (std::size_t i = 0; i + keep < all.size(); ++i) {
+    fs::remove(all[i]);
+    fs::remove(ChecksumFile(all[i]));
+  }
+}
+
+// One tile per tensor (3 x S x S in [-1, 1]); undefined tensors are grey.
+cv::Mat GridRow(const std::vector<torch::Tensor>& tiles, int size) {
+  std::vector<cv::Mat> mats;
+  for (const torch::Tensor& t : tiles) {
+    cv::Mat m(size, size, CV_8UC3, cv::Scalar(128, 128, 128));
+    if (t.defined()) {
+      const torch::Tensor hwc =
+          t.detach().cpu().add(1.0).mul(127.5).clamp(0, 255).to(torch::kUInt8).permute({1, 2, 0}).contiguous();
+      cv::Mat rgb(size, size, CV_8UC3, hwc.data_ptr<std::uint8_t>());
+      cv::cvtColor(rgb, m, cv::COLOR_RGB2BGR);
+    }
+    mats.push_back(m);
+  }
+  cv::Mat row;
+  cv::hconcat(mats, row);
+  return row;
+}
+
+void WriteGrid(const fs::path& run, int iteration, const ProcaTranslations& t, int size) {
+  // x, y | y in x's domain, x in y's domain | cycles | self | rotated x̄' back
+  const cv::Mat row = GridRow({t.x, t.y, t.y_in_x, t.x_in_y, t.x_cycle, t.y_cycle, t.x_self, t.y_self,
+                               t.x_in_y_rotated},
+                              size);
+  const fs::path dir = run / "grids";
+  fs::create_directories(dir);
+  const fs::path tmp = dir / (CheckpointName(iteration) + ".partial.png");
+  if (!cv::imwrite(tmp.string(), row)) throw InputError(tmp.string() + ": cannot write the training grid");
+  fs::rename(tmp, dir / (CheckpointName(iteration) + ".png"));
+}
+
+// Keeps the log lines up to `iteration` (a resumed run continues from there).
+void TruncateLossLog(const fs::path& log, int iteration) {
+  if (!fs::exists(log)) return;
+  std::ifstream in(log);
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    try {
+      const json j = json::parse(line);
+      if (j.at("iteration").get<int>() > iteration) break;
+    } catch (const json::exception&) {
+      break;  // a line cut by an interruption
+    }
+    kept += line + "\n";
+  }
+  WriteFileAtomically(log, kept);
+}
+
+json OptionsJson(const ProcaTrainOptions& o) {
+  const std::vector<std::pair<std::string, double>> weights = o.weights.Named();
+  return {{"data", o.data.string()},
+          {"iterations", o.iterations},
+          {"seed", o.seed},
+          {"threads", o.threads},
+          {"device", o.device},
+          {"subset", {{"first", o.subset.first}, {"last", o.subset.last}}},
+          {"weights", json(std::map<std::string, double>(weights.begin(), weights.end()))},
+          {"place_supervision",
+           {{"enabled", o.labels.enabled},
+            {"poses", o.labels.poses.string()},
+            {"aligned_frames", o.labels.aligned_frames},
+            {"max_distance_m", o.place_rule.max_distance_m},
+            {"max_angle_deg", o.place_rule.max_angle_deg},
+            {"frames", o.place_rule.frames},
+            {"places", o.place.places},
+            {"temperature", o.place.temperature},
+            {"head_channels", o.place.head_channels},
+            {"input_size", o.place.input_size},
+            {"hard_negative_share", o.place_mining.share},
+            {"hard_negative_scale", o.place_mining.scale}}},
+          {"optimiser",
+           {{"lr", o.optimiser.lr},
+            {"betas", {o.optimiser.beta1, o.optimiser.beta2}},
+            {"weight_decay", o.optimiser.weight_decay},
+            {"place_discriminator_lr", o.optimiser.place_discriminator_lr},
+            {"place_discriminator_steps", o.optimiser.place_discriminator_steps}}}};
+}
+
+torch::Device DeviceOf(const std::string& name) {
+  if (name == "cpu") return torch::kCPU;
+  if (name == "cuda") {
+    if (!torch::cuda::is_available()) {
+      throw InputError("--device cuda: this LibTorch build has no CUDA device available; use --device cpu");
+    }
+    return torch::kCUDA;
+  }
+  throw InputError("unknown --device '" + name + "' (known: cpu, cuda)");
+}
+
+std::map<std::string, double> Mean(const std::vector<std::map<std::string, double>>& rows) {
+  std::map<std::string, double> sum;
+  for (const auto& r : rows) {
+    for (const auto& [k, v] : r) sum[k] += v / rows.size();
+  }
+  return sum;
+}
+
+}  // namespace
+
+fs::path LatestCheckpoint(const fs::path& run) {
+  const std::vector<fs::path> all = Checkpoints(run);
+  return all.empty() ? fs::path() : all.back();
+}
+
+ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbacks& callbacks) {
+  if (o.iterations < 1) throw InputError("--iters must be at least 1");
+  if (o.checkpoint_every < 1 || o.keep_checkpoints < 1) {
+    throw InputError("--checkpoint-every and --keep-checkpoints must be at least 1");
+  }
+  const torch::Device device = DeviceOf(o.device);
+  at::set_num_threads(std::max(1, o.threads));
+  if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.head_channels < 0) {
+    throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
+  }
+  const int input = o.place.input_size;
+  if (input != 0 && (input < 16 || input > 1024 || input % 4 != 0)) {
+    throw InputError("--place-input must be a multiple of 4 from 16 to 1024, got " + std::to_string(input));
+  }
+  TrainingSet set = LoadTrainingSet(o.data, o.subset);
+  LoadPlaceLabels(o.labels, &set);
+  const ProcaModelSpec spec = SpecFor(o, set);
+
+  const fs::path latest = LatestCheckpoint(o.out);
+  // A mistyped --out with --resume would otherwise start a new run silently.
+  if (latest.empty() && o.resume) {
+    throw InputError(o.out.string() + ": --resume, but there is no training run here (no checkpoints/iter-*.pt)");
+  }
+  if (!latest.empty() && !o.resume) {
+    throw InputError(o.out.string() + ": already holds a training run (" + latest.filename().string() +
+                     "); pass --resume to continue it or choose another --out");
+  }
+  torch::manual_seed(o.seed);
+  ProcaTrainer trainer(spec, o.weights, o.optimiser, device, o.place);
+  PairSampler sampler(set, spec.profile, o.seed);
+  // Its own stream, so that runs without labels draw exactly what they did.
+  if (!(o.place_mining.share >= 0 && o.place_mining.share <= 1) || !(o.place_mining.scale > 2)) {
+    throw InputError("--hard-negatives must be in [0, 1] and --hard-negative-scale above 2 (the negatives begin at 2)");
+  }
+  PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), o.place_rule, o.seed ^ 0x9e3779b97f4a7c15ull,
+                             o.place_mining);
+  const bool contrastive = place_sampler.Anchors() > 0 && o.weights.place_contrastive > 0;
+  if (!set.places.empty() && place_sampler.Anchors() == 0) {
+    throw InputError(o.data.string() + ": the place labels (" + set.place_source +
+                     ") give no image a same-place image in another domain; widen the rule or check the labels");
+  }
+  int start = 0;
+  if (!latest.empty()) {
+    torch::serialize::InputArchive archive;
+    const CheckpointHeader h = OpenCheckpoint(latest, &archive);
+    const std::string diff = ProcaSpecMismatch(spec, h.spec);
+    if (!diff.empty()) throw InputError(latest.string() + ": checkpoint does not match this run: " + diff);
+    try {
+      trainer.Load(archive);
+      torch::Tensor rng, sampler_state;
+      archive.read("rng/torch", rng);
+      archive.read("rng/sampler", sampler_state);
+      at::Generator generator = at::detail::getDefaultCPUGenerator();
+      generator.set_state(rng);
+      sampler.SetState(TensorText(sampler_state));
+      torch::Tensor place_state;
+      if (archive.try_read("rng/place_sampler", place_state)) place_sampler.SetState(TensorText(place_state));
+    } catch (const c10::Error& e) {
+      const std::string what = e.what_without_backtrace();
+      throw InputError(latest.string() + ": checkpoint cannot be loaded (" + what.substr(0, what.find('\n')) + ")");
+    } catch (const InputError& e) {
+      throw InputError(latest.string() + ": " + e.what());
+    }
+    start = h.iteration;
+    if (start >= o.iterations) {
+      throw InputError(latest.string() + ": the run is already at iteration " + std::to_string(start) +
+                       "; raise --iters to train further");
+    }
+  }
+  fs::create_directories(o.out);
+  const fs::path log_path = o.out / "losses.jsonl";
+  TruncateLossLog(log_path, start);
+  if (start == 0) fs::remove(log_path);
+  json model = json::parse(ProcaModelSpecToJson(spec));
+  model["training"] = OptionsJson(o);
+  WriteFileAtomically(o.out / "model.json", model.dump(1) + "\n");
+
+  const std::vector<std::vector<RgbImage>> images = ReadTrainingImages(set, spec.profile.load_size, callbacks.loading);
+  // The contrastive term's images at their own size, when it differs.
+  std::vector<std::vector<RgbImage>> place_images;
+  if (contrastive && spec.PlaceLoad() != spec.profile.load_size) {
+    place_images = ReadTrainingImages(set, spec.PlaceLoad(), callbacks.loading);
+  }
+  std::ofstream log(log_path, std::ios::app);
+  ProcaTrainSummary summary;
+  summary.first_iteration = start;
+  summary.place_source = contrastive ? set.place_source : "";
+  summary.place_anchors = place_sampler.Anchors();
+  if (callbacks.supervision) callbacks.supervision(summary.place_source, summary.place_anchors);
+  std::vector<std::map<std::string, double>> first, last;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int it = start + 1; it <= o.iterations; ++it) {
+    std::vector<TrainingPair> pairs;
+    for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
+    const PlaceBatch places = contrastive ? place_sampler.Next(o.place.places) : PlaceBatch{};
+    const std::map<std::string, double> losses = trainer.Step(
+        MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
+    // Wall time since this invocation's first iteration: the rate of any
+    // stretch of a long run (late denormals would show as a slower tail).
+    json line = {{"iteration", it},
+                 {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    for (const auto& [name, value] : losses) {
+      if (!std::isfinite(value)) {
+        throw InputError("training diverged at iteration " + std::to_string(it) + ": " + name +
+                         " is not finite (lower the learning rate or check the data)");
+      }
+      line[name] = value;
+    }
+    log << line.dump() << "\n" << std::flush;
+    if (first.size() < 20) first.push_back(losses);
+    last.push_back(losses);
+    if (last.size() > 20) last.erase(last.begin());
+    if (o.grid_every > 0 && (it % o.grid_every == 0 || it == o.iterations)) {
+      WriteGrid(o.out, it, trainer.LastTranslations(), spec.profile.crop_size);
+    }
+    if (it % o.checkpoint_every == 0 || it == o.iterations) {
+      WriteCheckpoint(o.out, it, trainer, sampler, place_sampler, o.keep_checkpoints);
+      summary.checkpoint = o.out / "checkpoints" / (CheckpointName(it) + ".pt");
+    }
+    if (callbacks.iteration) callbacks.iteration({it, o.iterations, losses});
+  }
+  summary.last_iteration = o.iterations;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.iterations_per_second = (o.iterations - start) / std::max(1e-9, summary.seconds);
+  summary.first_losses = Mean(first);
+  summary.last_losses = Mean(last);
+  return summary;
+}
+
+}  // namespace proca

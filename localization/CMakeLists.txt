@@ -1,0 +1,17 @@
+# proca_localization: the fine stage — SIFT query features, descriptor
+# matching, OpenGV RANSAC PnP, Ceres pose refinement, the map's 2D-3D
+# candidates and the query localizer that runs them per retrieved image.
+# OpenCV, OpenGV and Ceres are private.
+add_library(proca_localization
+  absolute_pose.cc
+  descriptor_matching.cc
+  map_candidates.cc
+  pose_refinement.cc
+  query_localizer.cc
+  sift_features.cc
+)
+target_link_libraries(proca_localization
+  PUBLIC proca_mapping
+  PRIVATE opengv Ceres::ceres Threads::Threads
+          opencv_core opencv_features2d opencv_imgcodecs
+)

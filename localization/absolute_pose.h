@@ -1,0 +1,40 @@
+// The absolute pose of a calibrated camera from 2D-3D correspondences:
+// OpenGV's P3P (Kneip) inside its RANSAC on undistorted unit bearings, then
+// Ceres refinement on the inliers and a recount. Never throws for bad
+// geometry and never returns a non-finite pose: failures are reported.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/camera.h"
+#include "geometry/pose.h"
+#include "localization/pose_refinement.h"
+
+namespace proca {
+
+struct AbsolutePoseOptions {
+  double max_error_px = 8.0;  // RANSAC inlier threshold, converted to 1 - cos(angle) for OpenGV
+  int max_iterations = 5000;
+  double confidence = 0.9999;
+  int min_inliers = 12;       // fewer after refinement: failure
+  std::uint64_t seed = 1;     // same seed, same input: same result
+  bool refine = true;
+  PoseRefinementOptions refinement;
+};
+
+struct AbsolutePoseResult {
+  bool success = false;
+  Pose pose;                 // world to camera; identity when !success
+  std::vector<int> inliers;  // indices into the correspondences
+  int ransac_inliers = 0;    // before refinement
+  double mean_inlier_error_px = 0;
+  std::string failure;       // why, when !success
+  double ransac_seconds = 0, refine_seconds = 0;
+};
+
+AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<Correspondence2d3d>& correspondences,
+                                        const AbsolutePoseOptions& options = {});
+
+}  // namespace proca

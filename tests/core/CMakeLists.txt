@@ -1,0 +1,4 @@
+proca_add_test_suite(core_tests
+  SOURCES text_io_test.cc
+  LIBS proca_core
+)
