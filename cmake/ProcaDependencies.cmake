@@ -1,6 +1,6 @@
 # Finds every Debian 12 package proca links against, once, so that modules
 # only name targets. scripts/install-deps.sh installs all of them; the notes
-# are the traps listed in REFERENCE §5.
+# are the traps listed in docs/dependencies.md.
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # Eigen3::Eigen
 find_package(opengv REQUIRED)                # opengv (no namespace)

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <charconv>
 #include <cmath>
+#include <sstream>
 #include <system_error>
 
 #include "core/input_error.h"
@@ -173,6 +174,13 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
   AtomicFileWriter writer(path);
   writer.Stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   writer.Commit();
+}
+
+std::string ReadWholeFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream content;
+  content << in.rdbuf();
+  return content.str();
 }
 
 }  // namespace proca

@@ -91,5 +91,7 @@ std::uint64_t FileFingerprint(const std::filesystem::path& file);
 std::uint64_t FolderFingerprint(const std::filesystem::path& dir);
 
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
+// A file's whole content; empty if it does not exist or cannot be read.
+std::string ReadWholeFile(const std::filesystem::path& path);
 
 }  // namespace proca

@@ -1,4 +1,4 @@
-// The twelve CMU-Seasons conditions (REFERENCE §2): the reference traversal
+// The twelve CMU-Seasons conditions (docs/cmu-seasons.md): the reference traversal
 // and the eleven query dates, with the weather, foliage and snow that the
 // paper's tables group by. The synthetic benchmark renders the same twelve.
 #pragma once

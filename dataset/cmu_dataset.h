@@ -1,4 +1,4 @@
-// The Extended CMU-Seasons layout (REFERENCE §2), as the real dataset and
+// The Extended CMU-Seasons layout (docs/cmu-seasons.md), as the real dataset and
 // `proca synth` write it:
 //
 //   ROOT/intrinsics.txt

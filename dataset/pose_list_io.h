@@ -1,7 +1,7 @@
 // Pose lists, one image per line:
 //   CMU-Seasons ground truth   name qw qx qy qz cx cy cz   (camera centre)
 //   visuallocalization.net     name qw qx qy qz tx ty tz   (translation)
-// Both are world-to-camera with a Hamilton w x y z quaternion (REFERENCE §1).
+// Both are world-to-camera with a Hamilton w x y z quaternion (docs/conventions.md).
 #pragma once
 
 #include <filesystem>

@@ -15,6 +15,66 @@ namespace proca {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The queries into the database (a copy of the map's), a camera per
+// distinct intrinsics after the map's; returns their names, one per line.
+std::string AddQueries(const fs::path& db_path, const std::vector<ColmapQuery>& queries) {
+  ColmapDatabase db = ColmapDatabase::Open(db_path, false);
+  std::set<std::string> names;
+  std::uint32_t next_image = 1;
+  for (const ColmapDbImage& im : db.Images()) {
+    names.insert(im.name);
+    next_image = std::max(next_image, im.id + 1);
+  }
+  std::uint32_t next_camera = static_cast<std::uint32_t>(db.NumCameras()) + 1;
+  std::vector<std::pair<Camera, std::uint32_t>> cameras;
+  std::string list;
+  db.Begin();
+  for (const ColmapQuery& q : queries) {
+    if (!names.insert(q.name).second) {
+      throw InputError("query " + q.name + " has the name of a reference image (or is listed twice)");
+    }
+    std::uint32_t camera_id = 0;
+    for (const auto& [cam, id] : cameras) {
+      if (cam == q.camera) camera_id = id;
+    }
+    if (camera_id == 0) {
+      camera_id = next_camera++;
+      db.AddCamera(camera_id, q.camera);
+      cameras.emplace_back(q.camera, camera_id);
+    }
+    db.AddImage(next_image++, q.name, camera_id, std::nullopt);
+    list += q.name + "\n";
+  }
+  db.Commit();
+  return list;
+}
+
+// COLMAP's vocabulary-tree matcher aborts on an image without features
+// (one it could not read, say): such queries leave the database and stay
+// unregistered, which the benchmark counts as failures. Returns the names
+// of the others, one per line.
+std::string DropQueriesWithoutFeatures(const fs::path& db_path, const std::vector<ColmapQuery>& queries) {
+  ColmapDatabase db = ColmapDatabase::Open(db_path, false);
+  std::set<std::string> wanted;
+  for (const ColmapQuery& q : queries) wanted.insert(q.name);
+  std::string list;
+  db.Begin();
+  for (const ColmapDbImage& im : db.Images()) {
+    if (!wanted.count(im.name)) continue;
+    if (db.NumKeypoints(im.id) > 0) {
+      list += im.name + "\n";
+    } else {
+      db.DeleteImage(im.id);
+    }
+  }
+  db.Commit();
+  return list;
+}
+
+}  // namespace
+
 ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::path& query_images,
                                             const std::vector<ColmapQuery>& queries,
                                             const ColmapRegistrationOptions& o,
@@ -55,35 +115,7 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
   const fs::path db_path = o.work / "database.db";
   step("database", [&] {
     fs::copy_file(map_db, db_path, fs::copy_options::overwrite_existing);
-    ColmapDatabase db = ColmapDatabase::Open(db_path, false);
-    std::set<std::string> names;
-    std::uint32_t next_image = 1;
-    for (const ColmapDbImage& im : db.Images()) {
-      names.insert(im.name);
-      next_image = std::max(next_image, im.id + 1);
-    }
-    std::uint32_t next_camera = static_cast<std::uint32_t>(db.NumCameras()) + 1;
-    std::vector<std::pair<Camera, std::uint32_t>> cameras;
-    std::string list;
-    db.Begin();
-    for (const ColmapQuery& q : queries) {
-      if (!names.insert(q.name).second) {
-        throw InputError("query " + q.name + " has the name of a reference image (or is listed twice)");
-      }
-      std::uint32_t camera_id = 0;
-      for (const auto& [cam, id] : cameras) {
-        if (cam == q.camera) camera_id = id;
-      }
-      if (camera_id == 0) {
-        camera_id = next_camera++;
-        db.AddCamera(camera_id, q.camera);
-        cameras.emplace_back(q.camera, camera_id);
-      }
-      db.AddImage(next_image++, q.name, camera_id, std::nullopt);
-      list += q.name + "\n";
-    }
-    db.Commit();
-    WriteFileAtomically(o.work / "queries.txt", list);
+    WriteFileAtomically(o.work / "queries.txt", AddQueries(db_path, queries));
   });
   const auto t_queries = std::chrono::steady_clock::now();
   step("query_features", [&] {
@@ -93,29 +125,11 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
                threads},
               logs / "query_features.log");
   });
-  // COLMAP's vocabulary-tree matcher aborts on an image without features
-  // (one it could not read, say): such queries leave the database and stay
-  // unregistered, which the benchmark counts as failures.
-  {
-    ColmapDatabase db = ColmapDatabase::Open(db_path, false);
-    std::set<std::string> wanted;
-    for (const ColmapQuery& q : queries) wanted.insert(q.name);
-    std::string list;
-    db.Begin();
-    for (const ColmapDbImage& im : db.Images()) {
-      if (!wanted.count(im.name)) continue;
-      if (db.NumKeypoints(im.id) > 0) {
-        list += im.name + "\n";
-      } else {
-        db.DeleteImage(im.id);
-      }
-    }
-    db.Commit();
-    WriteFileAtomically(o.work / "matched-queries.txt", list);
-    if (list.empty()) {
-      result.query_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_queries).count();
-      return result;
-    }
+  const std::string matched = DropQueriesWithoutFeatures(db_path, queries);
+  WriteFileAtomically(o.work / "matched-queries.txt", matched);
+  if (matched.empty()) {
+    result.query_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_queries).count();
+    return result;
   }
   step("vocabulary_tree_matching", [&] {
     RunColmap("vocab_tree_matcher",

@@ -1,4 +1,4 @@
-// Rigid transforms with COLMAP's convention (REFERENCE §1): a Pose maps world
+// Rigid transforms with COLMAP's convention (docs/conventions.md): a Pose maps world
 // points into the camera frame, x_cam = R * X_world + t, and its rotation is
 // stored as a unit Hamilton quaternion (w, x, y, z). Camera frame: x right,
 // y down, z forward.

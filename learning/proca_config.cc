@@ -14,7 +14,7 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
   ProcaProfile p;
   p.name = name;
   if (name == "paper") {
-    // REFERENCE §3: resize 256, crop 216, 256 x 54 x 54 place code, batch of 2 images.
+    // docs/proca-reference.md: resize 256, crop 216, 256 x 54 x 54 place code, batch of 2 images.
     p.load_size = 256, p.crop_size = 216, p.base_channels = 64, p.residual_blocks = 4;
     p.appearance_dim = 8, p.discriminator_layers = 5, p.discriminator_scales = 3;
   } else if (name == "cpu") {

@@ -191,6 +191,44 @@ fs::path LatestCheckpoint(const fs::path& run) {
   return all.empty() ? fs::path() : all.back();
 }
 
+namespace {
+
+// Continues from checkpoint `latest`: the trainer's weights and optimiser
+// state and the samplers' and torch's random streams. Returns the
+// checkpoint's iteration; throws InputError naming the file for a
+// checkpoint of another model, one that cannot be read, or one already at
+// `iterations`.
+int ResumeFrom(const fs::path& latest, const ProcaModelSpec& spec, int iterations, ProcaTrainer* trainer,
+               PairSampler* sampler, PlaceSampler* place_sampler) {
+  torch::serialize::InputArchive archive;
+  const CheckpointHeader h = OpenCheckpoint(latest, &archive);
+  const std::string diff = ProcaSpecMismatch(spec, h.spec);
+  if (!diff.empty()) throw InputError(latest.string() + ": checkpoint does not match this run: " + diff);
+  try {
+    trainer->Load(archive);
+    torch::Tensor rng, sampler_state;
+    archive.read("rng/torch", rng);
+    archive.read("rng/sampler", sampler_state);
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    generator.set_state(rng);
+    sampler->SetState(TensorText(sampler_state));
+    torch::Tensor place_state;
+    if (archive.try_read("rng/place_sampler", place_state)) place_sampler->SetState(TensorText(place_state));
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw InputError(latest.string() + ": checkpoint cannot be loaded (" + what.substr(0, what.find('\n')) + ")");
+  } catch (const InputError& e) {
+    throw InputError(latest.string() + ": " + e.what());
+  }
+  if (h.iteration >= iterations) {
+    throw InputError(latest.string() + ": the run is already at iteration " + std::to_string(h.iteration) +
+                     "; raise --iters to train further");
+  }
+  return h.iteration;
+}
+
+}  // namespace
+
 ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbacks& callbacks) {
   if (o.iterations < 1) throw InputError("--iters must be at least 1");
   if (o.checkpoint_every < 1 || o.keep_checkpoints < 1) {
@@ -232,34 +270,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     throw InputError(o.data.string() + ": the place labels (" + set.place_source +
                      ") give no image a same-place image in another domain; widen the rule or check the labels");
   }
-  int start = 0;
-  if (!latest.empty()) {
-    torch::serialize::InputArchive archive;
-    const CheckpointHeader h = OpenCheckpoint(latest, &archive);
-    const std::string diff = ProcaSpecMismatch(spec, h.spec);
-    if (!diff.empty()) throw InputError(latest.string() + ": checkpoint does not match this run: " + diff);
-    try {
-      trainer.Load(archive);
-      torch::Tensor rng, sampler_state;
-      archive.read("rng/torch", rng);
-      archive.read("rng/sampler", sampler_state);
-      at::Generator generator = at::detail::getDefaultCPUGenerator();
-      generator.set_state(rng);
-      sampler.SetState(TensorText(sampler_state));
-      torch::Tensor place_state;
-      if (archive.try_read("rng/place_sampler", place_state)) place_sampler.SetState(TensorText(place_state));
-    } catch (const c10::Error& e) {
-      const std::string what = e.what_without_backtrace();
-      throw InputError(latest.string() + ": checkpoint cannot be loaded (" + what.substr(0, what.find('\n')) + ")");
-    } catch (const InputError& e) {
-      throw InputError(latest.string() + ": " + e.what());
-    }
-    start = h.iteration;
-    if (start >= o.iterations) {
-      throw InputError(latest.string() + ": the run is already at iteration " + std::to_string(start) +
-                       "; raise --iters to train further");
-    }
-  }
+  const int start = latest.empty() ? 0 : ResumeFrom(latest, spec, o.iterations, &trainer, &sampler, &place_sampler);
   fs::create_directories(o.out);
   const fs::path log_path = o.out / "losses.jsonl";
   TruncateLossLog(log_path, start);
@@ -282,6 +293,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   if (callbacks.supervision) callbacks.supervision(summary.place_source, summary.place_anchors);
   std::vector<std::map<std::string, double>> first, last;
   const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   for (int it = start + 1; it <= o.iterations; ++it) {
     std::vector<TrainingPair> pairs;
     for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
@@ -290,8 +302,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
         MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
     // Wall time since this invocation's first iteration: the rate of any
     // stretch of a long run (late denormals would show as a slower tail).
-    json line = {{"iteration", it},
-                 {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+    json line = {{"iteration", it}, {"seconds", elapsed()}};
     for (const auto& [name, value] : losses) {
       if (!std::isfinite(value)) {
         throw InputError("training diverged at iteration " + std::to_string(it) + ": " + name +
@@ -313,7 +324,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     if (callbacks.iteration) callbacks.iteration({it, o.iterations, losses});
   }
   summary.last_iteration = o.iterations;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.seconds = elapsed();
   summary.iterations_per_second = (o.iterations - start) / std::max(1e-9, summary.seconds);
   summary.first_losses = Mean(first);
   summary.last_losses = Mean(last);

@@ -1,10 +1,10 @@
 #include "localization/query_localizer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <thread>
 #include <unordered_map>
+
+#include "core/parallel_for.h"
 
 namespace proca {
 
@@ -27,21 +27,10 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
   const auto t0 = std::chrono::steady_clock::now();
   // Match every candidate on its own (ratio and mutual checks are per image).
   std::vector<std::vector<DescriptorMatch>> matches(candidates.size());
-  {
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      for (std::size_t c; (c = next++) < candidates.size();) {
-        const CandidateFeatures& cf = candidates[c];
-        matches[c] = MatchDescriptors(query.descriptors.data(), query.size(), cf.descriptors.data(), cf.size(),
-                                      o.matching);
-      }
-    };
-    const int n = std::max(1, std::min<int>(o.threads, static_cast<int>(candidates.size())));
-    std::vector<std::thread> pool;
-    for (int i = 1; i < n; ++i) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-  }
+  ParallelFor(candidates.size(), o.threads, [&](std::size_t c) {
+    const CandidateFeatures& cf = candidates[c];
+    matches[c] = MatchDescriptors(query.descriptors.data(), query.size(), cf.descriptors.data(), cf.size(), o.matching);
+  });
   // Pool: one correspondence per (query keypoint, 3D point); a keypoint may
   // support several 3D points, as in hloc.
   // Per correspondence, the candidates (indices) whose matches gave it.

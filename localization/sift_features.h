@@ -1,6 +1,6 @@
 // Query features: OpenCV SIFT turned into RootSIFT bytes exactly as COLMAP
 // stores its descriptors (L1-normalise, square root, round(512 v) clamped to
-// 255; REFERENCE §4b), with keypoints in COLMAP's pixel convention (OpenCV's 0.25 px upsampling
+// 255; docs/colmap.md), with keypoints in COLMAP's pixel convention (OpenCV's 0.25 px upsampling
 // offset removed), so that
 // query features match a COLMAP-built map. OpenCV stays in the .cc.
 #pragma once

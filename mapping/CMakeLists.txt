@@ -2,12 +2,15 @@
 # and its database (SQLite), the COLMAP subprocess runner, the map builder
 # from known poses or GPS, the map store and its point cloud (PCL, private).
 add_library(proca_mapping
+  camera_rig.cc
   colmap_database.cc
   colmap_model_io.cc
   colmap_runner.cc
   gps_adjustment.cc
   map_builder.cc
+  map_input.cc
   map_store.cc
+  model_orientation.cc
   point_cloud.cc
   two_view_geometry.cc
   vehicle_rotations.cc

@@ -110,7 +110,7 @@ void ColmapDatabase::DeleteImage(std::uint32_t id) {
   const std::string i = std::to_string(id);
   Exec("DELETE FROM keypoints WHERE image_id = " + i);
   Exec("DELETE FROM descriptors WHERE image_id = " + i);
-  // Pair ids hold both image ids (REFERENCE §4): ColmapPairId.
+  // Pair ids hold both image ids (docs/colmap.md): ColmapPairId.
   const std::string base = std::to_string(kColmapPairIdBase);
   const std::string pairs = "pair_id % " + base + " = " + i + " OR pair_id / " + base + " = " + i;
   Exec("DELETE FROM matches WHERE " + pairs);

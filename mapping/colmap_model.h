@@ -1,6 +1,6 @@
 // A COLMAP 3.8 sparse model in memory, and its text and binary files
 // (cameras, images, points3D). Ids are COLMAP's own: camera and image ids
-// are 32-bit, point ids 64-bit. Byte layouts: REFERENCE §4.
+// are 32-bit, point ids 64-bit. Byte layouts: docs/colmap.md.
 #pragma once
 
 #include <array>

@@ -70,42 +70,6 @@ std::map<std::uint32_t, Pose> RigFromMap(const fs::path& map_dir, const std::vec
   return rig;
 }
 
-const std::vector<std::string> kPosedSteps = {"database",         "features",      "sequential_matching",
-                                              "spatial_matching", "triangulation", "store"};
-const std::vector<std::string> kGpsSteps = {"database",         "features",       "sequential_matching",
-                                            "spatial_matching", "reconstruction", "alignment",
-                                            "gps_adjustment",   "store"};
-
-void CheckImages(const MapInput& input) {
-  if (input.images.empty()) throw InputError("no reference images to map");
-  std::error_code ec;
-  for (const MapInputImage& im : input.images) {
-    const fs::path p = input.image_dir / im.name;
-    if (!fs::is_regular_file(p, ec)) {
-      throw InputError::InFile(p.string(), "image listed with a pose does not exist");
-    }
-    if (fs::file_size(p, ec) == 0) throw InputError::InFile(p.string(), "image file is empty");
-    const auto cam = input.cameras.find(im.camera);
-    if (cam == input.cameras.end()) throw InputError("image " + im.name + " has no camera '" + im.camera + "'");
-    const ImageFileCheck check = CheckImageFile(p);
-    const std::optional<ImageSize>& size = check.size;
-    if (!size) throw InputError::InFile(p.string(), "not a readable JPEG or PNG image");
-    if (!check.complete) throw InputError::InFile(p.string(), "image file is cut short (truncated)");
-    if (size->width != cam->second.width() || size->height != cam->second.height()) {
-      throw InputError::InFile(p.string(), "image is " + std::to_string(size->width) + "x" +
-                                               std::to_string(size->height) + " but its camera '" + im.camera +
-                                               "' is " + std::to_string(cam->second.width()) + "x" +
-                                               std::to_string(cam->second.height()) + " (wrong intrinsics?)");
-    }
-  }
-}
-
-bool IsImageFile(const fs::path& p) {
-  std::string ext = p.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".jpg" || ext == ".jpeg" || ext == ".png";
-}
-
 // The map store's content from COLMAP models (sharing one database and one
 // frame): cameras in key order, images and points of every model.
 ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDatabase& db,
@@ -160,6 +124,334 @@ ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDataba
   return map;
 }
 
+// What every step of one build reads: the input, in the id order COLMAP is
+// given, and the map folder's paths.
+struct MapBuild {
+  const MapInput& input;
+  const MapBuildOptions& options;
+  // Ids: cameras in key order, images in name order (image i has id i + 1),
+  // fixed before COLMAP sees them so that every later step agrees
+  // (docs/colmap.md).
+  std::map<std::string, std::uint32_t> camera_ids;
+  std::vector<const MapInputImage*> sorted;
+  fs::path logs, work, db_path, sparse;
+  fs::path model_dir;  // the triangulated model (known poses) or the aligned models (GPS)
+  std::string threads;
+};
+
+MapBuild PlanBuild(const MapInput& input, const MapBuildOptions& options) {
+  MapBuild b{input, options, {}, {}, options.out / "logs", options.out / "colmap", {}, {}, {}, std::to_string(options.threads)};
+  for (const auto& [key, cam] : input.cameras) {
+    b.camera_ids.emplace(key, static_cast<std::uint32_t>(b.camera_ids.size() + 1));
+  }
+  for (const MapInputImage& im : input.images) b.sorted.push_back(&im);
+  std::sort(b.sorted.begin(), b.sorted.end(), [](auto* l, auto* r) { return l->name < r->name; });
+  b.db_path = b.work / "database.db";
+  b.sparse = b.work / "sparse";
+  b.model_dir = input.HasPoses() ? b.sparse : b.work / "aligned";
+  return b;
+}
+
+// A map folder belongs to one input: resuming with other images, poses or
+// cameras would silently mix two maps. The first build records the input in
+// logs/input.txt (its last line the image folder, see MapImageDir).
+void CheckOrRecordInput(const MapBuild& b) {
+  std::ostringstream fp;
+  for (const auto& [key, cam] : b.input.cameras) {
+    fp << key << ' ' << CameraModelName(cam.model()) << ' ' << cam.width() << ' ' << cam.height();
+    for (double p : cam.params()) fp << ' ' << FormatDouble(p);
+    fp << '\n';
+  }
+  for (const MapInputImage* im : b.sorted) {
+    const Eigen::Quaterniond& q = im->pose.Quaternion();
+    fp << im->name << ' ' << im->camera << ' ' << FormatDouble(q.w()) << ' ' << FormatDouble(q.x()) << ' '
+       << FormatDouble(q.y()) << ' ' << FormatDouble(q.z()) << ' ' << FormatDouble(im->pose.Translation().x())
+       << ' ' << FormatDouble(im->pose.Translation().y()) << ' ' << FormatDouble(im->pose.Translation().z())
+       << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
+       << FormatDouble(im->gps_enu.z()) << '\n';
+  }
+  fp << b.input.image_dir.string() << '\n';
+  const fs::path input_file = b.logs / "input.txt";
+  if (!fs::exists(input_file)) {
+    WriteFileAtomically(input_file, fp.str());
+  } else if (ReadWholeFile(input_file) != fp.str()) {
+    throw InputError::InFile(b.options.out.string(), "was built from other images, poses or cameras; "
+                                                     "use a new map folder (or delete this one)");
+  }
+}
+
+// Replaces `dir` by the finished `partial` folder, so that an interrupted
+// step never leaves a half-written output under the final name.
+void Publish(const fs::path& partial, const fs::path& dir) {
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::rename(partial, dir);
+}
+
+// An empty folder for a step's output to be written into.
+fs::path FreshPartial(const fs::path& partial) {
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial);
+  return partial;
+}
+
+void CreateDatabase(const MapBuild& b, const fs::path& log) {
+  const fs::path partial = b.work / "database.db.partial";
+  std::error_code ec;
+  fs::remove(partial, ec);
+  RunColmap("database_creator", {"--database_path", partial.string()}, log);
+  {
+    ColmapDatabase db = ColmapDatabase::Open(partial, false);
+    db.Begin();
+    for (const auto& [key, id] : b.camera_ids) db.AddCamera(id, b.input.cameras.at(key));
+    for (std::size_t i = 0; i < b.sorted.size(); ++i) {
+      db.AddImage(static_cast<std::uint32_t>(i + 1), b.sorted[i]->name, b.camera_ids.at(b.sorted[i]->camera),
+                  b.input.HasPoses() ? b.sorted[i]->pose.Center() : b.sorted[i]->gps_enu);
+    }
+    db.Commit();
+  }
+  fs::rename(partial, b.db_path);
+}
+
+void ExtractFeatures(const MapBuild& b, const fs::path& log) {
+  // Images already in the database keep their ids and cameras; an
+  // interrupted extraction resumes where it stopped. Only the listed
+  // images: the folder may hold others (queries, say) that COLMAP would
+  // otherwise add to the map with cameras of its own.
+  std::string list;
+  for (const MapInputImage* im : b.sorted) list += im->name + "\n";
+  WriteFileAtomically(b.work / "image-list.txt", list);
+  RunColmap("feature_extractor",
+            {"--database_path", b.db_path.string(), "--image_path", b.input.image_dir.string(), "--image_list_path",
+             (b.work / "image-list.txt").string(), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
+             b.threads},
+            log);
+  const ColmapDatabase db = ColmapDatabase::Open(b.db_path, true);
+  for (const ColmapDbImage& im : db.Images()) {
+    if (db.NumKeypoints(im.id) == 0) {
+      throw InputError::InFile((b.input.image_dir / im.name).string(),
+                               "COLMAP found no features (unreadable or blank image?)");
+    }
+  }
+}
+
+void MatchSequential(const MapBuild& b, const fs::path& log) {
+  RunColmap("sequential_matcher",
+            {"--database_path", b.db_path.string(), "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
+             b.threads, "--SequentialMatching.overlap", std::to_string(b.options.sequential_overlap)},
+            log);
+}
+
+void MatchSpatial(const MapBuild& b, const fs::path& log) {
+  RunColmap("spatial_matcher",
+            {"--database_path", b.db_path.string(), "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
+             b.threads, "--SpatialMatching.is_gps", "0", "--SpatialMatching.max_num_neighbors",
+             std::to_string(b.options.spatial_neighbors), "--SpatialMatching.max_distance",
+             std::to_string(b.options.spatial_max_distance_m)},
+            log);
+}
+
+// Known poses: the points triangulated with every pose held fixed.
+void TriangulateAtKnownPoses(const MapBuild& b, const fs::path& log) {
+  ColmapModel poses;
+  for (const auto& [key, id] : b.camera_ids) poses.cameras.emplace(id, b.input.cameras.at(key));
+  for (std::size_t i = 0; i < b.sorted.size(); ++i) {
+    ColmapImage im;
+    im.id = static_cast<std::uint32_t>(i + 1);
+    im.camera_id = b.camera_ids.at(b.sorted[i]->camera);
+    im.name = b.sorted[i]->name;
+    im.pose = b.sorted[i]->pose;
+    poses.images.emplace(im.id, im);
+  }
+  WriteColmapModel(b.work / "poses", poses, ColmapModelFormat::kText);
+  const fs::path partial = FreshPartial(b.work / "sparse.partial");
+  RunColmap("point_triangulator",
+            {"--database_path", b.db_path.string(), "--image_path", b.input.image_dir.string(), "--input_path",
+             (b.work / "poses").string(), "--output_path", partial.string(), "--clear_points", "1",
+             "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
+             "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", b.threads},
+            log);
+  Publish(partial, b.sparse);
+}
+
+// GPS maps: COLMAP's incremental mapper, in as many models as it makes.
+void ReconstructIncrementally(const MapBuild& b, const fs::path& log) {
+  const fs::path partial = FreshPartial(b.work / "mapper.partial");
+  const int threads = b.options.mapper_threads > 0 ? b.options.mapper_threads : b.options.threads;
+  RunColmap("mapper",
+            {"--database_path", b.db_path.string(), "--image_path", b.input.image_dir.string(), "--output_path",
+             partial.string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
+             "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", std::to_string(threads)},
+            log);
+  Publish(partial, b.work / "mapper");
+}
+
+// The sub-folders of `dir`, in name order.
+std::vector<fs::path> SubFolders(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    if (e.is_directory()) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Every model of the mapper with enough images is aligned to the GPS
+// positions; they then share the ENU frame.
+void AlignModelsToGps(const MapBuild& b, const fs::path& log) {
+  std::ostringstream ref;
+  for (const MapInputImage* im : b.sorted) {
+    ref << im->name << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
+        << FormatDouble(im->gps_enu.z()) << '\n';
+  }
+  WriteFileAtomically(b.work / "gps-enu.txt", ref.str());
+  const fs::path partial = FreshPartial(b.work / "aligned.partial");
+  const std::vector<fs::path> mapped = SubFolders(b.work / "mapper");
+  int aligned = 0;
+  std::ofstream(log, std::ios::trunc).close();
+  for (const fs::path& m : mapped) {
+    if (ReadColmapModel(m).images.size() < 3) continue;
+    const fs::path dst = partial / m.filename();
+    fs::create_directories(dst);
+    const fs::path one_log = b.logs / ("alignment-" + m.filename().string() + ".log");
+    RunColmap("model_aligner",
+              {"--input_path", m.string(), "--output_path", dst.string(), "--ref_images_path",
+               (b.work / "gps-enu.txt").string(), "--ref_is_gps", "0", "--alignment_type", "custom",
+               "--robust_alignment", "1", "--robust_alignment_max_error",
+               std::to_string(b.options.alignment_max_error_m)},
+              one_log);
+    if (fs::exists(dst / "images.bin")) {
+      ++aligned;
+    } else {
+      std::error_code ec;
+      fs::remove_all(dst, ec);  // too few GPS inliers: this part is left out
+    }
+  }
+  if (aligned == 0) {
+    throw InputError::InFile(b.logs.string(), mapped.empty()
+                                                  ? "COLMAP's mapper reconstructed nothing (too few matches?)"
+                                                  : "no reconstructed model could be aligned to the GPS positions");
+  }
+  Publish(partial, b.model_dir);
+}
+
+// The adjustment's settings go into its marker: changing them re-runs it.
+std::string GpsAdjustmentSettings(const MapBuild& b) {
+  const MapBuildOptions& o = b.options;
+  if (!o.gps_adjustment) return "gps_adjustment off\n";
+  return "gps_adjustment sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
+         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "") +
+         (o.vehicle_start ? " vehicle" : "") + "\n";
+}
+
+// The adjustment's one-line account, for its log and the map report.
+std::string GpsAdjustmentSummary(const GpsAdjustmentReport& r) {
+  std::ostringstream msg;
+  msg << "models " << r.models << " (" << r.models_left_out << " left out), images " << r.images << ", rig links "
+      << r.rig_links << "; starts adjusted:";
+  for (const auto& [name, median] : r.final_median_by_start_m) msg << ' ' << name << ' ' << median << " m";
+  msg << " from GPS; kept " << r.start;
+  if (r.vehicle_started > 0) msg << " (" << r.vehicle_started << " images from the two-view geometries)";
+  msg << ", points " << r.points_before << " -> " << r.points_after << ", observations " << r.observations_after
+      << ", mean error " << r.mean_error_px << " px; centres to GPS: median " << r.start_median_m
+      << " m at the start, " << r.final_median_m << " m adjusted\n";
+  return msg.str();
+}
+
+// The aligned models into one GPS-adjusted model (gps_adjustment.h); with
+// the adjustment off, an empty folder (the store then takes the aligned
+// models).
+void AdjustToGps(const MapBuild& b, const fs::path& log) {
+  const MapBuildOptions& o = b.options;
+  const fs::path partial = b.work / "adjusted.partial";
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  if (o.gps_adjustment) {
+    std::vector<ColmapModel> models;
+    for (const fs::path& d : SubFolders(b.model_dir)) models.push_back(ReadColmapModel(d));
+    std::map<std::string, Eigen::Vector3d> gps;
+    for (const MapInputImage& im : b.input.images) gps.emplace(im.name, im.gps_enu);
+    GpsAdjustmentOptions adjustment;
+    adjustment.gps_sigma_m = o.gps_sigma_m;
+    adjustment.threads = o.threads;
+    adjustment.path_sigma_m = o.path_sigma_m;
+    if (o.rig) adjustment.frame_of_image = CmuRigFrames(b.input.images);
+    if (o.rig && !o.rig_from.empty()) adjustment.rig_calibration = RigFromMap(o.rig_from, models);
+    if (o.vehicle_start) adjustment.two_view = ColmapDatabase::Open(b.db_path, true).TwoViewGeometries();
+    GpsAdjustmentReport report;
+    const ColmapModel adjusted = AdjustModelsToGps(models, gps, adjustment, &report);
+    WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
+    WriteFileAtomically(log, GpsAdjustmentSummary(report));
+  } else {
+    fs::create_directories(partial);
+    WriteFileAtomically(log, "off (--no-gps-adjustment)\n");
+  }
+  Publish(partial, b.work / "adjusted");
+}
+
+// One model when the poses are known; in GPS mode the adjusted model, or
+// every aligned model (the two cameras of a rig often reconstruct
+// separately) when the adjustment is off.
+void StoreMap(const MapBuild& b, const fs::path& /*log*/) {
+  std::vector<fs::path> models;
+  if (b.input.HasPoses()) {
+    models.push_back(b.model_dir);
+  } else if (fs::exists(b.work / "adjusted" / "images.bin")) {
+    models.push_back(b.work / "adjusted");
+  } else {
+    models = SubFolders(b.model_dir);
+  }
+  ReferenceMap map = MapFromModels(models, ColmapDatabase::Open(b.db_path, true), b.camera_ids);
+  map.enu_origin = b.input.gps_origin;
+  SaveReferenceMap(MapStorePath(b.options.out), map);
+}
+
+// One step of a build: its name (of its marker logs/NAME.done and its log
+// logs/NAME.log), what it runs, and the settings its marker holds where
+// they can change between runs of one map folder (null: the name alone).
+struct StepSpec {
+  const char* name;
+  void (*run)(const MapBuild&, const fs::path& log);
+  std::string (*settings)(const MapBuild&) = nullptr;
+};
+
+const std::vector<StepSpec> kPosedSteps = {
+    {"database", CreateDatabase},          {"features", ExtractFeatures},
+    {"sequential_matching", MatchSequential}, {"spatial_matching", MatchSpatial},
+    {"triangulation", TriangulateAtKnownPoses}, {"store", StoreMap},
+};
+const std::vector<StepSpec> kGpsSteps = {
+    {"database", CreateDatabase},
+    {"features", ExtractFeatures},
+    {"sequential_matching", MatchSequential},
+    {"spatial_matching", MatchSpatial},
+    {"reconstruction", ReconstructIncrementally},
+    {"alignment", AlignModelsToGps},
+    {"gps_adjustment", AdjustToGps, GpsAdjustmentSettings},
+    {"store", StoreMap},
+};
+
+// The finished map's statistics into the report; for GPS maps also how far
+// the camera centres ended from the GPS positions.
+void SummarizeMap(const MapBuild& b, MapBuildReport* report) {
+  const ReferenceMap map = LoadReferenceMap(MapStorePath(b.options.out));
+  report->stats = ComputeMapStats(map);
+  report->registered_images = map.images.size();
+  if (b.input.HasPoses()) return;
+  std::unordered_map<std::string, Eigen::Vector3d> gps;
+  for (const MapInputImage& im : b.input.images) gps.emplace(im.name, im.gps_enu);
+  std::vector<double> d;
+  for (const MapImage& im : map.images) d.push_back((im.pose.Center() - gps.at(im.name)).norm());
+  if (!d.empty()) {
+    std::sort(d.begin(), d.end());
+    report->gps_median_m = d[d.size() / 2];
+    report->gps_max_m = d.back();
+  }
+  std::ifstream in(b.logs / "gps_adjustment.log");
+  std::getline(in, report->gps_adjustment);
+}
+
 }  // namespace
 
 fs::path MapStorePath(const fs::path& map_dir) { return map_dir / "map.proca"; }
@@ -176,395 +468,47 @@ fs::path MapImageDir(const fs::path& map_dir) {
   return last;
 }
 
-MapInput MapInputFromCmuSlice(const fs::path& dataset, int slice_number) {
-  const CmuDataset ds = CmuDataset::Open(dataset);
-  const CmuSlice& slice = ds.Slice(slice_number);
-  MapInput in;
-  in.image_dir = slice.DatabaseDir();
-  std::set<std::string> posed;
-  for (const NamedPose& p : ds.DatabasePoses(slice_number)) {
-    const std::string cam = CameraIdOfImage(p.name);
-    in.cameras.emplace(cam, ds.CameraOfImage(p.name));
-    in.images.push_back({p.name, cam, p.pose});
-    posed.insert(p.name);
-  }
-  std::error_code ec;
-  if (fs::is_directory(in.image_dir, ec)) {
-    for (const fs::directory_entry& e : fs::directory_iterator(in.image_dir)) {
-      const std::string name = e.path().filename().string();
-      if (e.is_regular_file() && IsImageFile(e.path()) && posed.count(name) == 0) {
-        throw InputError::InFile(slice.GroundTruthFile().string(), "no pose for image " + name);
-      }
-    }
-  }
-  CheckImages(in);
-  return in;
-}
-
-MapInput MapInputFromColmapModel(const fs::path& image_dir, const fs::path& model_dir) {
-  const ColmapModel model = ReadColmapModel(model_dir);
-  MapInput in;
-  in.image_dir = image_dir;
-  for (const auto& [id, cam] : model.cameras) in.cameras.emplace(std::to_string(id), cam);
-  for (const auto& [id, im] : model.images) in.images.push_back({im.name, std::to_string(im.camera_id), im.pose});
-  CheckImages(in);
-  return in;
-}
-
-MapInput MapInputFromGps(const fs::path& image_dir, const fs::path& gps_file, const fs::path& intrinsics) {
-  MapInput in;
-  in.image_dir = image_dir;
-  const std::vector<NamedCamera> cameras = ReadCameraList(intrinsics);
-  if (cameras.empty()) throw InputError::InFile(intrinsics.string(), "no cameras listed");
-  for (const NamedCamera& c : cameras) in.cameras.emplace(c.name, c.camera);
-  // Bare file names are looked up among the images in the folder.
-  std::map<std::string, std::string> by_basename;
-  std::error_code ec;
-  if (!fs::is_directory(image_dir, ec)) throw InputError::InFile(image_dir.string(), "image folder does not exist");
-  for (const fs::directory_entry& e : fs::recursive_directory_iterator(image_dir)) {
-    if (e.is_regular_file() && IsImageFile(e.path())) {
-      by_basename.emplace(e.path().filename().string(), fs::relative(e.path(), image_dir).string());
-    }
-  }
-  TextRecordReader r(gps_file);
-  std::optional<LocalEnuFrame> enu;
-  std::set<std::string> seen;
-  while (r.Next()) {
-    r.ExpectFields(4, "name latitude longitude altitude");
-    GeodeticPoint g{r.Double(1, "latitude"), r.Double(2, "longitude"), r.Double(3, "altitude")};
-    if (std::abs(g.latitude_deg) > 90 || std::abs(g.longitude_deg) > 180) r.Fail("latitude or longitude out of range");
-    std::string name(r.Field(0));
-    if (!fs::exists(image_dir / name, ec)) {
-      const auto it = by_basename.find(fs::path(name).filename().string());
-      if (it == by_basename.end()) r.Fail("no image '" + name + "' in " + image_dir.string());
-      name = it->second;
-    }
-    if (!seen.insert(name).second) r.Fail("image '" + name + "' listed twice");
-    if (!enu) {
-      in.gps_origin = g;
-      enu.emplace(g);
-    }
-    std::string camera;
-    if (cameras.size() == 1) {
-      camera = cameras.front().name;
-    } else {
-      try {
-        camera = CameraIdOfImage(name);
-      } catch (const InputError& e) {
-        r.Fail(std::string(e.what()) + " (with several cameras in " + intrinsics.string() +
-               ", the camera id comes from CMU-style names)");
-      }
-    }
-    in.images.push_back({name, camera, Pose(), enu->ToEnu(g)});
-  }
-  if (in.images.size() < 3) {
-    throw InputError::InFile(gps_file.string(), "needs at least 3 GPS positions to align a model, got " +
-                                                    std::to_string(in.images.size()));
-  }
-  CheckImages(in);
-  return in;
-}
-
-MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& o,
+MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,
                         const std::function<void(int, int, const std::string&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  CheckImages(input);
-  const fs::path logs = o.out / "logs", work = o.out / "colmap";
+  CheckMapInputImages(input);
+  const MapBuild build = PlanBuild(input, options);
   std::error_code ec;
-  fs::create_directories(logs, ec);
-  fs::create_directories(work, ec);
-  if (ec) throw InputError::InFile(o.out.string(), "cannot create map folder: " + ec.message());
+  fs::create_directories(build.logs, ec);
+  fs::create_directories(build.work, ec);
+  if (ec) throw InputError::InFile(options.out.string(), "cannot create map folder: " + ec.message());
   // One build per map folder: two would share COLMAP's database and logs.
-  const OutputLock lock(logs / "build.lock", "map " + o.out.string());
-  const fs::path db_path = work / "database.db";
-  const fs::path sparse = work / "sparse";
-
-  // Ids: cameras in key order, images in name order, fixed before COLMAP
-  // sees them so that every later step agrees (REFERENCE §4).
-  std::map<std::string, std::uint32_t> camera_ids;
-  for (const auto& [key, cam] : input.cameras) camera_ids.emplace(key, static_cast<std::uint32_t>(camera_ids.size() + 1));
-  std::vector<const MapInputImage*> sorted;
-  for (const MapInputImage& im : input.images) sorted.push_back(&im);
-  std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->name < b->name; });
-
-  // A map folder belongs to one input: resuming with other images, poses
-  // or cameras would silently mix two maps.
-  {
-    std::ostringstream fp;
-    for (const auto& [key, cam] : input.cameras) {
-      fp << key << ' ' << CameraModelName(cam.model()) << ' ' << cam.width() << ' ' << cam.height();
-      for (double p : cam.params()) fp << ' ' << FormatDouble(p);
-      fp << '\n';
-    }
-    for (const MapInputImage* im : sorted) {
-      const Eigen::Quaterniond& q = im->pose.Quaternion();
-      fp << im->name << ' ' << im->camera << ' ' << FormatDouble(q.w()) << ' ' << FormatDouble(q.x()) << ' '
-         << FormatDouble(q.y()) << ' ' << FormatDouble(q.z()) << ' ' << FormatDouble(im->pose.Translation().x())
-         << ' ' << FormatDouble(im->pose.Translation().y()) << ' ' << FormatDouble(im->pose.Translation().z())
-         << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
-         << FormatDouble(im->gps_enu.z()) << '\n';
-    }
-    fp << input.image_dir.string() << '\n';
-    const fs::path input_file = logs / "input.txt";
-    if (fs::exists(input_file)) {
-      std::ifstream in(input_file);
-      std::stringstream previous;
-      previous << in.rdbuf();
-      if (previous.str() != fp.str()) {
-        throw InputError::InFile(o.out.string(), "was built from other images, poses or cameras; "
-                                                 "use a new map folder (or delete this one)");
-      }
-    } else {
-      WriteFileAtomically(input_file, fp.str());
-    }
-  }
+  const OutputLock lock(build.logs / "build.lock", "map " + options.out.string());
+  CheckOrRecordInput(build);
 
   MapBuildReport report;
-  const std::string threads = std::to_string(o.threads);
-  const std::vector<std::string>& kSteps = input.HasPoses() ? kPosedSteps : kGpsSteps;
-  const fs::path model_dir = input.HasPoses() ? sparse : work / "aligned";
+  const std::vector<StepSpec>& steps = input.HasPoses() ? kPosedSteps : kGpsSteps;
   // A step that runs invalidates the ones after it (a map built by an older
   // proca, without a step added since, re-runs from that step on).
   bool rerun_rest = false;
-  for (std::size_t si = 0; si < kSteps.size(); ++si) {
-    const std::string& step = kSteps[si];
-    const fs::path marker = logs / (step + ".done");
-    const fs::path log = logs / (step + ".log");
-    // A marker holds the step's settings where they can change between runs
-    // of one map folder; other settings re-run the step (and those after it).
-    std::string settings = step + "\n";
-    if (step == "gps_adjustment") {
-      settings = step +
-                 (o.gps_adjustment ? " sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
-                                         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "") +
-                                         (o.vehicle_start ? " vehicle" : "")
-                                   : " off") +
-                 "\n";
-    }
-    bool done = !rerun_rest && fs::exists(marker);
-    if (done) {
-      std::ifstream in(marker);
-      std::stringstream held;
-      held << in.rdbuf();
-      done = held.str() == settings;
-    }
-    MapBuildStep record{step, 0, done};
+  for (std::size_t si = 0; si < steps.size(); ++si) {
+    const StepSpec& step = steps[si];
+    const fs::path marker = build.logs / (std::string(step.name) + ".done");
+    const std::string settings = step.settings ? step.settings(build) : std::string(step.name) + "\n";
+    MapBuildStep record{step.name, 0, !rerun_rest && fs::exists(marker) && ReadWholeFile(marker) == settings};
     if (!record.skipped && !rerun_rest) {
-      for (std::size_t later = si + 1; later < kSteps.size(); ++later) fs::remove(logs / (kSteps[later] + ".done"), ec);
+      for (std::size_t later = si + 1; later < steps.size(); ++later) {
+        fs::remove(build.logs / (std::string(steps[later].name) + ".done"), ec);
+      }
       rerun_rest = true;
     }
-    if (progress) progress(static_cast<int>(si) + 1, static_cast<int>(kSteps.size()), step);
+    if (progress) progress(static_cast<int>(si) + 1, static_cast<int>(steps.size()), step.name);
     const auto ts = std::chrono::steady_clock::now();
     if (!record.skipped) {
-      if (step == "database") {
-        const fs::path partial = work / "database.db.partial";
-        fs::remove(partial, ec);
-        RunColmap("database_creator", {"--database_path", partial.string()}, log);
-        {
-          ColmapDatabase db = ColmapDatabase::Open(partial, false);
-          db.Begin();
-          for (const auto& [key, id] : camera_ids) db.AddCamera(id, input.cameras.at(key));
-          for (std::size_t i = 0; i < sorted.size(); ++i) {
-            db.AddImage(static_cast<std::uint32_t>(i + 1), sorted[i]->name, camera_ids.at(sorted[i]->camera),
-                        input.HasPoses() ? sorted[i]->pose.Center() : sorted[i]->gps_enu);
-          }
-          db.Commit();
-        }
-        fs::rename(partial, db_path);
-      } else if (step == "features") {
-        // Images already in the database keep their ids and cameras; an
-        // interrupted extraction resumes where it stopped.
-        // Only the listed images: the folder may hold others (queries, say)
-        // that COLMAP would otherwise add to the map with cameras of its own.
-        std::string list;
-        for (const MapInputImage* im : sorted) list += im->name + "\n";
-        WriteFileAtomically(work / "image-list.txt", list);
-        RunColmap("feature_extractor",
-                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--image_list_path",
-                   (work / "image-list.txt").string(), "--SiftExtraction.use_gpu", "0",
-                   "--SiftExtraction.num_threads", threads},
-                  log);
-        const ColmapDatabase db = ColmapDatabase::Open(db_path, true);
-        for (const ColmapDbImage& im : db.Images()) {
-          if (db.NumKeypoints(im.id) == 0) {
-            throw InputError::InFile((input.image_dir / im.name).string(),
-                                     "COLMAP found no features (unreadable or blank image?)");
-          }
-        }
-      } else if (step == "sequential_matching") {
-        RunColmap("sequential_matcher",
-                  {"--database_path", db_path.string(), "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
-                   threads, "--SequentialMatching.overlap", std::to_string(o.sequential_overlap)},
-                  log);
-      } else if (step == "spatial_matching") {
-        RunColmap("spatial_matcher",
-                  {"--database_path", db_path.string(), "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads",
-                   threads, "--SpatialMatching.is_gps", "0", "--SpatialMatching.max_num_neighbors",
-                   std::to_string(o.spatial_neighbors), "--SpatialMatching.max_distance",
-                   std::to_string(o.spatial_max_distance_m)},
-                  log);
-      } else if (step == "triangulation") {
-        ColmapModel poses;
-        for (const auto& [key, id] : camera_ids) poses.cameras.emplace(id, input.cameras.at(key));
-        for (std::size_t i = 0; i < sorted.size(); ++i) {
-          ColmapImage im;
-          im.id = static_cast<std::uint32_t>(i + 1);
-          im.camera_id = camera_ids.at(sorted[i]->camera);
-          im.name = sorted[i]->name;
-          im.pose = sorted[i]->pose;
-          poses.images.emplace(im.id, im);
-        }
-        WriteColmapModel(work / "poses", poses, ColmapModelFormat::kText);
-        const fs::path partial = work / "sparse.partial";
-        fs::remove_all(partial, ec);
-        fs::create_directories(partial);
-        RunColmap("point_triangulator",
-                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--input_path",
-                   (work / "poses").string(), "--output_path", partial.string(), "--clear_points", "1",
-                   "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
-                   "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", threads},
-                  log);
-        fs::remove_all(sparse, ec);
-        fs::rename(partial, sparse);
-      } else if (step == "reconstruction") {
-        const fs::path partial = work / "mapper.partial";
-        fs::remove_all(partial, ec);
-        fs::create_directories(partial);
-        RunColmap("mapper",
-                  {"--database_path", db_path.string(), "--image_path", input.image_dir.string(), "--output_path",
-                   partial.string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point",
-                   "0", "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads",
-                   std::to_string(o.mapper_threads > 0 ? o.mapper_threads : o.threads)},
-                  log);
-        fs::remove_all(work / "mapper", ec);
-        fs::rename(partial, work / "mapper");
-      } else if (step == "alignment") {
-        // Every model of the mapper with enough images is aligned to the
-        // GPS positions; they then share the ENU frame.
-        std::ostringstream ref;
-        for (const MapInputImage* im : sorted) {
-          ref << im->name << ' ' << FormatDouble(im->gps_enu.x()) << ' ' << FormatDouble(im->gps_enu.y()) << ' '
-              << FormatDouble(im->gps_enu.z()) << '\n';
-        }
-        WriteFileAtomically(work / "gps-enu.txt", ref.str());
-        const fs::path partial = work / "aligned.partial";
-        fs::remove_all(partial, ec);
-        fs::create_directories(partial);
-        std::vector<fs::path> mapped;
-        for (const fs::directory_entry& e : fs::directory_iterator(work / "mapper")) {
-          if (e.is_directory()) mapped.push_back(e.path());
-        }
-        std::sort(mapped.begin(), mapped.end());
-        int aligned = 0;
-        std::ofstream(log, std::ios::trunc).close();
-        for (const fs::path& m : mapped) {
-          if (ReadColmapModel(m).images.size() < 3) continue;
-          const fs::path dst = partial / m.filename();
-          fs::create_directories(dst);
-          const fs::path one_log = logs / ("alignment-" + m.filename().string() + ".log");
-          RunColmap("model_aligner",
-                    {"--input_path", m.string(), "--output_path", dst.string(), "--ref_images_path",
-                     (work / "gps-enu.txt").string(), "--ref_is_gps", "0", "--alignment_type", "custom",
-                     "--robust_alignment", "1", "--robust_alignment_max_error",
-                     std::to_string(o.alignment_max_error_m)},
-                    one_log);
-          if (fs::exists(dst / "images.bin")) {
-            ++aligned;
-          } else {
-            fs::remove_all(dst, ec);  // too few GPS inliers: this part is left out
-          }
-        }
-        if (aligned == 0) {
-          throw InputError::InFile(logs.string(), mapped.empty()
-                                                      ? "COLMAP's mapper reconstructed nothing (too few matches?)"
-                                                      : "no reconstructed model could be aligned to the GPS positions");
-        }
-        fs::remove_all(model_dir, ec);
-        fs::rename(partial, model_dir);
-      } else if (step == "gps_adjustment") {
-        // The aligned models into one GPS-adjusted model (gps_adjustment.h).
-        const fs::path partial = work / "adjusted.partial";
-        fs::remove_all(partial, ec);
-        if (o.gps_adjustment) {
-          std::vector<ColmapModel> models;
-          std::vector<fs::path> dirs;
-          for (const fs::directory_entry& e : fs::directory_iterator(model_dir)) {
-            if (e.is_directory()) dirs.push_back(e.path());
-          }
-          std::sort(dirs.begin(), dirs.end());
-          for (const fs::path& d : dirs) models.push_back(ReadColmapModel(d));
-          std::map<std::string, Eigen::Vector3d> gps;
-          for (const MapInputImage& im : input.images) gps.emplace(im.name, im.gps_enu);
-          GpsAdjustmentOptions ga;
-          ga.gps_sigma_m = o.gps_sigma_m;
-          ga.threads = o.threads;
-          ga.path_sigma_m = o.path_sigma_m;
-          if (o.rig) ga.frame_of_image = CmuRigFrames(input.images);
-          if (o.rig && !o.rig_from.empty()) ga.rig_calibration = RigFromMap(o.rig_from, models);
-          if (o.vehicle_start) ga.two_view = ColmapDatabase::Open(db_path, true).TwoViewGeometries();
-          GpsAdjustmentReport gr;
-          const ColmapModel adjusted = AdjustModelsToGps(models, gps, ga, &gr);
-          WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
-          std::ostringstream msg;
-          msg << "models " << gr.models << " (" << gr.models_left_out << " left out), images " << gr.images
-              << ", rig links " << gr.rig_links << "; starts adjusted:";
-          for (const auto& [name, median] : gr.final_median_by_start_m) msg << ' ' << name << ' ' << median << " m";
-          msg << " from GPS; kept " << gr.start;
-          if (gr.vehicle_started > 0) msg << " (" << gr.vehicle_started << " images from the two-view geometries)";
-          msg << ", points " << gr.points_before << " -> " << gr.points_after << ", observations "
-              << gr.observations_after << ", mean error " << gr.mean_error_px << " px; centres to GPS: median "
-              << gr.start_median_m << " m at the start, " << gr.final_median_m << " m adjusted\n";
-          WriteFileAtomically(log, msg.str());
-        } else {
-          fs::create_directories(partial);  // empty: the store takes the aligned models
-          WriteFileAtomically(log, "off (--no-gps-adjustment)\n");
-        }
-        fs::remove_all(work / "adjusted", ec);
-        fs::rename(partial, work / "adjusted");
-      } else if (step == "store") {
-        // One model when the poses are known; in GPS mode the adjusted model,
-        // or every aligned model (the two cameras of a rig often reconstruct
-        // separately) when the adjustment is off.
-        std::vector<fs::path> models;
-        if (input.HasPoses()) {
-          models.push_back(model_dir);
-        } else if (fs::exists(work / "adjusted" / "images.bin")) {
-          models.push_back(work / "adjusted");
-        } else {
-          for (const fs::directory_entry& e : fs::directory_iterator(model_dir)) {
-            if (e.is_directory()) models.push_back(e.path());
-          }
-          std::sort(models.begin(), models.end());
-        }
-        ReferenceMap map = MapFromModels(models, ColmapDatabase::Open(db_path, true), camera_ids);
-        map.enu_origin = input.gps_origin;
-        SaveReferenceMap(MapStorePath(o.out), map);
-      }
+      step.run(build, build.logs / (std::string(step.name) + ".log"));
       WriteFileAtomically(marker, settings);
     }
     record.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
     report.steps.push_back(record);
-    if (step == o.stop_after) break;
+    if (record.name == options.stop_after) break;
   }
-  report.complete = fs::exists(logs / "store.done");
-  if (report.complete) {
-    const ReferenceMap map = LoadReferenceMap(MapStorePath(o.out));
-    report.stats = ComputeMapStats(map);
-    report.registered_images = map.images.size();
-    if (!input.HasPoses()) {
-      std::unordered_map<std::string, Eigen::Vector3d> gps;
-      for (const MapInputImage& im : input.images) gps.emplace(im.name, im.gps_enu);
-      std::vector<double> d;
-      for (const MapImage& im : map.images) d.push_back((im.pose.Center() - gps.at(im.name)).norm());
-      if (!d.empty()) {
-        std::sort(d.begin(), d.end());
-        report.gps_median_m = d[d.size() / 2];
-        report.gps_max_m = d.back();
-      }
-      std::ifstream in(logs / "gps_adjustment.log");
-      std::getline(in, report.gps_adjustment);
-    }
-  }
+  report.complete = fs::exists(build.logs / "store.done");
+  if (report.complete) SummarizeMap(build, &report);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return report;
 }

@@ -100,6 +100,18 @@ class Demo {
   int Run();
 
  private:
+  struct Method {
+    std::string id, label;
+    std::vector<std::string> index_args;  // proca index's retrieval options
+  };
+  void Synthesize();
+  void BuildMaps();
+  void Train();
+  std::vector<Method> BuildIndexes();
+  void Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args);
+  void RunColmapPeer();
+  void WriteReport(std::chrono::steady_clock::time_point t_all);
+
   // Runs `proca args...` unless `done` exists; records the stage's time.
   void Stage(const std::string& group, const std::string& name, const fs::path& done, std::vector<std::string> args) {
     Stage(group, name, done, [&] { return fs::exists(done); }, std::move(args));
@@ -113,6 +125,8 @@ class Demo {
 
   fs::path Dir(const std::string& sub) const { return o_.out / sub; }
   std::string Str(const fs::path& p) const { return p.string(); }
+  std::string Threads() const { return std::to_string(o_.threads); }
+  std::string Stride() const { return std::to_string(o_.query_stride); }
 
   const DemoOptions& o_;
   const CommandIo& io_;
@@ -121,6 +135,10 @@ class Demo {
   std::map<std::string, double> earlier_seconds_;  // by stage, from it
   std::map<std::string, double> group_seconds_;
   int stage_number_ = 0;
+  std::vector<int> slices_;
+  int colmap_slice_ = -1;  // none
+  std::vector<std::vector<std::string>> time_rows_;  // method, median ms per query per slice
+  std::vector<HtmlSection> sections_;                // of the page, before the tables and figures
 };
 
 void Demo::Stage(const std::string& group, const std::string& name, const fs::path& done,
@@ -203,64 +221,80 @@ int Demo::Run() {
     earlier_stages_ = ReadJson(o_.out / "demo-stages.json").value("stages", json::array());
     for (const json& st : earlier_stages_) earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
   }
-  const std::string threads = std::to_string(o_.threads);
-  const std::string stride = std::to_string(o_.query_stride);
   spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, ablations {} it, every {} query", o_.preset, o_.seed,
                o_.out.string(), o_.iters, o_.ablation_iters, o_.query_stride);
+  Synthesize();
+  BuildMaps();
+  Train();
+  const std::vector<Method> methods = BuildIndexes();
+  std::vector<std::string> eval_args = {"eval", "--dataset", Str(Dir("data")), "--query-stride", Stride()};
+  Localize(methods, &eval_args);
+  fs::create_directories(Dir("report"));
+  RunColmapPeer();
+  // The tables (always recomputed: they are cheap and follow the poses).
+  eval_args.insert(eval_args.end(), {"--out", Str(Dir("report") / "tables")});
+  eval_args.insert(eval_args.begin(), "proca");
+  io_.err << "demo: the paper's three tables\n";
+  if (RunCli(eval_args, io_.out, io_.err) != 0) throw InputError("demo: eval failed");
+  WriteReport(t_all);
+  return 0;
+}
 
-  // 1. The benchmark.
+// 1. The benchmark, and the slice the COLMAP peer runs on (checked before
+// the long stages, not after them).
+void Demo::Synthesize() {
   const fs::path data = Dir("data");
   const fs::path manifest = data / "synth-manifest.json";
   Stage("synth", "synth " + o_.preset, manifest,
         [&] { return fs::exists(manifest) && ReadJson(manifest).value("complete", false); },
-        {"synth", "--preset", o_.preset, "--seed", std::to_string(o_.seed), "--out", Str(data), "--threads", threads});
-  const std::vector<int> slices = CmuDataset::Open(data).SliceNumbers();
-  // Checked before the long stages, not after them.
-  int colmap_slice = -1;
+        {"synth", "--preset", o_.preset, "--seed", std::to_string(o_.seed), "--out", Str(data), "--threads", Threads()});
+  slices_ = CmuDataset::Open(data).SliceNumbers();
   if (o_.colmap_slice == "first") {
-    colmap_slice = slices.front();
+    colmap_slice_ = slices_.front();
   } else if (o_.colmap_slice != "none") {
     try {
       std::size_t used = 0;
-      colmap_slice = std::stoi(o_.colmap_slice, &used);
-      if (used != o_.colmap_slice.size()) colmap_slice = -1;
+      colmap_slice_ = std::stoi(o_.colmap_slice, &used);
+      if (used != o_.colmap_slice.size()) colmap_slice_ = -1;
     } catch (const std::exception&) {
-      colmap_slice = -1;
+      colmap_slice_ = -1;
     }
-    if (std::find(slices.begin(), slices.end(), colmap_slice) == slices.end()) {
+    if (std::find(slices_.begin(), slices_.end(), colmap_slice_) == slices_.end()) {
       throw InputError("--colmap-slice " + o_.colmap_slice + ": the " + o_.preset + " preset has no such slice");
     }
   }
+}
 
-  // 2. A reference map per slice.
-  for (int s : slices) {
+// 2. A reference map per slice.
+void Demo::BuildMaps() {
+  for (int s : slices_) {
     const fs::path map = Dir("maps") / ("slice" + std::to_string(s));
     Stage("maps", "map slice " + std::to_string(s), map / "report.json",
-          {"map", "--dataset", Str(data), "--slice", std::to_string(s), "--out", Str(map), "--threads", threads,
+          {"map", "--dataset", Str(Dir("data")), "--slice", std::to_string(s), "--out", Str(map), "--threads", Threads(),
            "--sequential-overlap", std::to_string(o_.sequential_overlap)});
   }
+}
 
-  // 3. PROCA and its ablations.
+// 3. PROCA and its ablations.
+void Demo::Train() {
   for (const Variant& v : kVariants) {
     const bool ablation = std::string(v.id) == "A" || std::string(v.id) == "O";
     const int iters = ablation ? o_.ablation_iters : o_.iters;
     const fs::path run = Dir("runs") / v.id;
     const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
-    std::vector<std::string> args = {"train",   "--data",     Str(data / "training"),   "--out",
+    std::vector<std::string> args = {"train",   "--data",     Str(Dir("data") / "training"),   "--out",
                                      Str(run),  "--variant",  v.id,                     "--iters",
                                      std::to_string(iters),   "--lr",                   Fixed(o_.lr, 6),
-                                     "--place-lr", Fixed(o_.place_lr, 6), "--threads", threads,
+                                     "--place-lr", Fixed(o_.place_lr, 6), "--threads", Threads(),
                                      "--seed",  std::to_string(o_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
                                      "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
     if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
     Stage("training", std::string("train ") + v.label + " (" + std::to_string(iters) + " it)", report, args);
   }
+}
 
-  // 4. Indexes: each run's compact place codes, and DenseVLAD.
-  struct Method {
-    std::string id, label;
-    std::vector<std::string> index_args;
-  };
+// 4. Indexes: each run's compact place codes, and DenseVLAD.
+std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : kVariants) {
     methods.push_back({std::string("proca-") + v.id, v.label,
@@ -268,7 +302,7 @@ int Demo::Run() {
   }
   methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}});
   for (const Method& m : methods) {
-    for (int s : slices) {
+    for (int s : slices_) {
       const fs::path idx = Dir("indexes") / (m.id + "-slice" + std::to_string(s));
       std::vector<std::string> args = {"index", "--map", Str(Dir("maps") / ("slice" + std::to_string(s))), "--out",
                                        Str(idx)};
@@ -276,26 +310,27 @@ int Demo::Run() {
       Stage("indexes", "index " + m.label + " slice " + std::to_string(s), idx / "manifest.json", args);
     }
   }
+  return methods;
+}
 
-  // 5. Localization per method and slice in refine mode; the copy rows take
-  // the top-1 of the same retrieval (what `localize --mode copy` computes),
-  // so the queries are not encoded twice. Then one submission per method
-  // and mode over all slices.
-  std::vector<std::string> eval_args = {"eval", "--dataset", Str(data), "--query-stride", stride};
-  std::vector<std::vector<std::string>> time_rows;
+// 5. Localization per method and slice in refine mode; the copy rows take
+// the top-1 of the same retrieval (what `localize --mode copy` computes),
+// so the queries are not encoded twice. Then one submission per method and
+// mode over all slices, added to `eval_args`.
+void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args) {
   std::map<int, ReferenceMap> maps;
-  for (int s : slices) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
+  for (int s : slices_) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
   for (const Method& m : methods) {
     std::vector<NamedPose> refined, copied;
     std::vector<double> refine_ms, retrieval_ms;
-    for (int s : slices) {
+    for (int s : slices_) {
       const std::string sn = std::to_string(s);
       const fs::path poses = Dir("poses") / (m.id + "-refine-slice" + sn + ".txt");
       const fs::path report = Dir("poses") / (m.id + "-refine-slice" + sn + ".json");
       Stage("localize", "localize " + m.label + " slice " + sn, report,
-            {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
+            {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(Dir("data")), "--slice", sn,
              "--retrieval", "index", "--index", Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", "refine",
-             "--query-stride", stride, "--threads", threads, "--out", Str(poses), "--report", Str(report)});
+             "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses), "--report", Str(report)});
       const std::vector<NamedPose> p = ReadSubmission(poses);
       refined.insert(refined.end(), p.begin(), p.end());
       const json medians = ReadJson(report)["median_seconds"];
@@ -309,58 +344,53 @@ int Demo::Run() {
       const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
       WriteSubmission(merged, *poses);
       const std::string label = m.label + (std::string(mode) == "refine" ? " + refine" : ", copy");
-      eval_args.insert(eval_args.end(), {"--poses", Str(merged), "--label", label});
+      eval_args->insert(eval_args->end(), {"--poses", Str(merged), "--label", label});
       std::string per_slice;
       for (double t : *ms) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(t, 0);
-      time_rows.push_back({label, per_slice});
+      time_rows_.push_back({label, per_slice});
     }
   }
+}
 
-  // 6. The COLMAP peer on one slice (its vocabulary tree is a per-map cost
-  // of minutes; see the README), scored beside proca on the same queries.
+// 6. The COLMAP peer on one slice (its vocabulary tree is a per-map cost
+// of minutes; see the README), scored beside proca on the same queries.
+void Demo::RunColmapPeer() {
+  if (colmap_slice_ < 0) return;
   const fs::path report_dir = Dir("report");
-  fs::create_directories(report_dir);
-  std::vector<HtmlSection> sections;
-  json colmap_report;
-  if (colmap_slice >= 0) {
-    const std::string sn = std::to_string(colmap_slice);
-    const fs::path poses = Dir("colmap") / ("slice" + sn + ".txt");
-    const fs::path report = Dir("colmap") / ("slice" + sn + ".json");
-    Stage("colmap", "COLMAP peer slice " + sn, report,
-          {"baseline", "colmap", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(data), "--slice", sn,
-           "--query-stride", stride, "--retrieved-images", std::to_string(o_.colmap_retrieved), "--visual-words",
-           std::to_string(o_.colmap_words), "--vocabulary-images", std::to_string(o_.colmap_vocabulary_images),
-           "--threads", threads, "--out", Str(poses), "--report", Str(report)});
-    colmap_report = ReadJson(report);
-    Stage("report", "eval COLMAP peer beside proca, slice " + sn, report_dir / "colmap-tables.json",
-          {"eval", "--dataset", Str(data), "--slices", sn, "--query-stride", stride, "--poses", Str(poses), "--label",
-           "COLMAP (vocab tree + image_registrator)", "--poses",
-           Str(Dir("poses") / ("proca-full-refine-slice" + sn + ".txt")), "--label", "PROCA + refine", "--poses",
-           Str(Dir("poses") / ("densevlad-refine-slice" + sn + ".txt")), "--label", "DenseVLAD + refine", "--out",
-           Str(report_dir / "colmap-tables")});
-    time_rows.push_back({"COLMAP peer (slice " + sn + ")",
-                         Fixed(1000 * colmap_report.value("seconds_per_query", 0.0), 0) + " (+ " +
-                             Fixed(colmap_report.value("vocabulary_seconds", 0.0), 0) + " s tree)"});
-    sections.push_back({"The COLMAP peer, slice " + sn,
-                        "<p>" + std::to_string(colmap_report.value("registered", 0)) + " of " +
-                            std::to_string(colmap_report.value("queries", 0)) +
-                            " queries registered. Same queries, proca's rows from the runs above.</p>\n" +
-                            EvalTablesHtml(report_dir / "colmap-tables.json")});
-  }
+  const std::string sn = std::to_string(colmap_slice_);
+  const fs::path poses = Dir("colmap") / ("slice" + sn + ".txt");
+  const fs::path report = Dir("colmap") / ("slice" + sn + ".json");
+  Stage("colmap", "COLMAP peer slice " + sn, report,
+        {"baseline", "colmap", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(Dir("data")), "--slice", sn,
+         "--query-stride", Stride(), "--retrieved-images", std::to_string(o_.colmap_retrieved), "--visual-words",
+         std::to_string(o_.colmap_words), "--vocabulary-images", std::to_string(o_.colmap_vocabulary_images),
+         "--threads", Threads(), "--out", Str(poses), "--report", Str(report)});
+  const json colmap_report = ReadJson(report);
+  Stage("report", "eval COLMAP peer beside proca, slice " + sn, report_dir / "colmap-tables.json",
+        {"eval", "--dataset", Str(Dir("data")), "--slices", sn, "--query-stride", Stride(), "--poses", Str(poses), "--label",
+         "COLMAP (vocab tree + image_registrator)", "--poses",
+         Str(Dir("poses") / ("proca-full-refine-slice" + sn + ".txt")), "--label", "PROCA + refine", "--poses",
+         Str(Dir("poses") / ("densevlad-refine-slice" + sn + ".txt")), "--label", "DenseVLAD + refine", "--out",
+         Str(report_dir / "colmap-tables")});
+  time_rows_.push_back({"COLMAP peer (slice " + sn + ")",
+                       Fixed(1000 * colmap_report.value("seconds_per_query", 0.0), 0) + " (+ " +
+                           Fixed(colmap_report.value("vocabulary_seconds", 0.0), 0) + " s tree)"});
+  sections_.push_back({"The COLMAP peer, slice " + sn,
+                      "<p>" + std::to_string(colmap_report.value("registered", 0)) + " of " +
+                          std::to_string(colmap_report.value("queries", 0)) +
+                          " queries registered. Same queries, proca's rows from the runs above.</p>\n" +
+                          EvalTablesHtml(report_dir / "colmap-tables.json")});
+}
 
-  // 7. The tables (always recomputed: they are cheap and follow the poses).
-  eval_args.insert(eval_args.end(), {"--out", Str(report_dir / "tables")});
-  eval_args.insert(eval_args.begin(), "proca");
-  io_.err << "demo: the paper's three tables\n";
-  if (RunCli(eval_args, io_.out, io_.err) != 0) throw InputError("demo: eval failed");
-
-  // 8. Figures and the page.
+// 8. Figures, the page, and the summary on stdout.
+void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
+  const fs::path report_dir = Dir("report");
   FiguresOptions fo;
-  fo.dataset = data;
-  fo.slice = slices.front();
+  fo.dataset = Dir("data");
+  fo.slice = slices_.front();
   fo.model = Dir("runs") / "full";
   fo.model_all = Dir("runs") / "all";
-  fo.log = Dir("poses") / ("proca-full-refine-slice" + std::to_string(slices.front()) + ".txt.jsonl");
+  fo.log = Dir("poses") / ("proca-full-refine-slice" + std::to_string(slices_.front()) + ".txt.jsonl");
   fo.out = report_dir;
   fo.threads = o_.threads;
   const FiguresResult figures = WriteFigures(fo);
@@ -373,14 +403,14 @@ int Demo::Run() {
   }
   stage_rows.push_back({"all stages", Fixed(total / 60, 1)});
   stage_rows.push_back({"this invocation", Fixed(Seconds(t_all) / 60, 1)});
-  sections.push_back({"Time per query", "<p>Median milliseconds per query, per slice (copy rows: the retrieval alone; " +
+  sections_.push_back({"Time per query", "<p>Median milliseconds per query, per slice (copy rows: the retrieval alone; " +
                                             [&] {
                                               std::string s;
-                                              for (int n : slices) s += (s.empty() ? "" : ", ") + std::to_string(n);
+                                              for (int n : slices_) s += (s.empty() ? "" : ", ") + std::to_string(n);
                                               return s;
                                             }() +
-                                            ").</p>\n" + HtmlTable({"method", "ms per query"}, time_rows)});
-  sections.push_back({"Stage costs", "<p>Minutes per stage group, as measured when each stage ran (a re-run reuses finished stages and keeps their times).</p>\n" +
+                                            ").</p>\n" + HtmlTable({"method", "ms per query"}, time_rows_)});
+  sections_.push_back({"Stage costs", "<p>Minutes per stage group, as measured when each stage ran (a re-run reuses finished stages and keeps their times).</p>\n" +
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
   const std::string intro = "The synthetic benchmark's " + o_.preset + " preset (seed " + std::to_string(o_.seed) +
                             "), every " + std::to_string(o_.query_stride) +
@@ -388,13 +418,13 @@ int Demo::Run() {
                             " iterations, PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) +
                             ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
                             "the top-1 reference pose (the paper's protocol).";
-  WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections,
+  WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections_,
                   figures.figures);
   WriteStageLog();
 
   // The summary on stdout.
   io_.out << "\nTime per query (median ms, per slice):\n";
-  for (const auto& r : time_rows) io_.out << "  " << r[0] << ": " << r[1] << '\n';
+  for (const auto& r : time_rows_) io_.out << "  " << r[0] << ": " << r[1] << '\n';
   io_.out << "Stage costs (minutes):\n";
   for (const auto& r : stage_rows) io_.out << "  " << r[0] << ": " << r[1] << '\n';
   io_.out << "Similarity diagonal top-1: " << figures.diagonal_top1 << '\n';
@@ -402,7 +432,6 @@ int Demo::Run() {
     io_.out << "PROCA translations (training images): " << figures.translation_check << '\n';
   }
   io_.out << "Report: " << (report_dir / "index.html").string() << '\n';
-  return 0;
 }
 
 }  // namespace

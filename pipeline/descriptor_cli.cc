@@ -5,7 +5,7 @@ namespace proca {
 void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--retrieval", o->method, "Descriptor method: " + KnownRetrievalMethods())
       ->capture_default_str()
-      ->check(CLI::IsMember({"tiny", "densevlad", "proca"}));
+      ->check(CLI::IsMember(RetrievalMethodNames()));
   cmd->add_option("--model", o->model, "proca: a run folder (or checkpoint) from proca train");
   cmd->add_option("--descriptor", o->proca_descriptor,
                   "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
@@ -15,7 +15,7 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
   cmd->add_option("--proca-input", o->proca_input,
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
-                  "times the run's place input, at most the images' shorter side)")
+                  "times the run's place input; a run with a place head: its place input)")
       ->capture_default_str();
   cmd->add_option("--proca-projection", o->proca_projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "

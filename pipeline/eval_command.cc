@@ -46,12 +46,9 @@ const AccuracyRow* Find(const std::vector<AccuracyRow>& rows, const std::string&
   return nullptr;
 }
 
-int Run(const EvalOptions& o, const CommandIo& io) {
-  if (o.poses.empty()) throw InputError("give at least one --poses FILE");
-  if (!o.html.empty() && o.out.empty()) throw InputError("--html needs --out (the page shows OUT.json's tables)");
-  if (!o.labels.empty() && o.labels.size() != o.poses.size()) {
-    throw InputError("--label must be given once per --poses (" + std::to_string(o.poses.size()) + ")");
-  }
+// The ground truth of the selected queries (every --query-stride-th of each
+// slice's test list, as localize takes them), by image name.
+std::map<std::string, TruthEntry> LoadTruth(const EvalOptions& o) {
   const CmuDataset ds = CmuDataset::Open(o.dataset);
   std::map<std::string, TruthEntry> truth;
   const std::vector<int> slices = o.slices.empty() ? ds.SliceNumbers() : o.slices;
@@ -66,12 +63,18 @@ int Run(const EvalOptions& o, const CommandIo& io) {
     }
   }
   if (truth.empty()) throw InputError::InFile(o.dataset.string(), "has no query ground truth (camera-poses/)");
+  return truth;
+}
 
-  struct Method {
-    std::string label;
-    BenchmarkTables tables;
-    std::size_t submitted = 0, unknown = 0;
-  };
+struct Method {
+  std::string label;
+  BenchmarkTables tables;
+  std::size_t submitted = 0, unknown = 0;
+};
+
+// Each pose file's tables against the truth; a pose for an image without
+// ground truth is ignored (and counted).
+std::vector<Method> ScoreMethods(const EvalOptions& o, const std::map<std::string, TruthEntry>& truth) {
   std::vector<Method> methods;
   for (std::size_t i = 0; i < o.poses.size(); ++i) {
     Method m;
@@ -99,6 +102,17 @@ int Run(const EvalOptions& o, const CommandIo& io) {
     m.tables = ComputeBenchmarkTables(q);
     methods.push_back(std::move(m));
   }
+  return methods;
+}
+
+int Run(const EvalOptions& o, const CommandIo& io) {
+  if (o.poses.empty()) throw InputError("give at least one --poses FILE");
+  if (!o.html.empty() && o.out.empty()) throw InputError("--html needs --out (the page shows OUT.json's tables)");
+  if (!o.labels.empty() && o.labels.size() != o.poses.size()) {
+    throw InputError("--label must be given once per --poses (" + std::to_string(o.poses.size()) + ")");
+  }
+  const std::map<std::string, TruthEntry> truth = LoadTruth(o);
+  const std::vector<Method> methods = ScoreMethods(o, truth);
 
   // Markdown: one table per grouping, methods as rows.
   std::ostringstream md, csv;

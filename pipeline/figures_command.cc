@@ -76,16 +76,11 @@ int AppearanceIndex(const ProcaModelSpec& spec, char domain) {
 
 std::string Percent(double v) { return std::to_string(static_cast<int>(100 * v + 0.5)) + " %"; }
 
-}  // namespace
-
-FiguresResult WriteFigures(const FiguresOptions& o) {
-  if (o.model.empty()) throw InputError("figures: give --model RUN");
-  const CmuDataset ds = CmuDataset::Open(o.dataset);
-  const int slice = o.slice >= 0 ? o.slice : ds.SliceNumbers().front();
-  fs::create_directories(o.out);
-  FiguresResult result;
-
-  // Similarity matrices over a sequence of places.
+// Similarity matrices of the codes over a sequence of places (queries of
+// one condition and camera against their nearest reference images); returns
+// each panel's diagonal top-1 share.
+json SimilarityFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, const PlaceEncoder& enc,
+                      FiguresResult* result) {
   const std::vector<Place> places = PlaceSequence(ds, slice, o.condition, o.camera, o.places);
   std::vector<fs::path> qpaths, rpaths;
   for (const Place& p : places) {
@@ -94,32 +89,31 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
   }
   const char query_domain = ConditionOfImage(places.front().query)->domain;
   std::vector<SimilarityPanel> panels;
-  auto encode = [&](const PlaceEncoder& enc, const std::string& title, const std::string& kind) {
+  auto encode = [&](const PlaceEncoder& encoder, const std::string& title, const std::string& kind) {
     std::vector<RgbImage> qi, ri;
-    const auto prepare = [&](const fs::path& p) { return kind == "place" ? enc.PreparePlace(p) : enc.Prepare(p); };
+    const auto prepare = [&](const fs::path& p) { return kind == "place" ? encoder.PreparePlace(p) : encoder.Prepare(p); };
     for (const fs::path& p : qpaths) qi.push_back(prepare(p));
     for (const fs::path& p : rpaths) ri.push_back(prepare(p));
     SimilarityPanel panel{title, {}, {}};
     if (kind == "place") {
-      panel.rows = enc.Encode(qi);
-      panel.columns = enc.Encode(ri);
+      panel.rows = encoder.Encode(qi);
+      panel.columns = encoder.Encode(ri);
     } else if (kind == "appearance") {
-      const int qd = AppearanceIndex(enc.Spec(), query_domain), rd = AppearanceIndex(enc.Spec(), 'A');
+      const int qd = AppearanceIndex(encoder.Spec(), query_domain), rd = AppearanceIndex(encoder.Spec(), 'A');
       if (qd < 0 || rd < 0) return;  // a run trained on other domains
-      panel.rows = enc.EncodeAppearance(qi, qd);
-      panel.columns = enc.EncodeAppearance(ri, rd);
+      panel.rows = encoder.EncodeAppearance(qi, qd);
+      panel.columns = encoder.EncodeAppearance(ri, rd);
     } else {
-      panel.rows = enc.EncodeOcclusion(qi);
-      panel.columns = enc.EncodeOcclusion(ri);
+      panel.rows = encoder.EncodeOcclusion(qi);
+      panel.columns = encoder.EncodeOcclusion(ri);
     }
     if (panel.rows.empty() || panel.rows.front().empty()) return;  // the variant has no such encoder
     panels.push_back(std::move(panel));
   };
   if (!o.model_all.empty()) encode(*PlaceEncoder::Load(o.model_all, o.threads), "(a) all codes (no disentangling)", "place");
-  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(o.model, o.threads);
-  encode(*enc, "(b) appearance codes", "appearance");
-  encode(*enc, "(c) occlusion codes", "occlusion");
-  encode(*enc, "(d) place codes", "place");
+  encode(enc, "(b) appearance codes", "appearance");
+  encode(enc, "(c) occlusion codes", "occlusion");
+  encode(enc, "(d) place codes", "place");
   WriteSimilarityFigure(panels, o.out / "similarity.png");
   std::string caption = "Similarity matrices: " + std::to_string(places.size()) + " " + o.condition +
                         " queries of camera " + o.camera + " along slice " + std::to_string(slice) +
@@ -131,43 +125,46 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
     caption += " " + p.title.substr(4) + " " + Percent(d) + ";";
     diag[p.title] = d;
   }
-  result.figures.push_back({"similarity.png", caption});
-  result.diagonal_top1 = diag.dump();
+  result->figures.push_back({"similarity.png", caption});
+  result->diagonal_top1 = diag.dump();
+  return diag;
+}
 
-  // Query / retrieved pairs, one per condition, from a localize log.
-  if (!o.log.empty()) {
-    std::map<std::string, Pose> truth;
-    for (const NamedPose& p : ds.QueryPoses(slice)) truth.emplace(p.name, p.pose);
-    std::map<std::string, Pose> refs;
-    for (const NamedPose& p : ds.DatabasePoses(slice)) refs.emplace(p.name, p.pose);
-    std::map<std::string, ImagePairExample> by_condition;
-    for (const LoggedRetrieval& r : ReadLoggedRetrievals(o.log)) {
-      const std::string& name = r.query;
-      const std::string& top = r.top_candidate;
-      const std::optional<Condition> c = ConditionOfImage(name);
-      if (!c || by_condition.count(c->WeatherColumn()) || !truth.count(name)) continue;
-      if (top.empty() || !refs.count(top)) continue;
-      const PoseError e = ComputePoseError(refs.at(top), truth.at(name));
-      const bool correct = e.position_m <= 5 && e.rotation_deg <= 30;
-      char cap[160];
-      std::snprintf(cap, sizeof cap, "%s: top-1 %.1f m, %.0f deg away\n%s", c->WeatherColumn().c_str(), e.position_m,
-                    e.rotation_deg, name.c_str());
-      by_condition[c->WeatherColumn()] = {ds.Slice(slice).QueryDir() / name, ds.Slice(slice).DatabaseDir() / top,
-                                          cap, correct};
-    }
-    std::vector<ImagePairExample> pairs;
-    for (const std::string& col : ConditionColumns()) {
-      if (by_condition.count(col)) pairs.push_back(by_condition.at(col));
-    }
-    if (!pairs.empty()) {
-      WritePairFigure(pairs, o.out / "pairs.png");
-      result.figures.push_back({"pairs.png", "Query (left) and its top-1 retrieved reference image (right), one per "
-                                             "condition, from " + o.log.filename().string() +
-                                             "; green: within 5 m and 30 deg of the query, red: not."});
-    }
+// Query / retrieved pairs, one per condition, from a localize log.
+void PairsFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, FiguresResult* result) {
+  std::map<std::string, Pose> truth;
+  for (const NamedPose& p : ds.QueryPoses(slice)) truth.emplace(p.name, p.pose);
+  std::map<std::string, Pose> refs;
+  for (const NamedPose& p : ds.DatabasePoses(slice)) refs.emplace(p.name, p.pose);
+  std::map<std::string, ImagePairExample> by_condition;
+  for (const LoggedRetrieval& r : ReadLoggedRetrievals(o.log)) {
+    const std::string& name = r.query;
+    const std::string& top = r.top_candidate;
+    const std::optional<Condition> c = ConditionOfImage(name);
+    if (!c || by_condition.count(c->WeatherColumn()) || !truth.count(name)) continue;
+    if (top.empty() || !refs.count(top)) continue;
+    const PoseError e = ComputePoseError(refs.at(top), truth.at(name));
+    const bool correct = e.position_m <= 5 && e.rotation_deg <= 30;
+    char cap[160];
+    std::snprintf(cap, sizeof cap, "%s: top-1 %.1f m, %.0f deg away\n%s", c->WeatherColumn().c_str(), e.position_m,
+                  e.rotation_deg, name.c_str());
+    by_condition[c->WeatherColumn()] = {ds.Slice(slice).QueryDir() / name, ds.Slice(slice).DatabaseDir() / top,
+                                        cap, correct};
   }
+  std::vector<ImagePairExample> pairs;
+  for (const std::string& col : ConditionColumns()) {
+    if (by_condition.count(col)) pairs.push_back(by_condition.at(col));
+  }
+  if (!pairs.empty()) {
+    WritePairFigure(pairs, o.out / "pairs.png");
+    result->figures.push_back({"pairs.png", "Query (left) and its top-1 retrieved reference image (right), one per "
+                                           "condition, from " + o.log.filename().string() +
+                                           "; green: within 5 m and 30 deg of the query, red: not."});
+  }
+}
 
-  // PROCA translations: the run's newest training grids.
+// PROCA translations: the run's newest training grids.
+void TranslationGridsFigure(const FiguresOptions& o, FiguresResult* result) {
   std::vector<fs::path> grids;
   const fs::path grid_dir = (fs::is_directory(o.model) ? o.model : o.model.parent_path().parent_path()) / "grids";
   if (fs::is_directory(grid_dir)) {
@@ -189,44 +186,61 @@ FiguresResult WriteFigures(const FiguresOptions& o) {
                          {"x", "y", "y in x's domain", "x in y's domain", "x cycle", "y cycle", "x self", "y self",
                           "x->y rot. back"},
                          o.out / "translations.png");
-    result.figures.push_back({"translations.png", "PROCA translations during training (newest " +
+    result->figures.push_back({"translations.png", "PROCA translations during training (newest " +
                                                       std::to_string(grids.size()) + " grids of the run, iterations " +
                                                       std::to_string(iteration(grids.front())) + " to " +
                                                       std::to_string(iteration(grids.back())) + ")."});
   }
+}
 
-  // The translation check on the run's training images.
+// The translation check on the run's training images.
+json TranslationCheckFigure(const FiguresOptions& o, const PlaceEncoder& enc, FiguresResult* result) {
   const fs::path training =
       !o.training.empty() ? o.training : (fs::is_directory(o.dataset / "training") ? o.dataset / "training" : fs::path());
   json check_json;
-  if (!training.empty() && enc->Spec().parts.translation) {
-    TranslationCheckOptions tc;
-    tc.data = training;
-    tc.sheet = o.out / "translation-check.png";
-    const TranslationCheck c = CheckTranslations(*enc, tc);
-    char cap[640];
-    std::snprintf(cap, sizeof cap,
-                  "Translations of %d training pairs (rows: x | y | x in y's appearance | x reconstructed; the "
-                  "first 8). A colour classifier of the appearance domain names the target domain for %s of the "
-                  "translations (untranslated inputs: %s, real images: %s, chance %s); the translation's best "
-                  "gradient-structure match among all %d inputs is its own source for %s (self-reconstructions: "
-                  "%s). The images are the run's training data, not held out (proca translate --frames checks "
-                  "held-out frames).",
-                  c.pairs, Percent(c.translated.weather).c_str(), Percent(c.weather_of_inputs).c_str(),
-                  Percent(c.weather_of_real).c_str(), Percent(1.0 / c.domains).c_str(), 2 * c.pairs,
-                  Percent(c.translated.scene).c_str(), Percent(c.reconstructed.scene).c_str());
-    result.figures.push_back({"translation-check.png", cap});
-    result.translation_check = "weather " + Percent(c.translated.weather) + " (untranslated " +
-                               Percent(c.weather_of_inputs) + ", real " + Percent(c.weather_of_real) + "), scene " +
-                               Percent(c.translated.scene) + " (self-reconstructions " +
-                               Percent(c.reconstructed.scene) + ")";
-    check_json = {{"pairs", c.pairs},
-                  {"weather_translated", c.translated.weather},
-                  {"weather_of_inputs", c.weather_of_inputs},
-                  {"weather_of_real", c.weather_of_real},
-                  {"scene_translated", c.translated.scene},
-                  {"scene_reconstructed", c.reconstructed.scene}};
-  }
+  if (training.empty() || !enc.Spec().parts.translation) return check_json;
+  TranslationCheckOptions tc;
+  tc.data = training;
+  tc.sheet = o.out / "translation-check.png";
+  const TranslationCheck c = CheckTranslations(enc, tc);
+  char cap[640];
+  std::snprintf(cap, sizeof cap,
+                "Translations of %d training pairs (rows: x | y | x in y's appearance | x reconstructed; the "
+                "first 8). A colour classifier of the appearance domain names the target domain for %s of the "
+                "translations (untranslated inputs: %s, real images: %s, chance %s); the translation's best "
+                "gradient-structure match among all %d inputs is its own source for %s (self-reconstructions: "
+                "%s). The images are the run's training data, not held out (proca translate --frames checks "
+                "held-out frames).",
+                c.pairs, Percent(c.translated.weather).c_str(), Percent(c.weather_of_inputs).c_str(),
+                Percent(c.weather_of_real).c_str(), Percent(1.0 / c.domains).c_str(), 2 * c.pairs,
+                Percent(c.translated.scene).c_str(), Percent(c.reconstructed.scene).c_str());
+  result->figures.push_back({"translation-check.png", cap});
+  result->translation_check = "weather " + Percent(c.translated.weather) + " (untranslated " +
+                             Percent(c.weather_of_inputs) + ", real " + Percent(c.weather_of_real) + "), scene " +
+                             Percent(c.translated.scene) + " (self-reconstructions " +
+                             Percent(c.reconstructed.scene) + ")";
+  check_json = {{"pairs", c.pairs},
+                {"weather_translated", c.translated.weather},
+                {"weather_of_inputs", c.weather_of_inputs},
+                {"weather_of_real", c.weather_of_real},
+                {"scene_translated", c.translated.scene},
+                {"scene_reconstructed", c.reconstructed.scene}};
+  return check_json;
+}
+
+}  // namespace
+
+FiguresResult WriteFigures(const FiguresOptions& o) {
+  if (o.model.empty()) throw InputError("figures: give --model RUN");
+  const CmuDataset ds = CmuDataset::Open(o.dataset);
+  const int slice = o.slice >= 0 ? o.slice : ds.SliceNumbers().front();
+  fs::create_directories(o.out);
+  FiguresResult result;
+  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(o.model, o.threads);
+  const json diag = SimilarityFigure(o, ds, slice, *enc, &result);
+  if (!o.log.empty()) PairsFigure(o, ds, slice, &result);
+  TranslationGridsFigure(o, &result);
+  const json check_json = TranslationCheckFigure(o, *enc, &result);
 
   json list = json::array();
   for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <set>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -24,6 +23,7 @@
 #include "localization/query_localizer.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
+#include "pipeline/localize_log.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
@@ -73,19 +73,6 @@ Camera CameraForImage(const QueryItem& q) {
   return q.camera.Rescaled(size->width, size->height);
 }
 
-json PoseJson(const Pose& p) {
-  const Eigen::Quaterniond& q = p.Quaternion();
-  return {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", {p.Translation().x(), p.Translation().y(), p.Translation().z()}}};
-}
-
-std::optional<Pose> PoseFromJson(const json& j) {
-  if (!j.contains("pose")) return std::nullopt;
-  const json& p = j["pose"];
-  const Eigen::Quaterniond q(p["q"][0].get<double>(), p["q"][1].get<double>(), p["q"][2].get<double>(),
-                             p["q"][3].get<double>());
-  return Pose(q, Eigen::Vector3d(p["t"][0].get<double>(), p["t"][1].get<double>(), p["t"][2].get<double>()));
-}
-
 // Everything a query's result depends on besides the query: the map, where
 // the candidates come from, and every feature, matching and pose option
 // (threads excepted: results do not depend on them). A resumed run must
@@ -116,79 +103,10 @@ json ResultSettings(const LocalizeOptions& o, const ReferenceMap& map) {
   return s;
 }
 
-// "key before (now after)" for every leaf that differs, dotted paths.
-void Differences(const json& before, const json& now, const std::string& prefix, std::vector<std::string>* out) {
-  std::set<std::string> keys;
-  for (const auto& [k, v] : before.items()) keys.insert(k);
-  for (const auto& [k, v] : now.items()) keys.insert(k);
-  for (const std::string& k : keys) {
-    const json a = before.contains(k) ? before.at(k) : json("none");
-    const json b = now.contains(k) ? now.at(k) : json("none");
-    if (a.is_object() && b.is_object()) {
-      Differences(a, b, prefix + k + ".", out);
-    } else if (a != b) {
-      out->push_back(prefix + k + " " + a.dump() + " (now " + b.dump() + ")");
-    }
-  }
-}
-
-// Refuses to resume `log` under other settings than those it was written
-// with (recorded beside it), then records the current ones.
-void CheckResumeSettings(const fs::path& log, bool resuming, const json& settings) {
-  const fs::path record = log.string() + ".settings.json";
-  if (resuming) {
-    std::ifstream in(record);
-    const json before = in ? json::parse(in, nullptr, false) : json();
-    if (!before.is_object()) {
-      throw InputError::InFile(log.string(), "has no readable settings record (" + record.filename().string() +
-                                                 "), so resuming it could mix two runs; give another --log (or "
-                                                 "delete it)");
-    }
-    std::vector<std::string> diffs;
-    Differences(before, settings, "", &diffs);
-    if (!diffs.empty()) {
-      std::string text;
-      for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
-      throw InputError::InFile(log.string(), "was written by a run with other settings: " + text +
-                                                 "; give another --log (or delete it)");
-    }
-  }
-  WriteFileAtomically(record, settings.dump(1) + "\n");
-}
-
-// Valid lines of an earlier run's log, by query name. A line cut by an
-// interruption is dropped (and the log rewritten without it).
-std::map<std::string, json> ResumeLog(const fs::path& log) {
-  std::map<std::string, json> done;
-  std::ifstream in(log);
-  if (!in) return done;
-  std::string kept;
-  bool dropped = false;
-  for (std::string line; std::getline(in, line);) {
-    json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("name") || !j.contains("status")) {
-      dropped = true;
-      continue;
-    }
-    done[j["name"].get<std::string>()] = j;
-    kept += line + "\n";
-  }
-  in.close();
-  if (dropped) WriteFileAtomically(log, kept);
-  return done;
-}
-
-int Run(const LocalizeOptions& o, const CommandIo& io) {
-  if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
-  // One run per output: two would append the same queries to one log.
-  const OutputLock lock(LockFileBeside(o.out), "the localization " + o.out.string());
-  if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
-  if (o.same_camera && o.dataset.empty()) {
-    throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
-  }
-  if (o.mode == "copy" && o.retrieval == "exhaustive") {
-    throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
-  }
+// The queries the options select (a dataset slice or a list, every
+// --query-stride-th, the first --limit), checked against what the chosen
+// retrieval needs.
+std::vector<QueryItem> SelectQueries(const LocalizeOptions& o) {
   std::vector<QueryItem> queries;
   if (!o.dataset.empty()) {
     if (o.slice < 0) throw InputError("--dataset needs --slice N");
@@ -206,129 +124,118 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
       if (!q.truth) throw InputError("--retrieval oracle needs the ground truth of query " + q.name);
     }
   }
-  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
-  const ReferenceMap map = LoadReferenceMap(store);
-  std::optional<RetrievalIndex> index;
-  std::map<std::string, std::uint32_t> image_of_name;
-  if (o.retrieval == "index") {
-    index = RetrievalIndex::Load(o.index);
-    index->CheckBuiltFor(map, "index " + o.index.string());
-    for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name.emplace(map.images[i].name, i);
-  }
-  spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
-               store.string(), map.images.size(), map.points.size(), o.retrieval, o.mode);
+  return queries;
+}
 
-  const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
-  std::map<std::string, json> done = ResumeLog(log_path);
-  std::size_t resumed = 0;
-  for (const QueryItem& q : queries) resumed += done.count(q.name);
-  for (const fs::path& f : {log_path, o.out}) {
-    if (f.has_parent_path()) fs::create_directories(f.parent_path());
+// Where a query's candidate reference images come from: the index's top-k,
+// the oracle's (from the ground truth), or every image of the map.
+class CandidateSource {
+ public:
+  CandidateSource(const LocalizeOptions& options, const ReferenceMap& map) : options_(options), map_(map) {
+    if (options.retrieval != "index") return;
+    index_ = RetrievalIndex::Load(options.index);
+    index_->CheckBuiltFor(map, "index " + options.index.string());
+    for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name_.emplace(map.images[i].name, i);
   }
-  CheckResumeSettings(log_path, !done.empty(), ResultSettings(o, map));
-  if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
-  std::ofstream log(log_path, std::ios::app);
-  if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
-  ProgressBar bar(io.err, "localize", "queries", io.interactive);
-  std::size_t finished = 0;
-  for (const QueryItem& q : queries) {
-    if (done.count(q.name)) {
-      bar.Update(++finished, queries.size());
-      continue;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    json line = {{"name", q.name}, {"retrieval", o.retrieval}, {"mode", o.mode}, {"top_k", o.top_k}};
+  // Ranked candidates (map image indices); the index's scores go into
+  // `line`, its time into `seconds`. A query the index cannot encode gets
+  // none, and its message.
+  std::vector<std::uint32_t> For(const QueryItem& q, json* line, json* seconds) {
     std::vector<std::uint32_t> candidates;
-    json seconds;
-    if (o.retrieval == "index") {
+    if (options_.retrieval == "index") {
       const auto tr = std::chrono::steady_clock::now();
       try {
-        const std::vector<float> d = index->descriptor().Encode(q.image);
+        const std::vector<float> d = index_->descriptor().Encode(q.image);
         json scores = json::array();
-        for (const RetrievalHit& h : index->Search(d, o.top_k, o.same_camera ? q.camera_key : "")) {
-          candidates.push_back(image_of_name.at(h.name));
+        for (const RetrievalHit& h : index_->Search(d, options_.top_k, options_.same_camera ? q.camera_key : "")) {
+          candidates.push_back(image_of_name_.at(h.name));
           scores.push_back(h.score);
         }
-        line["scores"] = scores;
+        (*line)["scores"] = scores;
       } catch (const InputError& e) {
-        line["message"] = e.what();  // the query fails below, with no candidates
+        (*line)["message"] = e.what();  // the query fails later, with no candidates
       }
-      seconds["retrieval"] = Seconds(tr);
-    } else if (o.retrieval == "oracle") {
-      OracleOptions oo;
-      oo.k = o.top_k;
-      oo.max_view_angle_deg = o.oracle_max_angle_deg;
-      if (o.same_camera) {
-        for (std::uint32_t c = 0; c < map.cameras.size(); ++c) {
-          if (map.cameras[c].key == q.camera_key) oo.camera = c;
+      (*seconds)["retrieval"] = Seconds(tr);
+    } else if (options_.retrieval == "oracle") {
+      OracleOptions oracle;
+      oracle.k = options_.top_k;
+      oracle.max_view_angle_deg = options_.oracle_max_angle_deg;
+      if (options_.same_camera) {
+        for (std::uint32_t c = 0; c < map_.cameras.size(); ++c) {
+          if (map_.cameras[c].key == q.camera_key) oracle.camera = c;
         }
       }
-      candidates = OracleCandidates(map, *q.truth, oo);
+      candidates = OracleCandidates(map_, *q.truth, oracle);
     } else {
-      for (std::uint32_t i = 0; i < map.images.size(); ++i) candidates.push_back(i);
+      for (std::uint32_t i = 0; i < map_.images.size(); ++i) candidates.push_back(i);
     }
-    json names = json::array();
-    for (std::uint32_t c : candidates) names.push_back(map.images[c].name);
-    line["candidates"] = names;
-
-    std::optional<Pose> pose;
-    std::string status;
-    if (o.mode == "copy") {
-      if (!candidates.empty()) pose = map.images[candidates.front()].pose;
-      status = pose ? "copied" : "failed";
-    } else {
-      try {
-        const auto tf = std::chrono::steady_clock::now();
-        const Camera camera = CameraForImage(q);
-        const ImageFeatures features = ExtractSiftFeatures(q.image, o.sift);
-        seconds["features"] = Seconds(tf);
-        std::vector<CandidateFeatures> cf;
-        cf.reserve(candidates.size());
-        for (std::uint32_t c : candidates) cf.push_back(CandidateFeaturesOf(map, c));
-        // An exhaustive list has no order, so no top-1 to fall back to.
-        std::optional<Pose> fallback;
-        if (o.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
-        const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, o.localizer);
-        status = std::string(LocalizationStatusName(r.status));
-        if (r.status != LocalizationStatus::kFailed) pose = r.pose;
-        line["features"] = features.size();
-        line["correspondences"] = r.correspondences;
-        line["inliers"] = r.inliers;
-        line["inlier_ratio"] = r.inlier_ratio;
-        line["mean_inlier_error_px"] = r.mean_inlier_error_px;
-        json contributing = json::array();
-        for (std::uint32_t c : r.contributing) contributing.push_back(map.images[c].name);
-        line["contributing"] = contributing;
-        if (!r.message.empty()) line["message"] = r.message;
-        seconds["matching"] = r.matching_seconds;
-        seconds["ransac"] = r.ransac_seconds;
-        seconds["refine"] = r.refine_seconds;
-      } catch (const InputError& e) {
-        // One unreadable query fails alone; the run goes on.
-        status = "failed";
-        line["message"] = e.what();
-        spdlog::warn("localize: {}", e.what());
-      }
-    }
-    line["status"] = status;
-    if (pose) line["pose"] = PoseJson(*pose);
-    if (pose && q.truth) {
-      const PoseError e = ComputePoseError(*pose, *q.truth);
-      line["position_error_m"] = e.position_m;
-      line["rotation_error_deg"] = e.rotation_deg;
-    }
-    seconds["total"] = Seconds(t0);
-    line["seconds"] = seconds;
-    log << line.dump() << '\n' << std::flush;
-    if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
-    done[q.name] = line;
-    bar.Update(++finished, queries.size());
+    return candidates;
   }
-  bar.Finish();
 
-  // The submission, in query order; queries without a pose are left out
-  // (the benchmark counts them as failures).
+ private:
+  const LocalizeOptions& options_;
+  const ReferenceMap& map_;
+  std::optional<RetrievalIndex> index_;
+  std::map<std::string, std::uint32_t> image_of_name_;
+};
+
+struct QueryPose {
+  std::optional<Pose> pose;
+  std::string status;
+};
+
+// The fine stage for one query: its SIFT features matched to the
+// candidates' 3D points, RANSAC PnP and refinement (or the top-1 pose in
+// copy mode). Counts and times go into `line` / `seconds`; an unreadable
+// query fails alone.
+QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& candidates, const ReferenceMap& map,
+                      const LocalizeOptions& o, json* line, json* seconds) {
+  QueryPose out;
+  if (o.mode == "copy") {
+    if (!candidates.empty()) out.pose = map.images[candidates.front()].pose;
+    out.status = out.pose ? "copied" : "failed";
+    return out;
+  }
+  try {
+    const auto tf = std::chrono::steady_clock::now();
+    const Camera camera = CameraForImage(q);
+    const ImageFeatures features = ExtractSiftFeatures(q.image, o.sift);
+    (*seconds)["features"] = Seconds(tf);
+    std::vector<CandidateFeatures> cf;
+    cf.reserve(candidates.size());
+    for (std::uint32_t c : candidates) cf.push_back(CandidateFeaturesOf(map, c));
+    // An exhaustive list has no order, so no top-1 to fall back to.
+    std::optional<Pose> fallback;
+    if (o.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
+    const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, o.localizer);
+    out.status = std::string(LocalizationStatusName(r.status));
+    if (r.status != LocalizationStatus::kFailed) out.pose = r.pose;
+    (*line)["features"] = features.size();
+    (*line)["correspondences"] = r.correspondences;
+    (*line)["inliers"] = r.inliers;
+    (*line)["inlier_ratio"] = r.inlier_ratio;
+    (*line)["mean_inlier_error_px"] = r.mean_inlier_error_px;
+    json contributing = json::array();
+    for (std::uint32_t c : r.contributing) contributing.push_back(map.images[c].name);
+    (*line)["contributing"] = contributing;
+    if (!r.message.empty()) (*line)["message"] = r.message;
+    (*seconds)["matching"] = r.matching_seconds;
+    (*seconds)["ransac"] = r.ransac_seconds;
+    (*seconds)["refine"] = r.refine_seconds;
+  } catch (const InputError& e) {
+    out.status = "failed";
+    (*line)["message"] = e.what();
+    spdlog::warn("localize: {}", e.what());
+  }
+  return out;
+}
+
+// The submission (in query order; queries without a pose are left out, the
+// benchmark counts them as failures), the report, and the printed summary
+// with the accuracy where the queries have ground truth.
+void Summarize(const LocalizeOptions& o, const std::vector<QueryItem>& queries,
+               const std::map<std::string, json>& done, const fs::path& store, const CommandIo& io) {
   std::vector<NamedPose> poses;
   std::map<std::string, int> status_counts;
   std::map<std::string, std::vector<double>> stage_seconds;
@@ -379,6 +286,69 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
   }
   if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
   io.out << "wrote " << poses.size() << " poses to " << o.out.string() << '\n';
+}
+
+int Run(const LocalizeOptions& o, const CommandIo& io) {
+  if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
+  // One run per output: two would append the same queries to one log.
+  const OutputLock lock(LockFileBeside(o.out), "the localization " + o.out.string());
+  if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
+  if (o.same_camera && o.dataset.empty()) {
+    throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
+  }
+  if (o.mode == "copy" && o.retrieval == "exhaustive") {
+    throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
+  }
+  const std::vector<QueryItem> queries = SelectQueries(o);
+  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  CandidateSource candidate_source(o, map);
+  spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
+               store.string(), map.images.size(), map.points.size(), o.retrieval, o.mode);
+
+  const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
+  std::map<std::string, json> done = ResumeLog(log_path);
+  std::size_t resumed = 0;
+  for (const QueryItem& q : queries) resumed += done.count(q.name);
+  for (const fs::path& f : {log_path, o.out}) {
+    if (f.has_parent_path()) fs::create_directories(f.parent_path());
+  }
+  CheckResumeSettings(log_path, !done.empty(), ResultSettings(o, map));
+  if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
+  std::ofstream log(log_path, std::ios::app);
+  if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
+
+  ProgressBar bar(io.err, "localize", "queries", io.interactive);
+  std::size_t finished = 0;
+  for (const QueryItem& q : queries) {
+    if (done.count(q.name)) {
+      bar.Update(++finished, queries.size());
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    json line = {{"name", q.name}, {"retrieval", o.retrieval}, {"mode", o.mode}, {"top_k", o.top_k}};
+    json seconds;
+    const std::vector<std::uint32_t> candidates = candidate_source.For(q, &line, &seconds);
+    json names = json::array();
+    for (std::uint32_t c : candidates) names.push_back(map.images[c].name);
+    line["candidates"] = names;
+    const QueryPose result = LocalizeOne(q, candidates, map, o, &line, &seconds);
+    line["status"] = result.status;
+    if (result.pose) line["pose"] = PoseJson(*result.pose);
+    if (result.pose && q.truth) {
+      const PoseError e = ComputePoseError(*result.pose, *q.truth);
+      line["position_error_m"] = e.position_m;
+      line["rotation_error_deg"] = e.rotation_deg;
+    }
+    seconds["total"] = Seconds(t0);
+    line["seconds"] = seconds;
+    log << line.dump() << '\n' << std::flush;
+    if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
+    done[q.name] = line;
+    bar.Update(++finished, queries.size());
+  }
+  bar.Finish();
+  Summarize(o, queries, done, store, io);
   return 0;
 }
 

@@ -2,8 +2,11 @@
 // dense grid at four cell sizes, RootSIFT, hard-assigned VLAD over a k-means
 // vocabulary, signed square root and intra-normalisation, then
 // PCA-whitening learned on the reference images.
+#include <algorithm>
 #include <cmath>
+#include <random>
 
+#include <faiss/Clustering.h>
 #include <faiss/IndexFlat.h>
 #include <nlohmann/json.hpp>
 
@@ -11,51 +14,21 @@
 #include "core/text_io.h"
 #include "retrieval/dense_sift.h"
 #include "retrieval/descriptor_methods.h"
+#include "retrieval/float_matrix_io.h"
+#include "retrieval/pca_whitening.h"
 
 namespace proca {
 namespace {
 
 constexpr int kSift = 128;
 
-class DenseVladDescriptor : public GlobalDescriptor {
- public:
-  DenseVladDescriptor(const DescriptorOptions& o, FloatMatrix vocabulary, PcaWhitening pca)
-      : o_(o), vocabulary_(std::move(vocabulary)), pca_(std::move(pca)) {}
-  std::string Method() const override { return "densevlad"; }
-  int Dimension() const override { return pca_.OutputDimension(); }
-
-  std::vector<float> Encode(const GrayImage& image) const override {
-    return pca_.Apply(RawVlad(DenseRootSift(image, o_), vocabulary_));
-  }
-  std::vector<float> Encode(const std::filesystem::path& image) const override {
-    return Encode(ReadGrayImage(image, o_.max_side));
-  }
-
-  void Save(const std::filesystem::path& dir) const override {
-    std::filesystem::create_directories(dir);
-    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.max_side},
-                              {"grid_step", o_.grid_step},  {"bin_sizes", o_.bin_sizes},
-                              {"words", o_.words},          {"pca_dimension", Dimension()},
-                              {"whitening_shrinkage", o_.whitening_shrinkage}};
-    WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
-    FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
-    WriteFloatMatrix(dir / "pca-mean.f32", mean);
-    WriteFloatMatrix(dir / "pca-projection.f32", pca_.projection);
-    WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
-  }
-
- private:
-  DescriptorOptions o_;
-  FloatMatrix vocabulary_;
-  PcaWhitening pca_;
-};
-
-}  // namespace
-
+// Dense multi-scale RootSIFT of an image (rows of 128 floats).
 std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& o) {
   return DenseRootSiftGrid(image, o.grid_step, o.bin_sizes);
 }
 
+// The raw VLAD (words x 128, signed square root, intra-normalised, L2) of
+// dense features against a vocabulary.
 std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix& vocabulary) {
   const std::size_t n = features.size() / kSift, k = vocabulary.rows;
   std::vector<float> vlad(k * kSift, 0.f);
@@ -90,9 +63,131 @@ std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix
   return vlad;
 }
 
-std::unique_ptr<GlobalDescriptor> MakeDenseVladDescriptor(const DescriptorOptions& options, FloatMatrix vocabulary,
-                                                          PcaWhitening pca) {
-  return std::make_unique<DenseVladDescriptor>(options, std::move(vocabulary), std::move(pca));
+class DenseVladDescriptor : public GlobalDescriptor {
+ public:
+  DenseVladDescriptor(const DescriptorOptions& o, FloatMatrix vocabulary, PcaWhitening pca)
+      : o_(o), vocabulary_(std::move(vocabulary)), pca_(std::move(pca)) {}
+  std::string Method() const override { return "densevlad"; }
+  int Dimension() const override { return pca_.OutputDimension(); }
+
+  std::vector<float> Encode(const GrayImage& image) const override {
+    return pca_.Apply(RawVlad(DenseRootSift(image, o_), vocabulary_));
+  }
+  std::vector<float> Encode(const std::filesystem::path& image) const override {
+    return Encode(ReadGrayImage(image, o_.max_side));
+  }
+
+  void Save(const std::filesystem::path& dir) const override {
+    std::filesystem::create_directories(dir);
+    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.max_side},
+                              {"grid_step", o_.grid_step},  {"bin_sizes", o_.bin_sizes},
+                              {"words", o_.words},          {"pca_dimension", Dimension()},
+                              {"whitening_shrinkage", o_.whitening_shrinkage}};
+    WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
+    FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
+    WriteFloatMatrix(dir / "pca-mean.f32", mean);
+    WriteFloatMatrix(dir / "pca-projection.f32", pca_.projection);
+    WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
+  }
+
+ private:
+  DescriptorOptions o_;
+  FloatMatrix vocabulary_;
+  PcaWhitening pca_;
+};
+
+
+void CheckDenseVlad(const DescriptorOptions& o, const OptionChecker& checker) {
+  checker.Within("--max-side", o.max_side, 16, 16384);
+  checker.Within("--grid-step", o.grid_step, 1, 256);
+  checker.Within("--words", o.words, 1, 65536);
+  checker.Within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
+  if (o.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
+  for (float b : o.bin_sizes) {
+    if (!std::isfinite(b) || b < 1 || b > 256) {
+      checker.Fail("--bin-sizes " + std::to_string(b) + " is out of range (1 to 256 px)");
+    }
+  }
 }
+
+// Pass 1 learns the vocabulary by k-means on a sample of the references'
+// dense features, pass 2 the PCA-whitening on their raw VLADs.
+std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, const std::vector<std::filesystem::path>& refs,
+                                                 std::vector<std::vector<float>>* out, const EncodeProgress& progress) {
+  // Pass 1: a fixed-seed sample of every image's dense features for k-means.
+  const std::size_t per_image =
+      std::max<std::size_t>(1, static_cast<std::size_t>(o.max_training_descriptors) / refs.size());
+  std::vector<std::vector<float>> samples(refs.size());
+  ParallelEncode(
+      refs.size(), o.threads,
+      [&](std::size_t i) {
+        const std::vector<float> f = DenseRootSift(ReadGrayImage(refs[i], o.max_side), o);
+        const std::size_t n = f.size() / 128;
+        std::vector<std::size_t> pick(n);
+        for (std::size_t k = 0; k < n; ++k) pick[k] = k;
+        std::mt19937_64 rng(o.seed + i);
+        std::shuffle(pick.begin(), pick.end(), rng);
+        pick.resize(std::min(n, per_image));
+        std::sort(pick.begin(), pick.end());
+        for (std::size_t k : pick) samples[i].insert(samples[i].end(), f.begin() + k * 128, f.begin() + (k + 1) * 128);
+      },
+      [&](std::size_t d, std::size_t n) {
+        if (progress) progress(d / 2, n);
+      });
+  std::vector<float> train;
+  for (const std::vector<float>& s : samples) train.insert(train.end(), s.begin(), s.end());
+  const std::size_t n_train = train.size() / 128;
+  if (n_train < static_cast<std::size_t>(o.words)) {
+    throw InputError("DenseVLAD: " + std::to_string(n_train) + " training features for " + std::to_string(o.words) +
+                     " words (images too small for the grid?)");
+  }
+  FloatMatrix vocabulary{static_cast<std::size_t>(o.words), 128, std::vector<float>(static_cast<std::size_t>(o.words) * 128)};
+  faiss::ClusteringParameters cp;
+  cp.seed = static_cast<int>(o.seed);
+  cp.niter = 25;
+  cp.max_points_per_centroid = 100000;  // use every sampled feature
+  faiss::Clustering clustering(128, o.words, cp);
+  faiss::IndexFlatL2 assign(128);
+  clustering.train(static_cast<faiss::Index::idx_t>(n_train), train.data(), assign);
+  std::copy(clustering.centroids.begin(), clustering.centroids.end(), vocabulary.data.begin());
+
+  // Pass 2: raw VLADs of every reference, then the PCA learned on them.
+  std::vector<std::vector<float>> raw(refs.size());
+  ParallelEncode(
+      refs.size(), o.threads,
+      [&](std::size_t i) { raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], o.max_side), o), vocabulary); },
+      [&](std::size_t d, std::size_t n) {
+        if (progress) progress((n + d) / 2, n);
+      });
+  PcaWhitening pca = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage);
+  out->clear();
+  for (const std::vector<float>& r : raw) out->push_back(pca.Apply(r));
+  return std::make_unique<DenseVladDescriptor>(o, std::move(vocabulary), std::move(pca));
+}
+
+std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir, const nlohmann::json& j) {
+  DescriptorOptions o;
+  o.method = "densevlad";
+  o.max_side = j.at("max_side").get<int>();
+  o.grid_step = j.at("grid_step").get<int>();
+  o.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
+  o.words = j.at("words").get<int>();
+  o.pca_dimension = j.at("pca_dimension").get<int>();
+  o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  CheckDescriptorOptions(o, (dir / "descriptor.json").string());
+  FloatMatrix vocabulary = ReadFloatMatrix(dir / "vocabulary.f32");
+  PcaWhitening pca;
+  pca.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
+  pca.projection = ReadFloatMatrix(dir / "pca-projection.f32");
+  if (vocabulary.cols != 128 || vocabulary.rows != static_cast<std::size_t>(o.words) ||
+      pca.projection.cols != vocabulary.rows * 128 || pca.mean.size() != pca.projection.cols) {
+    throw InputError::InFile(dir.string(), "DenseVLAD parameter files disagree in size");
+  }
+  return std::make_unique<DenseVladDescriptor>(o, std::move(vocabulary), std::move(pca));
+}
+
+}  // namespace
+
+const DescriptorMethod kDenseVladMethod = {"densevlad", CheckDenseVlad, TrainDenseVlad, LoadDenseVlad};
 
 }  // namespace proca

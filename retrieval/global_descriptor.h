@@ -81,7 +81,9 @@ std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::pa
 // descriptor.json it was read from) for a parameter out of its range.
 void CheckDescriptorOptions(const DescriptorOptions& options, const std::string& origin);
 
-// "tiny, densevlad, proca"
+// Every method's name, as --retrieval takes it: {"tiny", "densevlad", "proca"}.
+std::vector<std::string> RetrievalMethodNames();
+// The same as one string: "tiny, densevlad, proca".
 std::string KnownRetrievalMethods();
 
 }  // namespace proca

@@ -18,6 +18,8 @@
 #include "core/text_io.h"
 #include "learning/place_encoder.h"
 #include "retrieval/descriptor_methods.h"
+#include "retrieval/float_matrix_io.h"
+#include "retrieval/pca_whitening.h"
 
 namespace proca {
 namespace {
@@ -142,8 +144,17 @@ void CheckProcaOptions(const DescriptorOptions& o) {
   }
 }
 
-}  // namespace
+// The ranges of the proca options (CheckProcaOptions checks their words).
+void CheckProcaRanges(const DescriptorOptions& o, const OptionChecker& checker) {
+  checker.Within("--proca-grid", o.proca_grid, 0, 1024);
+  if (o.proca_input != 0) {
+    checker.Within("--proca-input", o.proca_input, 16, 4096);
+    if (o.proca_input % 4 != 0) checker.Fail("--proca-input " + std::to_string(o.proca_input) + " is not a multiple of 4");
+  }
+  checker.Within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
+}
 
+// PROCA place codes from a trained run (options.model).
 std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& o, const std::vector<fs::path>& refs,
                                                        std::vector<std::vector<float>>* out,
                                                        const EncodeProgress& progress) {
@@ -176,6 +187,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   return d;
 }
 
+// From a descriptor folder whose descriptor.json is `j`.
 std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "proca";
@@ -212,5 +224,9 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   }
   return d;
 }
+
+}  // namespace
+
+const DescriptorMethod kProcaMethod = {"proca", CheckProcaRanges, TrainProcaDescriptor, LoadProcaDescriptor};
 
 }  // namespace proca

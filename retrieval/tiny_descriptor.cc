@@ -1,6 +1,7 @@
 // SeqSLAM's single-frame matcher: a small thumbnail whose patches are each
 // normalised to zero mean and unit variance, which removes most of the
 // illumination change between traversals.
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -72,10 +73,33 @@ class TinyDescriptor : public GlobalDescriptor {
   DescriptorOptions o_;
 };
 
+void CheckTiny(const DescriptorOptions& o, const OptionChecker& checker) {
+  checker.Within("--tiny-width", o.tiny_width, 1, 4096);
+  checker.Within("--tiny-height", o.tiny_height, 1, 4096);
+  checker.Within("--tiny-patch", o.tiny_patch, 1, std::max(o.tiny_width, o.tiny_height));
+}
+
+// Nothing to learn: the references are just encoded.
+std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& o, const std::vector<std::filesystem::path>& refs,
+                                            std::vector<std::vector<float>>* out, const EncodeProgress& progress) {
+  auto d = std::make_unique<TinyDescriptor>(o);
+  out->assign(refs.size(), {});
+  ParallelEncode(refs.size(), o.threads, [&](std::size_t i) { (*out)[i] = d->Encode(refs[i]); }, progress);
+  return d;
+}
+
+std::unique_ptr<GlobalDescriptor> LoadTiny(const std::filesystem::path& dir, const nlohmann::json& j) {
+  DescriptorOptions o;
+  o.method = "tiny";
+  o.tiny_width = j.at("tiny_width").get<int>();
+  o.tiny_height = j.at("tiny_height").get<int>();
+  o.tiny_patch = j.at("tiny_patch").get<int>();
+  CheckDescriptorOptions(o, (dir / "descriptor.json").string());
+  return std::make_unique<TinyDescriptor>(o);
+}
+
 }  // namespace
 
-std::unique_ptr<GlobalDescriptor> MakeTinyDescriptor(const DescriptorOptions& options) {
-  return std::make_unique<TinyDescriptor>(options);
-}
+const DescriptorMethod kTinyMethod = {"tiny", CheckTiny, TrainTiny, LoadTiny};
 
 }  // namespace proca

@@ -1,4 +1,4 @@
-// The twelve CMU-Seasons conditions (REFERENCE §2) and the render
+// The twelve CMU-Seasons conditions (docs/cmu-seasons.md) and the render
 // parameters each one maps to.
 #pragma once
 

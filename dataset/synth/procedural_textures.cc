@@ -112,6 +112,104 @@ void PaintBricks(Canvas& c, float density, Rgb base, Rng& rng) {
   }
 }
 
+// Curtain-wall panels with mullions, blinds and reflections.
+void PaintGlassOffice(Canvas& c, const FacadeSpec& spec, float density, Rng& rng) {
+  const int W = c.width(), H = c.height();
+  const int pw = Px(static_cast<float>(rng.Uniform(1.2, 1.8)), density);
+  const int ph = Px(spec.floor_height_m, density);
+  const Rgb frame = Jitter(rng, {0.55f, 0.57f, 0.6f}, 0.2f);
+  for (int py = 0; py < H; py += ph) {
+    for (int px = 0; px < W; px += pw) {
+      const Rgb glass = Jitter(rng, {0.22f, 0.30f, 0.38f}, 0.35f);
+      c.FillRect(px, py, px + pw, py + ph, frame);
+      const int f = std::max(1, Px(0.06f, density));
+      c.FillRect(px + f, py + f, px + pw - f, py + ph - 3 * f, glass);
+      if (rng.Chance(0.35)) {
+        const int bh = static_cast<int>((ph - 4 * f) * rng.Uniform(0.2, 0.8));
+        c.FillRect(px + f, py + f, px + pw - f, py + f + bh, RandomColour(rng, 0.5f, 0.85f));
+      }
+      // Reflections: blocks of other buildings and bright sky patches.
+      for (int k = 0; k < rng.Int(2, 5); ++k) {
+        const int rw = rng.Int(2, std::max(3, pw / 2)), rh = rng.Int(2, std::max(3, ph / 2));
+        const int rx = px + f + rng.Int(0, std::max(0, pw - 2 * f - rw));
+        const int ry = py + f + rng.Int(0, std::max(0, ph - 4 * f - rh));
+        c.FillRect(rx, ry, rx + rw, ry + rh, glass * static_cast<float>(rng.Uniform(0.5, 1.9)));
+      }
+    }
+  }
+}
+
+// Storeys of windows, and a door on the ground floor.
+void PaintStoreys(Canvas& c, const FacadeSpec& spec, float density, Rng& rng, int floors, const Rgb& frame) {
+  const int H = c.height();
+  const float win_w = static_cast<float>(rng.Uniform(0.9, 1.6));
+  const float win_h = static_cast<float>(rng.Uniform(1.2, 1.8));
+  const float spacing = win_w + static_cast<float>(rng.Uniform(0.8, 2.2));
+  const int n = std::max(1, static_cast<int>((spec.width_m - 0.6f) / spacing));
+  const float margin = (spec.width_m - n * spacing) / 2 + (spacing - win_w) / 2;
+  for (int fl = 0; fl < floors; ++fl) {
+    const bool ground = fl == floors - 1;
+    if (ground && spec.shopfront) continue;
+    const float top = spec.height_m - (floors - fl) * spec.floor_height_m +
+                      (spec.floor_height_m - win_h) * 0.45f;
+    for (int k = 0; k < n; ++k) {
+      if (ground && spec.door && k == n / 2) continue;  // the door goes here
+      PaintWindow(c, Px(margin + k * spacing, density), Px(std::max(0.1f, top), density),
+                  Px(win_w, density), Px(win_h, density), density, rng, frame);
+    }
+  }
+  if (spec.door) {
+    const float door_x = margin + (n / 2) * spacing + (win_w - 1.1f) / 2;
+    const Rgb door = RandomColour(rng, 0.1f, 0.6f);
+    const int x0 = Px(door_x, density), x1 = Px(door_x + 1.1f, density);
+    const int y0 = Px(spec.height_m - 2.2f, density);
+    c.FillRect(x0 - 2, y0 - 2, x1 + 2, H, frame);
+    c.FillRect(x0, y0, x1, H, door);
+    c.FillRect(x0 + (x1 - x0) / 5, y0 + (H - y0) / 6, x1 - (x1 - x0) / 5, y0 + (H - y0) / 2,
+               door * 0.6f);
+    FillEllipse(c, x1 - (x1 - x0) * 0.18f, y0 + (H - y0) * 0.55f, 2, 2, {0.8f, 0.7f, 0.3f}, false);
+  }
+}
+
+// A shop's ground floor: a sign band with letter-like blocks, windows with
+// displays.
+void PaintShopfront(Canvas& c, const FacadeSpec& spec, float density, Rng& rng, const Rgb& frame) {
+  const int W = c.width(), H = c.height();
+  const float ground_h = std::min(spec.floor_height_m, spec.height_m);
+  const int y_top = Px(spec.height_m - ground_h, density);
+  // Sign band with letter-like blocks.
+  const int band_h = Px(0.7f, density);
+  const Rgb band = RandomColour(rng, 0.1f, 0.9f);
+  c.FillRect(0, y_top, W, y_top + band_h, band);
+  const Rgb ink = (band.r + band.g + band.b) > 1.5f ? Rgb{0.08f, 0.08f, 0.1f} : Rgb{0.95f, 0.95f, 0.9f};
+  int x = Px(static_cast<float>(rng.Uniform(0.5, 2.0)), density);
+  const int letters = rng.Int(5, 12);
+  for (int k = 0; k < letters && x < W - 10; ++k) {
+    const int lw = Px(static_cast<float>(rng.Uniform(0.2, 0.4)), density);
+    const int lh = band_h * 3 / 5;
+    const int ly = y_top + band_h / 5;
+    c.FillRect(x, ly, x + lw, ly + lh, ink);
+    // Counter holes make each glyph distinct.
+    if (rng.Chance(0.6)) c.FillRect(x + lw / 3, ly + lh / 4, x + 2 * lw / 3, ly + lh / 2, band);
+    if (rng.Chance(0.4)) c.FillRect(x + lw / 3, ly + lh * 3 / 5, x + lw, ly + lh * 4 / 5, band);
+    x += lw + Px(static_cast<float>(rng.Uniform(0.06, 0.2)), density);
+  }
+  // Shop windows with displays, and a door.
+  const int y0 = y_top + band_h + Px(0.15f, density);
+  const int y1 = H - Px(0.5f, density);
+  int sx = Px(0.3f, density);
+  while (sx < W - Px(1.0f, density)) {
+    const int sw = std::min(W - Px(0.3f, density) - sx, Px(static_cast<float>(rng.Uniform(1.5, 3.5)), density));
+    PaintWindow(c, sx, y0, sw, y1 - y0, density, rng, frame);
+    for (int k = 0; k < 5; ++k) {
+      const int bw = std::max(2, sw / rng.Int(4, 8)), bh = std::max(2, (y1 - y0) / rng.Int(3, 6));
+      const int bx = sx + rng.Int(0, std::max(0, sw - bw)), by = y1 - bh - rng.Int(0, (y1 - y0) / 3);
+      c.FillRect(bx, by, bx + bw, by + bh, RandomColour(rng, 0.1f, 0.95f));
+    }
+    sx += sw + Px(static_cast<float>(rng.Uniform(0.3, 1.2)), density);
+  }
+}
+
 }  // namespace
 
 Canvas PaintFacade(const FacadeSpec& spec, float density) {
@@ -133,99 +231,15 @@ Canvas PaintFacade(const FacadeSpec& spec, float density) {
       }
       break;
     }
-    case FacadeStyle::kGlassOffice: {
-      const int pw = Px(static_cast<float>(rng.Uniform(1.2, 1.8)), density);
-      const int ph = Px(spec.floor_height_m, density);
-      const Rgb frame = Jitter(rng, {0.55f, 0.57f, 0.6f}, 0.2f);
-      for (int py = 0; py < H; py += ph) {
-        for (int px = 0; px < W; px += pw) {
-          const Rgb glass = Jitter(rng, {0.22f, 0.30f, 0.38f}, 0.35f);
-          c.FillRect(px, py, px + pw, py + ph, frame);
-          const int f = std::max(1, Px(0.06f, density));
-          c.FillRect(px + f, py + f, px + pw - f, py + ph - 3 * f, glass);
-          if (rng.Chance(0.35)) {
-            const int bh = static_cast<int>((ph - 4 * f) * rng.Uniform(0.2, 0.8));
-            c.FillRect(px + f, py + f, px + pw - f, py + f + bh, RandomColour(rng, 0.5f, 0.85f));
-          }
-          // Reflections: blocks of other buildings and bright sky patches.
-          for (int k = 0; k < rng.Int(2, 5); ++k) {
-            const int rw = rng.Int(2, std::max(3, pw / 2)), rh = rng.Int(2, std::max(3, ph / 2));
-            const int rx = px + f + rng.Int(0, std::max(0, pw - 2 * f - rw));
-            const int ry = py + f + rng.Int(0, std::max(0, ph - 4 * f - rh));
-            c.FillRect(rx, ry, rx + rw, ry + rh, glass * static_cast<float>(rng.Uniform(0.5, 1.9)));
-          }
-        }
-      }
+    case FacadeStyle::kGlassOffice:
+      PaintGlassOffice(c, spec, density, rng);
       break;
-    }
   }
   // Storeys of windows (the office style already is all windows).
   const int floors = std::max(1, static_cast<int>(spec.height_m / spec.floor_height_m));
   const Rgb frame = rng.Chance(0.5) ? Rgb{0.9f, 0.9f, 0.88f} : Jitter(rng, {0.25f, 0.22f, 0.2f}, 0.3f);
-  if (spec.style != FacadeStyle::kGlassOffice) {
-    const float win_w = static_cast<float>(rng.Uniform(0.9, 1.6));
-    const float win_h = static_cast<float>(rng.Uniform(1.2, 1.8));
-    const float spacing = win_w + static_cast<float>(rng.Uniform(0.8, 2.2));
-    const int n = std::max(1, static_cast<int>((spec.width_m - 0.6f) / spacing));
-    const float margin = (spec.width_m - n * spacing) / 2 + (spacing - win_w) / 2;
-    for (int fl = 0; fl < floors; ++fl) {
-      const bool ground = fl == floors - 1;
-      if (ground && spec.shopfront) continue;
-      const float top = spec.height_m - (floors - fl) * spec.floor_height_m +
-                        (spec.floor_height_m - win_h) * 0.45f;
-      for (int k = 0; k < n; ++k) {
-        if (ground && spec.door && k == n / 2) continue;  // the door goes here
-        PaintWindow(c, Px(margin + k * spacing, density), Px(std::max(0.1f, top), density),
-                    Px(win_w, density), Px(win_h, density), density, rng, frame);
-      }
-    }
-    if (spec.door) {
-      const float door_x = margin + (n / 2) * spacing + (win_w - 1.1f) / 2;
-      const Rgb door = RandomColour(rng, 0.1f, 0.6f);
-      const int x0 = Px(door_x, density), x1 = Px(door_x + 1.1f, density);
-      const int y0 = Px(spec.height_m - 2.2f, density);
-      c.FillRect(x0 - 2, y0 - 2, x1 + 2, H, frame);
-      c.FillRect(x0, y0, x1, H, door);
-      c.FillRect(x0 + (x1 - x0) / 5, y0 + (H - y0) / 6, x1 - (x1 - x0) / 5, y0 + (H - y0) / 2,
-                 door * 0.6f);
-      FillEllipse(c, x1 - (x1 - x0) * 0.18f, y0 + (H - y0) * 0.55f, 2, 2, {0.8f, 0.7f, 0.3f}, false);
-    }
-  }
-  if (spec.shopfront) {
-    const float ground_h = std::min(spec.floor_height_m, spec.height_m);
-    const int y_top = Px(spec.height_m - ground_h, density);
-    // Sign band with letter-like blocks.
-    const int band_h = Px(0.7f, density);
-    const Rgb band = RandomColour(rng, 0.1f, 0.9f);
-    c.FillRect(0, y_top, W, y_top + band_h, band);
-    const Rgb ink = (band.r + band.g + band.b) > 1.5f ? Rgb{0.08f, 0.08f, 0.1f} : Rgb{0.95f, 0.95f, 0.9f};
-    int x = Px(static_cast<float>(rng.Uniform(0.5, 2.0)), density);
-    const int letters = rng.Int(5, 12);
-    for (int k = 0; k < letters && x < W - 10; ++k) {
-      const int lw = Px(static_cast<float>(rng.Uniform(0.2, 0.4)), density);
-      const int lh = band_h * 3 / 5;
-      const int ly = y_top + band_h / 5;
-      c.FillRect(x, ly, x + lw, ly + lh, ink);
-      // Counter holes make each glyph distinct.
-      if (rng.Chance(0.6)) c.FillRect(x + lw / 3, ly + lh / 4, x + 2 * lw / 3, ly + lh / 2, band);
-      if (rng.Chance(0.4)) c.FillRect(x + lw / 3, ly + lh * 3 / 5, x + lw, ly + lh * 4 / 5, band);
-      x += lw + Px(static_cast<float>(rng.Uniform(0.06, 0.2)), density);
-    }
-    // Shop windows with displays, and a door.
-    const int y0 = y_top + band_h + Px(0.15f, density);
-    const int y1 = H - Px(0.5f, density);
-    int sx = Px(0.3f, density);
-    while (sx < W - Px(1.0f, density)) {
-      const int sw = std::min(W - Px(0.3f, density) - sx, Px(static_cast<float>(rng.Uniform(1.5, 3.5)), density));
-      PaintWindow(c, sx, y0, sw, y1 - y0, density, rng, frame);
-      for (int k = 0; k < 5; ++k) {
-        const int bw = std::max(2, sw / rng.Int(4, 8)), bh = std::max(2, (y1 - y0) / rng.Int(3, 6));
-        const int bx = sx + rng.Int(0, std::max(0, sw - bw)), by = y1 - bh - rng.Int(0, (y1 - y0) / 3);
-        c.FillRect(bx, by, bx + bw, by + bh, RandomColour(rng, 0.1f, 0.95f));
-      }
-      sx += sw + Px(static_cast<float>(rng.Uniform(0.3, 1.2)), density);
-    }
-  }
+  if (spec.style != FacadeStyle::kGlassOffice) PaintStoreys(c, spec, density, rng, floors, frame);
+  if (spec.shopfront) PaintShopfront(c, spec, density, rng, frame);
   // A few posters, plaques, vents and stains.
   for (int k = 0; k < rng.Int(1, 4); ++k) {
     const int pw = Px(static_cast<float>(rng.Uniform(0.3, 1.0)), density);

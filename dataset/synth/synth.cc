@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -104,12 +105,8 @@ void WriteManifest(const fs::path& out, const json& options, bool complete, cons
   WriteFileAtomically(out / kManifestName, m.dump(2) + "\n");
 }
 
-}  // namespace
-
-std::vector<std::string> SynthPresetNames() { return {"tiny", "small", "full"}; }
-
-SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress& progress) {
-  const auto t_start = std::chrono::steady_clock::now();
+// The preset with the options' overrides, after checking them.
+Preset ResolvePreset(const SynthOptions& o) {
   Preset preset = synth::GetPreset(o.preset);
   if (o.out.empty()) throw InputError("an output folder is required (--out)");
   if ((o.width > 0) != (o.height > 0)) throw InputError("give both --width and --height, or neither");
@@ -129,36 +126,26 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress
   if (preset.train_frames < 2) throw InputError("--train-frames must be at least 2 (occluded and clear)");
   if (!(o.occluded_share > 0 && o.occluded_share < 1)) throw InputError("--occluded-share must be in (0, 1)");
   if (o.threads < 1) throw InputError("--threads must be at least 1");
+  return preset;
+}
 
-  const json options = CanonicalOptions(o, preset);
-  SynthSummary summary;
-  summary.resumed = PrepareOutput(o, options);
-  WriteManifest(o.out, options, false);
-
-  // The world: the training section first, then the benchmark's slices.
-  std::vector<Section> sections;
-  sections.push_back({Area::kUrban, 0, preset.train_length_m});
-  for (const Section& s : preset.slices) sections.push_back(s);
-  // Texels per metre: enough for the image size, capped so that the full
-  // preset's thousand facades stay within a few GB.
-  const float density = std::clamp(50.0f * preset.width / 512.0f, 16.0f, 64.0f);
-  const synth::World world = synth::BuildWorld(sections, o.seed, density, o.threads);
-  const Section& train_section = world.sections.front();
-  const std::vector<Section> slices(world.sections.begin() + 1, world.sections.end());
-  const synth::CameraRig rig = synth::CameraRig::Cmu(preset.width, preset.height);
-
-  // One drive per condition over the slices, and one per domain over the
-  // training section (a different day, so different traffic and light).
-  const std::vector<Condition>& conditions = synth::AllConditions();
-  std::map<char, Drive> drives, train_drives;
-  for (const Condition& c : conditions) {
-    drives.emplace(c.domain, Drive::Make(c, o.seed, c.IsReference()));
-    train_drives.emplace(c.domain, Drive::Make(c, o.seed ^ 0x5eed7a1full, false));
-  }
-
-  // Contexts and jobs.
+// Every image to render, grouped in contexts (one drive over one section).
+struct RenderPlan {
   std::vector<Context> contexts;
   std::vector<Job> jobs;
+};
+
+// The reference traversal (condition A) of each slice, each query domain's
+// traversal of each slice, and one traversal per domain of the training
+// section; both cameras of the rig at every position.
+RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::World& world,
+                      const std::vector<Section>& slices, const synth::CameraRig& rig,
+                      const std::map<char, Drive>& drives, const std::map<char, Drive>& train_drives) {
+  const std::vector<Condition>& conditions = synth::AllConditions();
+  const Section& train_section = world.sections.front();
+  RenderPlan plan;
+  std::vector<Context>& contexts = plan.contexts;
+  std::vector<Job>& jobs = plan.jobs;
   std::map<const Drive*, int> frame_counters;
   const auto add_frames = [&](const Context& ctx, Job::Role role, std::vector<double> positions) {
     const std::size_t ci = contexts.size();
@@ -209,79 +196,127 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress
     for (int k = 0; k < preset.train_frames; ++k) t.push_back(train_section.s0 + (k + 0.5) * step);
     add_frames({&c, &drive, &train_section, "train"}, Job::kTrain, t);
   }
+  return plan;
+}
+
+// Renders the images of context `ci` that are not on disk yet (resume:
+// an image counts as done when its image and mask both exist), the
+// context's shadow map shared by them; `done` counts finished images.
+void RenderContextImages(const SynthOptions& o, const Preset& preset, const synth::World& world,
+                         const synth::CameraRig& rig, const std::vector<Context>& contexts, std::size_t ci,
+                         std::vector<Job>* all_jobs, std::size_t* done_count, const SynthProgress& progress) {
+  std::vector<Job>& jobs = *all_jobs;
+  std::size_t& done = *done_count;
+  const std::size_t total = jobs.size();
   const fs::path train_root = o.out / "training" / "CMU_urban";
   const auto train_dir = [&](const Job& job, bool occluded) {
     return train_root / (std::string("train") + contexts[job.context].condition->domain + (occluded ? "O" : ""));
   };
+  std::vector<std::size_t> mine;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    if (jobs[j].context == ci) mine.push_back(j);
+  }
+  // Resume: keep images whose image and mask are both on disk.
+  std::vector<std::size_t> todo;
+  for (std::size_t j : mine) {
+    Job& job = jobs[j];
+    bool found = false;
+    if (job.role == Job::kTrain) {
+      for (bool occ : {false, true}) {
+        const fs::path img = train_dir(job, occ) / job.name;
+        const fs::path msk = train_root / "masks" / synth::MaskName(job.name);
+        if (fs::exists(img) && fs::exists(msk)) {
+          job.image = img;
+          job.mask = msk;
+          found = true;
+        }
+      }
+    } else {
+      found = fs::exists(job.image) && fs::exists(job.mask);
+    }
+    if (found) {
+      job.occlusion = synth::ReadMaskShare(job.mask);
+      ++done;
+    } else {
+      todo.push_back(j);
+    }
+  }
+  if (progress) progress(done, total);
+  if (todo.empty()) return;
+  const Context& ctx = contexts[ci];
+  RenderContext rc;
+  synth::BuildContext(world, ctx, preset.shadow_resolution_m, o.seed, ctx.role != "train", &rc);
+  std::mutex progress_mutex;
+  ParallelFor(todo.size(), o.threads, [&](std::size_t k) {
+    Job& job = jobs[todo[k]];
+    const double t = (job.s - ctx.section->s0) / ctx.drive->speed_mps;
+    std::vector<synth::SceneObject> dynamic =
+        ctx.role == "train" ? (job.forced_occluder ? synth::ForcedOccluders(world, job.s, ctx.drive->seed)
+                                                   : std::vector<synth::SceneObject>{})
+                            : synth::MovingAt(world, rc.traffic, t, job.s, 80);
+    std::vector<const synth::SceneObject*> draw = rc.draw;
+    for (const synth::SceneObject& d : dynamic) draw.push_back(&d);
+    synth::VisibilityBuffer vis;
+    synth::RenderedImage img;
+    const std::uint32_t sky_seed = static_cast<std::uint32_t>(ctx.drive->seed);
+    synth::RenderImage(world.scene, ctx.drive->look, rc.shadows, draw, synth::RenderCamera::FromPose(job.pose, rig.cameras[job.camera]),
+                       sky_seed, &vis, &img);
+    job.occlusion = img.occlusion;
+    if (job.role == Job::kTrain) {
+      job.image = train_dir(job, img.occlusion > o.occluded_share) / job.name;
+      job.mask = train_root / "masks" / synth::MaskName(job.name);
+    }
+    fs::create_directories(job.image.parent_path());
+    fs::create_directories(job.mask.parent_path());
+    // The mask last: an image counts as done only when both exist.
+    synth::WriteRgbImage(job.image, img.width, img.height, img.rgb);
+    synth::WriteGrayImage(job.mask, img.width, img.height, img.mask);
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (progress) progress(done, total);
+  });
+}
 
+}  // namespace
+
+std::vector<std::string> SynthPresetNames() { return {"tiny", "small", "full"}; }
+
+SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const Preset preset = ResolvePreset(o);
+  const json options = CanonicalOptions(o, preset);
+  SynthSummary summary;
+  summary.resumed = PrepareOutput(o, options);
+  WriteManifest(o.out, options, false);
+
+  // The world: the training section first, then the benchmark's slices.
+  std::vector<Section> sections;
+  sections.push_back({Area::kUrban, 0, preset.train_length_m});
+  for (const Section& s : preset.slices) sections.push_back(s);
+  // Texels per metre: enough for the image size, capped so that the full
+  // preset's thousand facades stay within a few GB.
+  const float density = std::clamp(50.0f * preset.width / 512.0f, 16.0f, 64.0f);
+  const synth::World world = synth::BuildWorld(sections, o.seed, density, o.threads);
+  const std::vector<Section> slices(world.sections.begin() + 1, world.sections.end());
+  const synth::CameraRig rig = synth::CameraRig::Cmu(preset.width, preset.height);
+
+  // One drive per condition over the slices, and one per domain over the
+  // training section (a different day, so different traffic and light).
+  const std::vector<Condition>& conditions = synth::AllConditions();
+  std::map<char, Drive> drives, train_drives;
+  for (const Condition& c : conditions) {
+    drives.emplace(c.domain, Drive::Make(c, o.seed, c.IsReference()));
+    train_drives.emplace(c.domain, Drive::Make(c, o.seed ^ 0x5eed7a1full, false));
+  }
+
+  RenderPlan plan = PlanImages(o, preset, world, slices, rig, drives, train_drives);
+  const std::vector<Context>& contexts = plan.contexts;
+  std::vector<Job>& jobs = plan.jobs;
   // Render, one context at a time (its shadow map is shared by its images).
   std::size_t done = 0;
-  const std::size_t total = jobs.size();
-  if (progress) progress(0, total);
+  if (progress) progress(0, jobs.size());
   for (std::size_t ci = 0; ci < contexts.size(); ++ci) {
-    std::vector<std::size_t> mine;
-    for (std::size_t j = 0; j < jobs.size(); ++j) {
-      if (jobs[j].context == ci) mine.push_back(j);
-    }
-    // Resume: keep images whose image and mask are both on disk.
-    std::vector<std::size_t> todo;
-    for (std::size_t j : mine) {
-      Job& job = jobs[j];
-      bool found = false;
-      if (job.role == Job::kTrain) {
-        for (bool occ : {false, true}) {
-          const fs::path img = train_dir(job, occ) / job.name;
-          const fs::path msk = train_root / "masks" / synth::MaskName(job.name);
-          if (fs::exists(img) && fs::exists(msk)) {
-            job.image = img;
-            job.mask = msk;
-            found = true;
-          }
-        }
-      } else {
-        found = fs::exists(job.image) && fs::exists(job.mask);
-      }
-      if (found) {
-        job.occlusion = synth::ReadMaskShare(job.mask);
-        ++done;
-      } else {
-        todo.push_back(j);
-      }
-    }
-    if (progress) progress(done, total);
-    if (todo.empty()) continue;
-    const Context& ctx = contexts[ci];
-    RenderContext rc;
-    synth::BuildContext(world, ctx, preset.shadow_resolution_m, o.seed, ctx.role != "train", &rc);
-    std::mutex progress_mutex;
-    ParallelFor(todo.size(), o.threads, [&](std::size_t k) {
-      Job& job = jobs[todo[k]];
-      const double t = (job.s - ctx.section->s0) / ctx.drive->speed_mps;
-      std::vector<synth::SceneObject> dynamic =
-          ctx.role == "train" ? (job.forced_occluder ? synth::ForcedOccluders(world, job.s, ctx.drive->seed)
-                                                     : std::vector<synth::SceneObject>{})
-                              : synth::MovingAt(world, rc.traffic, t, job.s, 80);
-      std::vector<const synth::SceneObject*> draw = rc.draw;
-      for (const synth::SceneObject& d : dynamic) draw.push_back(&d);
-      synth::VisibilityBuffer vis;
-      synth::RenderedImage img;
-      const std::uint32_t sky_seed = static_cast<std::uint32_t>(ctx.drive->seed);
-      synth::RenderImage(world.scene, ctx.drive->look, rc.shadows, draw, synth::RenderCamera::FromPose(job.pose, rig.cameras[job.camera]),
-                         sky_seed, &vis, &img);
-      job.occlusion = img.occlusion;
-      if (job.role == Job::kTrain) {
-        job.image = train_dir(job, img.occlusion > o.occluded_share) / job.name;
-        job.mask = train_root / "masks" / synth::MaskName(job.name);
-      }
-      fs::create_directories(job.image.parent_path());
-      fs::create_directories(job.mask.parent_path());
-      // The mask last: an image counts as done only when both exist.
-      synth::WriteRgbImage(job.image, img.width, img.height, img.rgb);
-      synth::WriteGrayImage(job.mask, img.width, img.height, img.mask);
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      ++done;
-      if (progress) progress(done, total);
-    });
+    RenderContextImages(o, preset, world, rig, contexts, ci, &jobs, &done, progress);
   }
 
   synth::WriteBenchmarkFiles(o, preset, world, rig, slices, contexts, jobs, &summary);

@@ -1,6 +1,6 @@
 // `proca synth`: renders the embedded benchmark, a geo-tagged CMU-Seasons
 // style world under the twelve conditions with dynamic occluders and exact
-// ground truth, written in the Extended CMU-Seasons layout (REFERENCE §2)
+// ground truth, written in the Extended CMU-Seasons layout (docs/cmu-seasons.md)
 // plus a PROCA training split. Same options and seed, same bytes.
 #pragma once
 

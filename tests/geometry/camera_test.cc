@@ -13,7 +13,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// CMU-Seasons' OPENCV intrinsics of camera c0 (REFERENCE §2).
+// CMU-Seasons' OPENCV intrinsics of camera c0 (docs/cmu-seasons.md).
 Camera CmuC0() {
   return Camera(CameraModel::kOpenCV, 1024, 768,
                 {868.993378, 866.063001, 525.942323, 420.042529, -0.399431, 0.188924, 0.000153,

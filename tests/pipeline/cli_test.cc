@@ -114,26 +114,9 @@ TEST(CliTest, SynthBadOptions) {
   EXPECT_THAT(unwritable.err, HasSubstr("proca: error: /proc/proca-no: cannot create folder"));
 }
 
-TEST(CliTest, MapBuildsResumesAndReports) {
-  testing::TempDir dir;
-  const std::string data = (dir / "d").string(), map = (dir / "m").string();
-  ASSERT_EQ(Proca({"synth", "--preset", "tiny", "--reference-frames", "8", "--train-frames", "2", "--out", data}).code,
-            kExitOk);
-  const CliRun built = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
-  ASSERT_EQ(built.code, kExitOk) << built.err;
-  EXPECT_THAT(built.out, HasSubstr("images 16, points"));
-  EXPECT_THAT(built.err, HasSubstr("map [6/6] store"));
-  EXPECT_TRUE(std::filesystem::exists(dir / "m" / "report.json"));
-  // A second run finds every step done.
-  const CliRun again = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
-  EXPECT_EQ(again.code, kExitOk);
-  EXPECT_THAT(again.err, HasSubstr("triangulation (done earlier)"));
-  const CliRun stats = Proca({"map", "--stats", map, "--mesh", data + "/scene.ply", "--export-ply",
-                              (dir / "cloud.ply").string(), "--voxel", "0.2"});
-  EXPECT_EQ(stats.code, kExitOk) << stats.err;
-  EXPECT_THAT(stats.out, HasSubstr("point-to-mesh distance: median"));
-  EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
-
+// The index and recall commands on a built map: what they refuse to write
+// over, bad descriptor parameters, output locks.
+void CheckIndexAndRecallOnMap(testing::TempDir& dir, const std::string& data, const std::string& map) {
   // proca index replaces only an index of this map: never unrelated files,
   // a regular file or the map itself.
   dir.Write("unrelated/notes.txt", "mine");
@@ -198,9 +181,14 @@ TEST(CliTest, MapBuildsResumesAndReports) {
     EXPECT_THAT(loc2.err, HasSubstr("is being written by another proca run"));
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "locked"));
+}
 
+// Localize against the map with one query image broken: the log, resuming,
+// refusing other settings, copy mode. Returns the refine poses' file.
+void CheckLocalizeOnMap(testing::TempDir& dir, const std::string& data, const std::string& map, std::string* poses_file) {
   // Localize the slice's queries against it; one query image is broken.
   const std::string poses = (dir / "poses.txt").string();
+  *poses_file = poses;
   std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
   std::string broken;
   std::getline(list, broken);
@@ -245,7 +233,10 @@ TEST(CliTest, MapBuildsResumesAndReports) {
                              "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
   EXPECT_EQ(copy.code, kExitOk) << copy.err;
   EXPECT_THAT(copy.err, HasSubstr("6 copied"));
+}
 
+// The COLMAP peer on the same queries, then every pose file in one table.
+void CheckPeerAndEvalOnMap(testing::TempDir& dir, const std::string& data, const std::string& map, const std::string& poses) {
   // The COLMAP peer on the same queries (its own tree, matching, registrator).
   const std::string peer = (dir / "colmap.txt").string();
   const CliRun colmap = Proca({"baseline", "colmap", "--map", map, "--dataset", data, "--slice", "3", "--out", peer,
@@ -269,6 +260,32 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});
   EXPECT_EQ(bad_labels.code, kExitError);
   EXPECT_THAT(bad_labels.err, HasSubstr("--label must be given once per --poses"));
+}
+
+TEST(CliTest, MapBuildsResumesAndReports) {
+  testing::TempDir dir;
+  const std::string data = (dir / "d").string(), map = (dir / "m").string();
+  ASSERT_EQ(Proca({"synth", "--preset", "tiny", "--reference-frames", "8", "--train-frames", "2", "--out", data}).code,
+            kExitOk);
+  const CliRun built = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
+  ASSERT_EQ(built.code, kExitOk) << built.err;
+  EXPECT_THAT(built.out, HasSubstr("images 16, points"));
+  EXPECT_THAT(built.err, HasSubstr("map [6/6] store"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "m" / "report.json"));
+  // A second run finds every step done.
+  const CliRun again = Proca({"map", "--dataset", data, "--slice", "3", "--out", map});
+  EXPECT_EQ(again.code, kExitOk);
+  EXPECT_THAT(again.err, HasSubstr("triangulation (done earlier)"));
+  const CliRun stats = Proca({"map", "--stats", map, "--mesh", data + "/scene.ply", "--export-ply",
+                              (dir / "cloud.ply").string(), "--voxel", "0.2"});
+  EXPECT_EQ(stats.code, kExitOk) << stats.err;
+  EXPECT_THAT(stats.out, HasSubstr("point-to-mesh distance: median"));
+  EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
+
+  ASSERT_NO_FATAL_FAILURE(CheckIndexAndRecallOnMap(dir, data, map));
+  std::string poses;
+  ASSERT_NO_FATAL_FAILURE(CheckLocalizeOnMap(dir, data, map, &poses));
+  CheckPeerAndEvalOnMap(dir, data, map, poses);
 }
 
 TEST(CliTest, MapBadInputIsOneLine) {
