@@ -77,7 +77,7 @@ std::string DropQueriesWithoutFeatures(const fs::path& db_path, const std::vecto
 
 ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::path& query_images,
                                             const std::vector<ColmapQuery>& queries,
-                                            const ColmapRegistrationOptions& o,
+                                            const ColmapRegistrationOptions& options,
                                             const std::function<void(const std::string&)>& progress) {
   const fs::path map_db = map_dir / "colmap" / "database.db", model = map_dir / "colmap" / "sparse";
   if (!fs::exists(map_db) || !fs::exists(model / "images.bin")) {
@@ -85,9 +85,9 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
                                                "(colmap/database.db, colmap/sparse/): build it with proca map");
   }
   if (queries.empty()) throw InputError("no queries to register");
-  const fs::path logs = o.work / "logs";
+  const fs::path logs = options.work / "logs";
   fs::create_directories(logs);
-  const std::string threads = std::to_string(o.threads);
+  const std::string threads = std::to_string(options.threads);
   ColmapRegistrationResult result;
   auto step = [&](const std::string& name, const std::function<void()>& run) {
     if (progress) progress(name);
@@ -97,36 +97,36 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
   };
 
   // vocab_tree_builder aborts when asked for more images than the database holds.
-  int vocabulary_images = o.vocabulary_images;
+  int vocabulary_images = options.vocabulary_images;
   if (vocabulary_images > 0 &&
       static_cast<std::size_t>(vocabulary_images) >= ColmapDatabase::Open(map_db, true).Images().size()) {
     vocabulary_images = -1;
   }
-  const fs::path tree = o.work / "vocab-tree.bin";
+  const fs::path tree = options.work / "vocab-tree.bin";
   step("vocabulary_tree", [&] {
     RunColmap("vocab_tree_builder",
               {"--database_path", map_db.string(), "--vocab_tree_path", tree.string(), "--num_visual_words",
-               std::to_string(o.visual_words), "--max_num_images", std::to_string(vocabulary_images)},
+               std::to_string(options.visual_words), "--max_num_images", std::to_string(vocabulary_images)},
               logs / "vocabulary_tree.log");
   });
   result.vocabulary_seconds = result.step_seconds.back().second;
 
   // The queries go into a copy of the map's database, with their own cameras.
-  const fs::path db_path = o.work / "database.db";
+  const fs::path db_path = options.work / "database.db";
   step("database", [&] {
     fs::copy_file(map_db, db_path, fs::copy_options::overwrite_existing);
-    WriteFileAtomically(o.work / "queries.txt", AddQueries(db_path, queries));
+    WriteFileAtomically(options.work / "queries.txt", AddQueries(db_path, queries));
   });
   const auto t_queries = std::chrono::steady_clock::now();
   step("query_features", [&] {
     RunColmap("feature_extractor",
               {"--database_path", db_path.string(), "--image_path", query_images.string(), "--image_list_path",
-               (o.work / "queries.txt").string(), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
+               (options.work / "queries.txt").string(), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
                threads},
               logs / "query_features.log");
   });
   const std::string matched = DropQueriesWithoutFeatures(db_path, queries);
-  WriteFileAtomically(o.work / "matched-queries.txt", matched);
+  WriteFileAtomically(options.work / "matched-queries.txt", matched);
   if (matched.empty()) {
     result.query_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_queries).count();
     return result;
@@ -134,12 +134,12 @@ ColmapRegistrationResult RegisterWithColmap(const fs::path& map_dir, const fs::p
   step("vocabulary_tree_matching", [&] {
     RunColmap("vocab_tree_matcher",
               {"--database_path", db_path.string(), "--VocabTreeMatching.vocab_tree_path", tree.string(),
-               "--VocabTreeMatching.match_list_path", (o.work / "matched-queries.txt").string(),
-               "--VocabTreeMatching.num_images", std::to_string(o.retrieved_images), "--SiftMatching.use_gpu", "0",
-               "--SiftMatching.num_threads", threads},
+               "--VocabTreeMatching.match_list_path", (options.work / "matched-queries.txt").string(),
+               "--VocabTreeMatching.num_images", std::to_string(options.retrieved_images), "--SiftMatching.use_gpu",
+               "0", "--SiftMatching.num_threads", threads},
               logs / "vocabulary_tree_matching.log");
   });
-  const fs::path registered = o.work / "registered";
+  const fs::path registered = options.work / "registered";
   step("registration", [&] {
     fs::remove_all(registered);
     fs::create_directories(registered);

@@ -42,18 +42,18 @@ bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& r
   return PlaceRelation(a, b, wide) == 1;
 }
 
-void LoadPlaceLabels(const PlaceLabelOptions& o, TrainingSet* set) {
+void LoadPlaceLabels(const PlaceLabelOptions& options, TrainingSet* set) {
   set->places.clear();
   set->place_source.clear();
-  if (!o.enabled) return;
-  fs::path poses = o.poses;
-  if (poses.empty() && o.aligned_frames < 0 && fs::is_regular_file(set->root / kTrainingPosesFile)) {
+  if (!options.enabled) return;
+  fs::path poses = options.poses;
+  if (poses.empty() && options.aligned_frames < 0 && fs::is_regular_file(set->root / kTrainingPosesFile)) {
     poses = set->root / kTrainingPosesFile;
   }
-  if (!poses.empty() && o.aligned_frames >= 0) {
+  if (!poses.empty() && options.aligned_frames >= 0) {
     throw InputError("--aligned-frames and a pose file (" + poses.string() + ") are two place labellings; give one");
   }
-  if (o.aligned_frames >= 0) {
+  if (options.aligned_frames >= 0) {
     if (set->occlusion_labels) {
       throw InputError(set->root.string() +
                        ": --aligned-frames needs one folder per domain whose k-th images show one place; a label "

@@ -23,21 +23,22 @@ namespace proca {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-ProcaModelSpec SpecFor(const ProcaTrainOptions& o, const TrainingSet& set) {
+ProcaModelSpec SpecFor(const ProcaTrainOptions& options, const TrainingSet& set) {
   ProcaModelSpec spec;
-  spec.profile = ProcaProfileByName(o.profile);
-  if (o.batch_pairs > 0) spec.profile.batch_pairs = o.batch_pairs;
-  spec.variant = o.variant;
-  spec.parts = ProcaPartsOfVariant(o.variant);
+  spec.profile = ProcaProfileByName(options.profile);
+  if (options.batch_pairs > 0) spec.profile.batch_pairs = options.batch_pairs;
+  spec.variant = options.variant;
+  spec.parts = ProcaPartsOfVariant(options.variant);
   spec.appearances = set.appearances;
   spec.occlusion_labels = set.occlusion_labels;
   if (!set.occlusion_labels) spec.parts.occlusion = false;  // nothing to learn occlusion from
   // The head learns from place labels only; without them there is none.
-  if (!set.places.empty() && o.weights.place_contrastive > 0) {
-    spec.place_head_channels = o.place.head_channels;
+  if (!set.places.empty() && options.weights.place_contrastive > 0) {
+    spec.place_head_channels = options.place.head_channels;
     // The first image stands for the set's size (CMU-Seasons and Nordland folders are uniform).
-    const int input = o.place.input_size > 0 ? o.place.input_size
-                                              : DefaultPlaceInput(spec.profile, ShorterImageSide(set.images.at(0).at(0)));
+    const int input = options.place.input_size > 0
+                          ? options.place.input_size
+                          : DefaultPlaceInput(spec.profile, ShorterImageSide(set.images.at(0).at(0)));
     if (input != spec.profile.crop_size) spec.place_input_size = input;
   }
   return spec;
@@ -135,34 +136,34 @@ void TruncateLossLog(const fs::path& log, int iteration) {
   WriteFileAtomically(log, kept);
 }
 
-json OptionsJson(const ProcaTrainOptions& o) {
-  const std::vector<std::pair<std::string, double>> weights = o.weights.Named();
-  return {{"data", o.data.string()},
-          {"iterations", o.iterations},
-          {"seed", o.seed},
-          {"threads", o.threads},
-          {"device", o.device},
-          {"subset", {{"first", o.subset.first}, {"last", o.subset.last}}},
+json OptionsJson(const ProcaTrainOptions& options) {
+  const std::vector<std::pair<std::string, double>> weights = options.weights.Named();
+  return {{"data", options.data.string()},
+          {"iterations", options.iterations},
+          {"seed", options.seed},
+          {"threads", options.threads},
+          {"device", options.device},
+          {"subset", {{"first", options.subset.first}, {"last", options.subset.last}}},
           {"weights", json(std::map<std::string, double>(weights.begin(), weights.end()))},
           {"place_supervision",
-           {{"enabled", o.labels.enabled},
-            {"poses", o.labels.poses.string()},
-            {"aligned_frames", o.labels.aligned_frames},
-            {"max_distance_m", o.place_rule.max_distance_m},
-            {"max_angle_deg", o.place_rule.max_angle_deg},
-            {"frames", o.place_rule.frames},
-            {"places", o.place.places},
-            {"temperature", o.place.temperature},
-            {"head_channels", o.place.head_channels},
-            {"input_size", o.place.input_size},
-            {"hard_negative_share", o.place_mining.share},
-            {"hard_negative_scale", o.place_mining.scale}}},
+           {{"enabled", options.labels.enabled},
+            {"poses", options.labels.poses.string()},
+            {"aligned_frames", options.labels.aligned_frames},
+            {"max_distance_m", options.place_rule.max_distance_m},
+            {"max_angle_deg", options.place_rule.max_angle_deg},
+            {"frames", options.place_rule.frames},
+            {"places", options.place.places},
+            {"temperature", options.place.temperature},
+            {"head_channels", options.place.head_channels},
+            {"input_size", options.place.input_size},
+            {"hard_negative_share", options.place_mining.share},
+            {"hard_negative_scale", options.place_mining.scale}}},
           {"optimiser",
-           {{"lr", o.optimiser.lr},
-            {"betas", {o.optimiser.beta1, o.optimiser.beta2}},
-            {"weight_decay", o.optimiser.weight_decay},
-            {"place_discriminator_lr", o.optimiser.place_discriminator_lr},
-            {"place_discriminator_steps", o.optimiser.place_discriminator_steps}}}};
+           {{"lr", options.optimiser.lr},
+            {"betas", {options.optimiser.beta1, options.optimiser.beta2}},
+            {"weight_decay", options.optimiser.weight_decay},
+            {"place_discriminator_lr", options.optimiser.place_discriminator_lr},
+            {"place_discriminator_steps", options.optimiser.place_discriminator_steps}}}};
 }
 
 torch::Device DeviceOf(const std::string& name) {
@@ -229,55 +230,56 @@ int ResumeFrom(const fs::path& latest, const ProcaModelSpec& spec, int iteration
 
 }  // namespace
 
-ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbacks& callbacks) {
-  if (o.iterations < 1) throw InputError("--iters must be at least 1");
-  if (o.checkpoint_every < 1 || o.keep_checkpoints < 1) {
+ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainCallbacks& callbacks) {
+  if (options.iterations < 1) throw InputError("--iters must be at least 1");
+  if (options.checkpoint_every < 1 || options.keep_checkpoints < 1) {
     throw InputError("--checkpoint-every and --keep-checkpoints must be at least 1");
   }
-  const torch::Device device = DeviceOf(o.device);
-  at::set_num_threads(std::max(1, o.threads));
-  if (o.place.places < 1 || !(o.place.temperature > 0) || o.place.head_channels < 0) {
+  const torch::Device device = DeviceOf(options.device);
+  at::set_num_threads(std::max(1, options.threads));
+  if (options.place.places < 1 || !(options.place.temperature > 0) || options.place.head_channels < 0) {
     throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
   }
-  const int input = o.place.input_size;
+  const int input = options.place.input_size;
   if (input != 0 && (input < 16 || input > 1024 || input % 4 != 0)) {
     throw InputError("--place-input must be a multiple of 4 from 16 to 1024, got " + std::to_string(input));
   }
-  TrainingSet set = LoadTrainingSet(o.data, o.subset);
-  LoadPlaceLabels(o.labels, &set);
-  const ProcaModelSpec spec = SpecFor(o, set);
+  TrainingSet set = LoadTrainingSet(options.data, options.subset);
+  LoadPlaceLabels(options.labels, &set);
+  const ProcaModelSpec spec = SpecFor(options, set);
 
-  const fs::path latest = LatestCheckpoint(o.out);
+  const fs::path latest = LatestCheckpoint(options.out);
   // A mistyped --out with --resume would otherwise start a new run silently.
-  if (latest.empty() && o.resume) {
-    throw InputError(o.out.string() + ": --resume, but there is no training run here (no checkpoints/iter-*.pt)");
+  if (latest.empty() && options.resume) {
+    throw InputError(options.out.string() + ": --resume, but there is no training run here (no checkpoints/iter-*.pt)");
   }
-  if (!latest.empty() && !o.resume) {
-    throw InputError(o.out.string() + ": already holds a training run (" + latest.filename().string() +
+  if (!latest.empty() && !options.resume) {
+    throw InputError(options.out.string() + ": already holds a training run (" + latest.filename().string() +
                      "); pass --resume to continue it or choose another --out");
   }
-  torch::manual_seed(o.seed);
-  ProcaTrainer trainer(spec, o.weights, o.optimiser, device, o.place);
-  PairSampler sampler(set, spec.profile, o.seed);
+  torch::manual_seed(options.seed);
+  ProcaTrainer trainer(spec, options.weights, options.optimiser, device, options.place);
+  PairSampler sampler(set, spec.profile, options.seed);
   // Its own stream, so that runs without labels draw exactly what they did.
-  if (!(o.place_mining.share >= 0 && o.place_mining.share <= 1) || !(o.place_mining.scale > 2)) {
+  if (!(options.place_mining.share >= 0 && options.place_mining.share <= 1) || !(options.place_mining.scale > 2)) {
     throw InputError("--hard-negatives must be in [0, 1] and --hard-negative-scale above 2 (the negatives begin at 2)");
   }
-  PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), o.place_rule, o.seed ^ 0x9e3779b97f4a7c15ull,
-                             o.place_mining);
-  const bool contrastive = place_sampler.Anchors() > 0 && o.weights.place_contrastive > 0;
+  PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), options.place_rule,
+                             options.seed ^ 0x9e3779b97f4a7c15ull, options.place_mining);
+  const bool contrastive = place_sampler.Anchors() > 0 && options.weights.place_contrastive > 0;
   if (!set.places.empty() && place_sampler.Anchors() == 0) {
-    throw InputError(o.data.string() + ": the place labels (" + set.place_source +
+    throw InputError(options.data.string() + ": the place labels (" + set.place_source +
                      ") give no image a same-place image in another domain; widen the rule or check the labels");
   }
-  const int start = latest.empty() ? 0 : ResumeFrom(latest, spec, o.iterations, &trainer, &sampler, &place_sampler);
-  fs::create_directories(o.out);
-  const fs::path log_path = o.out / "losses.jsonl";
+  const int start =
+      latest.empty() ? 0 : ResumeFrom(latest, spec, options.iterations, &trainer, &sampler, &place_sampler);
+  fs::create_directories(options.out);
+  const fs::path log_path = options.out / "losses.jsonl";
   TruncateLossLog(log_path, start);
   if (start == 0) fs::remove(log_path);
   json model = json::parse(ProcaModelSpecToJson(spec));
-  model["training"] = OptionsJson(o);
-  WriteFileAtomically(o.out / "model.json", model.dump(1) + "\n");
+  model["training"] = OptionsJson(options);
+  WriteFileAtomically(options.out / "model.json", model.dump(1) + "\n");
 
   const std::vector<std::vector<RgbImage>> images = ReadTrainingImages(set, spec.profile.load_size, callbacks.loading);
   // The contrastive term's images at their own size, when it differs.
@@ -294,10 +296,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
   std::vector<std::map<std::string, double>> first, last;
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  for (int it = start + 1; it <= o.iterations; ++it) {
+  for (int it = start + 1; it <= options.iterations; ++it) {
     std::vector<TrainingPair> pairs;
     for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
-    const PlaceBatch places = contrastive ? place_sampler.Next(o.place.places) : PlaceBatch{};
+    const PlaceBatch places = contrastive ? place_sampler.Next(options.place.places) : PlaceBatch{};
     const std::map<std::string, double> losses = trainer.Step(
         MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
     // Wall time since this invocation's first iteration: the rate of any
@@ -314,18 +316,18 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& o, const ProcaTrainCallbac
     if (first.size() < 20) first.push_back(losses);
     last.push_back(losses);
     if (last.size() > 20) last.erase(last.begin());
-    if (o.grid_every > 0 && (it % o.grid_every == 0 || it == o.iterations)) {
-      WriteGrid(o.out, it, trainer.LastTranslations(), spec.profile.crop_size);
+    if (options.grid_every > 0 && (it % options.grid_every == 0 || it == options.iterations)) {
+      WriteGrid(options.out, it, trainer.LastTranslations(), spec.profile.crop_size);
     }
-    if (it % o.checkpoint_every == 0 || it == o.iterations) {
-      WriteCheckpoint(o.out, it, trainer, sampler, place_sampler, o.keep_checkpoints);
-      summary.checkpoint = o.out / "checkpoints" / (CheckpointName(it) + ".pt");
+    if (it % options.checkpoint_every == 0 || it == options.iterations) {
+      WriteCheckpoint(options.out, it, trainer, sampler, place_sampler, options.keep_checkpoints);
+      summary.checkpoint = options.out / "checkpoints" / (CheckpointName(it) + ".pt");
     }
-    if (callbacks.iteration) callbacks.iteration({it, o.iterations, losses});
+    if (callbacks.iteration) callbacks.iteration({it, options.iterations, losses});
   }
-  summary.last_iteration = o.iterations;
+  summary.last_iteration = options.iterations;
   summary.seconds = elapsed();
-  summary.iterations_per_second = (o.iterations - start) / std::max(1e-9, summary.seconds);
+  summary.iterations_per_second = (options.iterations - start) / std::max(1e-9, summary.seconds);
   summary.first_losses = Mean(first);
   summary.last_losses = Mean(last);
   return summary;

@@ -44,10 +44,10 @@ void SplitFolderName(const std::string& folder, std::string* appearance, bool* o
 }
 
 // Returns the sorted position of the first image kept.
-int KeepRange(const TrainingSetOptions& o, std::vector<fs::path>* names) {
+int KeepRange(const TrainingSetOptions& options, std::vector<fs::path>* names) {
   const int n = static_cast<int>(names->size());
-  const int first = std::clamp(o.first, 0, n);
-  const int last = o.last < 0 ? n : std::clamp(o.last, first, n);
+  const int first = std::clamp(options.first, 0, n);
+  const int last = options.last < 0 ? n : std::clamp(options.last, first, n);
   *names = std::vector<fs::path>(names->begin() + first, names->begin() + last);
   return first;
 }
@@ -61,7 +61,7 @@ void AddDomain(TrainingSet* set, const std::string& folder, const std::string& a
   set->images.push_back(std::move(images));
 }
 
-void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSetOptions& o, TrainingSet* set) {
+void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSetOptions& options, TrainingSet* set) {
   std::ifstream in(labels);
   json j;
   try {
@@ -86,8 +86,8 @@ void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSet
     }
     std::sort(paths.begin(), paths.end());
     const bool had_images = !paths.empty();
-    const int first = KeepRange(o, &paths);
-    if (paths.empty() && had_images && o.drop_emptied_domains) continue;
+    const int first = KeepRange(options, &paths);
+    if (paths.empty() && had_images && options.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError::InFile(labels.string(), "domain \"" + folder + "\" has no images");
     std::string appearance;
     bool occluded = false;
@@ -105,7 +105,7 @@ void LoadLabelled(const fs::path& dir, const fs::path& labels, const TrainingSet
   set->appearances = sorted;
 }
 
-void LoadFolders(const fs::path& dir, const TrainingSetOptions& o, TrainingSet* set) {
+void LoadFolders(const fs::path& dir, const TrainingSetOptions& options, TrainingSet* set) {
   std::vector<fs::path> folders;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.is_directory()) folders.push_back(e.path());
@@ -139,8 +139,8 @@ void LoadFolders(const fs::path& dir, const TrainingSetOptions& o, TrainingSet* 
     }
     std::sort(paths.begin(), paths.end());
     const bool had_images = !paths.empty();
-    const int first = KeepRange(o, &paths);
-    if (paths.empty() && had_images && o.drop_emptied_domains) continue;
+    const int first = KeepRange(options, &paths);
+    if (paths.empty() && had_images && options.drop_emptied_domains) continue;
     if (paths.empty()) throw InputError(f.string() + ": domain folder has no images (.jpg, .png)");
     AddDomain(set, f.filename().string(), f.filename().string(), false, std::move(paths), first);
   }

@@ -149,25 +149,25 @@ void WriteSheet(const fs::path& png, const std::vector<std::vector<const RgbImag
 
 }  // namespace
 
-TranslationCheck CheckTranslations(const TranslationCheckOptions& o,
+TranslationCheck CheckTranslations(const TranslationCheckOptions& options,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
-  return CheckTranslations(*PlaceEncoder::Load(o.model, o.threads), o, progress);
+  return CheckTranslations(*PlaceEncoder::Load(options.model, options.threads), options, progress);
 }
 
-TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const TranslationCheckOptions& o,
+TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const TranslationCheckOptions& options,
                                    const std::function<void(std::size_t, std::size_t)>& progress) {
-  if (o.pairs < 1) throw InputError("translate: --pairs must be at least 1");
+  if (options.pairs < 1) throw InputError("translate: --pairs must be at least 1");
   const ProcaModelSpec& spec = encoder.Spec();
-  TrainingSetOptions subset = o.subset;
+  TrainingSetOptions subset = options.subset;
   subset.drop_emptied_domains = true;
-  const TrainingSet set = LoadTrainingSet(o.data, subset);
+  const TrainingSet set = LoadTrainingSet(options.data, subset);
   if (set.appearances != spec.appearances) {
     const auto list = [](const std::vector<std::string>& v) {
       std::string s;
       for (const std::string& a : v) s += (s.empty() ? "" : ",") + a;
       return s;
     };
-    throw InputError(o.data.string() + ": its appearance domains (" + list(set.appearances) +
+    throw InputError(options.data.string() + ": its appearance domains (" + list(set.appearances) +
                      ") are not the run's (" + list(spec.appearances) + ")");
   }
   const std::vector<std::vector<RgbImage>> images = ReadTrainingImages(set, spec.profile.crop_size, progress);
@@ -189,11 +189,11 @@ TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const Translatio
 
   // The training's domain-balanced draw (its crops and flips unused: the
   // images are resized to the crop size, as at test time).
-  PairSampler sampler(set, spec.profile, o.seed);
-  check.pairs = o.pairs;
+  PairSampler sampler(set, spec.profile, options.seed);
+  check.pairs = options.pairs;
   std::vector<RgbImage> xs, ys;
   std::vector<int> x_appearance, y_appearance;
-  for (int i = 0; i < o.pairs; ++i) {
+  for (int i = 0; i < options.pairs; ++i) {
     const TrainingPair p = sampler.Next();
     xs.push_back(images[p.x.domain][p.x.index]);
     ys.push_back(images[p.y.domain][p.y.index]);
@@ -219,12 +219,12 @@ TranslationCheck CheckTranslations(const PlaceEncoder& encoder, const Translatio
   check.translated = {WeatherHits(classifier, translated, y_appearance), SceneKept(translated, sources)};
   check.reconstructed = {WeatherHits(classifier, reconstructed, x_appearance), SceneKept(reconstructed, sources)};
 
-  if (!o.sheet.empty()) {
+  if (!options.sheet.empty()) {
     std::vector<std::vector<const RgbImage*>> rows;
-    for (std::size_t i = 0; i < xs.size() && static_cast<int>(i) < o.sheet_rows; ++i) {
+    for (std::size_t i = 0; i < xs.size() && static_cast<int>(i) < options.sheet_rows; ++i) {
       rows.push_back({&xs[i], &ys[i], &translated[i], &reconstructed[i]});
     }
-    WriteSheet(o.sheet, rows);
+    WriteSheet(options.sheet, rows);
   }
   return check;
 }

@@ -44,7 +44,7 @@ AbsolutePoseResult Failure(std::string why) {
 }  // namespace
 
 AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
-                                        const AbsolutePoseOptions& o) {
+                                        const AbsolutePoseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   opengv::bearingVectors_t bearings;
   opengv::points_t points;
@@ -63,14 +63,14 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
     auto problem = std::make_shared<SacProblem>(adapter, SacProblem::KNEIP);
     // OpenGV seeds from the clock; reseed for reproducible runs. The
     // generator is bound by value, so bind again after seeding.
-    problem->rng_alg_.seed(static_cast<std::mt19937::result_type>(o.seed));
+    problem->rng_alg_.seed(static_cast<std::mt19937::result_type>(options.seed));
     problem->rng_gen_ = std::make_shared<std::function<int()>>(std::bind(*problem->rng_dist_, problem->rng_alg_));
     opengv::sac::Ransac<SacProblem> ransac;
     ransac.sac_model_ = problem;
     const double focal = 0.5 * (camera.FocalX() + camera.FocalY());
-    ransac.threshold_ = 1.0 - std::cos(std::atan(o.max_error_px / focal));
-    ransac.max_iterations_ = o.max_iterations;
-    ransac.probability_ = o.confidence;
+    ransac.threshold_ = 1.0 - std::cos(std::atan(options.max_error_px / focal));
+    ransac.max_iterations_ = options.max_iterations;
+    ransac.probability_ = options.confidence;
     if (!ransac.computeModel() || !ransac.model_coefficients_.allFinite()) {
       AbsolutePoseResult r = Failure("RANSAC found no pose");
       r.ransac_seconds = SecondsSince(t0);
@@ -81,26 +81,27 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
     return Failure(std::string("RANSAC failed: ") + e.what());
   }
   AbsolutePoseResult r;
-  r.inliers = Inliers(camera, pose, corr, o.max_error_px, &r.mean_inlier_error_px);
+  r.inliers = Inliers(camera, pose, corr, options.max_error_px, &r.mean_inlier_error_px);
   r.ransac_inliers = static_cast<int>(r.inliers.size());
   r.ransac_seconds = SecondsSince(t0);
-  if (r.ransac_inliers < o.min_inliers) {
-    r.failure = "too few inliers (" + std::to_string(r.ransac_inliers) + " < " + std::to_string(o.min_inliers) + ")";
+  if (r.ransac_inliers < options.min_inliers) {
+    r.failure =
+        "too few inliers (" + std::to_string(r.ransac_inliers) + " < " + std::to_string(options.min_inliers) + ")";
     r.inliers.clear();
     return r;
   }
   r.pose = pose;
-  if (o.refine) {
+  if (options.refine) {
     const auto t1 = std::chrono::steady_clock::now();
     // The refined pose replaces the RANSAC pose unless it lost many inliers
     // (a wrong basin); a few borderline ones may come and go. Up to three
     // rounds, since the refined pose may gain inliers the RANSAC pose missed.
     for (int round = 0; round < 3; ++round) {
-      const std::optional<Pose> refined = RefinePose(camera, corr, r.inliers, r.pose, o.refinement);
+      const std::optional<Pose> refined = RefinePose(camera, corr, r.inliers, r.pose, options.refinement);
       if (!refined) break;
       double mean = 0;
-      std::vector<int> in = Inliers(camera, *refined, corr, o.max_error_px, &mean);
-      if (static_cast<int>(in.size()) < o.min_inliers || 10 * in.size() < 9 * r.inliers.size()) break;
+      std::vector<int> in = Inliers(camera, *refined, corr, options.max_error_px, &mean);
+      if (static_cast<int>(in.size()) < options.min_inliers || 10 * in.size() < 9 * r.inliers.size()) break;
       const bool same = in == r.inliers;
       r.pose = *refined;
       r.inliers = std::move(in);

@@ -20,9 +20,8 @@ RowMatrix ToFloat(const std::uint8_t* d, std::size_t n) {
 
 }  // namespace
 
-std::vector<DescriptorMatch> MatchDescriptors(const std::uint8_t* query, std::size_t nq,
-                                              const std::uint8_t* reference, std::size_t nr,
-                                              const MatchOptions& o) {
+std::vector<DescriptorMatch> MatchDescriptors(const std::uint8_t* query, std::size_t nq, const std::uint8_t* reference,
+                                              std::size_t nr, const MatchOptions& options) {
   std::vector<DescriptorMatch> matches;
   if (nq == 0 || nr == 0) return matches;
   const RowMatrix q = ToFloat(query, nq), r = ToFloat(reference, nr);
@@ -58,10 +57,10 @@ std::vector<DescriptorMatch> MatchDescriptors(const std::uint8_t* query, std::si
   }
   for (std::size_t i = 0; i < nq; ++i) {
     const int j = best[i];
-    if (j < 0 || best_d[i] > o.max_distance) continue;
+    if (j < 0 || best_d[i] > options.max_distance) continue;
     // A single reference descriptor has no second best: the ratio test passes.
-    if (nr > 1 && o.ratio < 1 && !(best_d[i] < o.ratio * second_d[i])) continue;
-    if (o.mutual && best_row_of_column[static_cast<std::size_t>(j)] != static_cast<int>(i)) continue;
+    if (nr > 1 && options.ratio < 1 && !(best_d[i] < options.ratio * second_d[i])) continue;
+    if (options.mutual && best_row_of_column[static_cast<std::size_t>(j)] != static_cast<int>(i)) continue;
     matches.push_back({static_cast<int>(i), j, best_d[i]});
   }
   return matches;

@@ -26,18 +26,18 @@ CandidateFeatures CandidateFeaturesOf(const ReferenceMap& map, std::uint32_t ima
   return c;
 }
 
-std::vector<std::uint32_t> OracleCandidates(const ReferenceMap& map, const Pose& truth, const OracleOptions& o) {
+std::vector<std::uint32_t> OracleCandidates(const ReferenceMap& map, const Pose& truth, const OracleOptions& options) {
   const Eigen::Vector3d centre = truth.Center();
   const Eigen::Vector3d view = truth.Rotation().row(2).transpose();  // camera z axis in the world
-  const double min_cos = std::cos(o.max_view_angle_deg * M_PI / 180);
+  const double min_cos = std::cos(options.max_view_angle_deg * M_PI / 180);
   std::vector<std::pair<double, std::uint32_t>> ranked;
   for (std::uint32_t i = 0; i < map.images.size(); ++i) {
     const MapImage& im = map.images[i];
-    if (o.camera && im.camera != *o.camera) continue;
+    if (options.camera && im.camera != *options.camera) continue;
     if (im.pose.Rotation().row(2).dot(view.transpose()) < min_cos) continue;
     ranked.emplace_back((im.pose.Center() - centre).norm(), i);
   }
-  const std::size_t k = std::min<std::size_t>(ranked.size(), static_cast<std::size_t>(std::max(0, o.k)));
+  const std::size_t k = std::min<std::size_t>(ranked.size(), static_cast<std::size_t>(std::max(0, options.k)));
   std::partial_sort(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(k), ranked.end());
   std::vector<std::uint32_t> out;
   for (std::size_t i = 0; i < k; ++i) out.push_back(ranked[i].second);

@@ -11,7 +11,7 @@ std::optional<double> ReprojectionErrorPx(const Camera& camera, const Pose& pose
 }
 
 std::optional<Pose> RefinePose(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
-                               const std::vector<int>& use, const Pose& initial, const PoseRefinementOptions& o) {
+                               const std::vector<int>& use, const Pose& initial, const PoseRefinementOptions& options) {
   const Eigen::Quaterniond& q0 = initial.Quaternion();
   double q[4] = {q0.w(), q0.x(), q0.y(), q0.z()};
   double t[3] = {initial.Translation().x(), initial.Translation().y(), initial.Translation().z()};
@@ -24,16 +24,16 @@ std::optional<Pose> RefinePose(const Camera& camera, const std::vector<Correspon
     const Correspondence2d3d& c = corr.at(static_cast<std::size_t>(i));
     // Ceres must start from a valid evaluation: skip points behind the camera.
     if (!(initial.Transform(c.point).z() > 1e-9)) continue;
-    ceres::LossFunction* loss = o.loss == RobustLoss::kHuber
-                                    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(o.loss_scale_px))
-                                    : new ceres::CauchyLoss(o.loss_scale_px);
+    ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
+                                    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(options.loss_scale_px))
+                                    : new ceres::CauchyLoss(options.loss_scale_px);
     problem.AddResidualBlock(PoseReprojectionCost::Create(intrinsics, c.pixel, c.point), loss, q, t);
     ++added;
   }
   if (added < 3) return std::nullopt;
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
+  so.max_num_iterations = options.max_iterations;
   so.logging_type = ceres::SILENT;
   so.num_threads = 1;
   ceres::Solver::Summary summary;

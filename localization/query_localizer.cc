@@ -21,15 +21,16 @@ std::string_view LocalizationStatusName(LocalizationStatus s) {
 }
 
 LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& query,
-                                 const std::vector<CandidateFeatures>& candidates,
-                                 const std::optional<Pose>& fallback, const LocalizerOptions& o) {
+                                 const std::vector<CandidateFeatures>& candidates, const std::optional<Pose>& fallback,
+                                 const LocalizerOptions& options) {
   LocalizationResult r;
   const auto t0 = std::chrono::steady_clock::now();
   // Match every candidate on its own (ratio and mutual checks are per image).
   std::vector<std::vector<DescriptorMatch>> matches(candidates.size());
-  ParallelFor(candidates.size(), o.threads, [&](std::size_t c) {
+  ParallelFor(candidates.size(), options.threads, [&](std::size_t c) {
     const CandidateFeatures& cf = candidates[c];
-    matches[c] = MatchDescriptors(query.descriptors.data(), query.size(), cf.descriptors.data(), cf.size(), o.matching);
+    matches[c] =
+        MatchDescriptors(query.descriptors.data(), query.size(), cf.descriptors.data(), cf.size(), options.matching);
   });
   // Pool: one correspondence per (query keypoint, 3D point); a keypoint may
   // support several 3D points, as in hloc.
@@ -55,7 +56,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
   r.correspondences = static_cast<int>(corr.size());
   r.matching_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const AbsolutePoseResult p = EstimateAbsolutePose(camera, corr, o.pose);
+  const AbsolutePoseResult p = EstimateAbsolutePose(camera, corr, options.pose);
   r.ransac_seconds = p.ransac_seconds;
   r.refine_seconds = p.refine_seconds;
   if (p.success) {

@@ -11,16 +11,17 @@
 namespace proca {
 namespace {
 
-ImageFeatures Extract(const cv::Mat& gray, const SiftOptions& o) {
+ImageFeatures Extract(const cv::Mat& gray, const SiftOptions& options) {
   ImageFeatures f;
   f.width = gray.cols;
   f.height = gray.rows;
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(o.max_features, 3, o.contrast_threshold, o.edge_threshold, 1.6);
+  cv::Ptr<cv::SIFT> sift =
+      cv::SIFT::create(options.max_features, 3, options.contrast_threshold, options.edge_threshold, 1.6);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   sift->detectAndCompute(gray, cv::noArray(), keypoints, descriptors);
   // nfeatures keeps the strongest, but ties at the cut can leave a few more.
-  const std::size_t n = std::min<std::size_t>(keypoints.size(), static_cast<std::size_t>(o.max_features));
+  const std::size_t n = std::min<std::size_t>(keypoints.size(), static_cast<std::size_t>(options.max_features));
   f.keypoints.reserve(n);
   f.descriptors.resize(n * kDescriptorSize);
   for (std::size_t i = 0; i < n; ++i) {

@@ -51,23 +51,23 @@ enum class Start {
 // images it moved.
 int StartFromVehicle(const std::map<std::uint32_t, const ColmapImage*>& source,
                      const std::map<std::uint32_t, Camera>& cameras, const std::map<std::string, Eigen::Vector3d>& gps,
-                     const GpsAdjustmentOptions& o, std::map<std::uint32_t, BundlePose>* poses) {
+                     const GpsAdjustmentOptions& options, std::map<std::uint32_t, BundlePose>* poses) {
   std::map<std::uint32_t, std::vector<TrackImage>> by_camera;
   for (const auto& [id, im] : source) by_camera[im->camera_id].push_back({im, im->pose.Center(), gps.at(im->name)});
   std::vector<SequenceImage> sequence;
   std::map<std::uint32_t, Eigen::Vector3d> centres;
   for (auto& [cam, items] : by_camera) {
     std::sort(items.begin(), items.end(), [](const TrackImage& a, const TrackImage& b) { return a.image->name < b.image->name; });
-    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * o.min_baseline_m);
+    const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * options.min_baseline_m);
     const std::vector<Eigen::Vector3d> smoothed =
-        LocalCentres(items, Eigen::Matrix3d::Identity(), std::vector<char>(items.size(), 0), o);
+        LocalCentres(items, Eigen::Matrix3d::Identity(), std::vector<char>(items.size(), 0), options);
     for (std::size_t i = 0; i < items.size(); ++i) {
       sequence.push_back({items[i].image->id, cam, static_cast<int>(i), vehicle[i]});
       centres.emplace(items[i].image->id, smoothed[i]);
     }
   }
   std::vector<PairRotation> pairs;
-  for (const TwoViewGeometry& g : o.two_view) {
+  for (const TwoViewGeometry& g : options.two_view) {
     if (g.config != static_cast<int>(TwoViewConfig::kCalibrated)) continue;
     const auto a = source.find(g.image_id1), b = source.find(g.image_id2);
     if (a == source.end() || b == source.end()) continue;
@@ -86,7 +86,7 @@ int StartFromVehicle(const std::map<std::uint32_t, const ColmapImage*>& source,
     }
   }
   VehicleRotationOptions vo;
-  vo.threads = o.threads;
+  vo.threads = options.threads;
   const std::map<std::uint32_t, Eigen::Matrix3d> rotations = VehicleRotations(sequence, pairs, vo);
   for (const auto& [id, r] : rotations) {
     const Eigen::Quaterniond q(r);
@@ -121,10 +121,10 @@ struct AdjustmentState {
 // The vehicle mount per image (one per physical camera: a model often holds
 // both cameras of a rig) and whether the image's rotation agrees with it.
 std::vector<char> MountAgreement(const std::vector<TrackImage>& items, const std::vector<Eigen::Matrix3d>& mounts,
-                                 const GpsAdjustmentOptions& o, std::vector<Eigen::Matrix3d>* mount) {
+                                 const GpsAdjustmentOptions& options, std::vector<Eigen::Matrix3d>* mount) {
   std::vector<char> agrees(items.size(), 1);
   mount->assign(items.size(), Eigen::Matrix3d::Identity());
-  if (!o.vehicle_mount) return agrees;
+  if (!options.vehicle_mount) return agrees;
   std::map<std::uint32_t, std::vector<std::size_t>> by_camera;
   for (std::size_t i = 0; i < items.size(); ++i) by_camera[items[i].image->camera_id].push_back(i);
   for (const auto& [cid, members] : by_camera) {
@@ -144,10 +144,10 @@ std::vector<char> MountAgreement(const std::vector<TrackImage>& items, const std
 // its points added; a model under three images or too short to orient is
 // left out. `start_d` collects each started centre's distance to its GPS.
 void StartModel(const ColmapModel& m, const std::map<std::string, Eigen::Vector3d>& gps,
-                const GpsAdjustmentOptions& o, AdjustmentState* s, GpsAdjustmentReport* rep,
+                const GpsAdjustmentOptions& options, AdjustmentState* s, GpsAdjustmentReport* report,
                 std::vector<double>* start_d) {
   if (m.images.size() < 3) {
-    ++rep->models_left_out;
+    ++report->models_left_out;
     return;
   }
   std::vector<TrackImage> items;
@@ -160,28 +160,28 @@ void StartModel(const ColmapModel& m, const std::map<std::string, Eigen::Vector3
             [](const TrackImage& a, const TrackImage& b) { return a.image->name < b.image->name; });
   Eigen::Matrix3d r;
   try {
-    r = OrientModel(items, o).toRotationMatrix();
+    r = OrientModel(items, options).toRotationMatrix();
   } catch (const InputError&) {
-    ++rep->models_left_out;  // too short to orient by GPS: like a model under three images
+    ++report->models_left_out;  // too short to orient by GPS: like a model under three images
     return;
   }
   // Images whose rotation disagrees with the vehicle mount most images
   // share start from the mount and the GPS heading instead, and from
   // their smoothed GPS position.
-  const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * o.min_baseline_m);
+  const std::vector<Eigen::Matrix3d> vehicle = VehicleFrames(items, 2 * options.min_baseline_m);
   std::vector<Eigen::Matrix3d> mounts;
   for (std::size_t i = 0; i < items.size(); ++i) {
     mounts.push_back(items[i].image->pose.Rotation() * r.transpose() * vehicle[i]);
   }
   std::vector<Eigen::Matrix3d> mount;
-  const std::vector<char> agrees = MountAgreement(items, mounts, o, &mount);
-  const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, agrees, o);
+  const std::vector<char> agrees = MountAgreement(items, mounts, options, &mount);
+  const std::vector<Eigen::Vector3d> centres = LocalCentres(items, r, agrees, options);
   for (std::size_t i = 0; i < items.size(); ++i) {
     const ColmapImage& im = *items[i].image;
     if (!s->source.emplace(im.id, &im).second) {
       throw InputError("GPS adjustment: image id " + std::to_string(im.id) + " is in two models");
     }
-    rep->mount_disagreeing += !agrees[i];
+    report->mount_disagreeing += !agrees[i];
     const Eigen::Matrix3d ri = agrees[i] ? Eigen::Matrix3d(im.pose.Rotation() * r.transpose())
                                          : Eigen::Matrix3d(mount[i] * vehicle[i].transpose());
     const Eigen::Quaterniond qi(ri);
@@ -195,7 +195,7 @@ void StartModel(const ColmapModel& m, const std::map<std::string, Eigen::Vector3
     for (const ColmapTrackElement& e : p.track) point.obs.push_back({e.image_id, e.point2d_idx});
     s->points.push_back(std::move(point));
   }
-  ++rep->models;
+  ++report->models;
 }
 
 // Every track re-triangulated from the start poses; a track left with
@@ -268,17 +268,17 @@ std::vector<std::vector<std::uint32_t>> CameraSequences(const std::map<std::uint
 
 // The priors on the poses: GPS centres, level cameras, the rig, a smooth path.
 void AddPriors(AdjustmentState* s, CameraRig* rig, const std::vector<std::vector<std::uint32_t>>& sequences,
-               const std::map<std::string, Eigen::Vector3d>& gps, const GpsAdjustmentOptions& o,
+               const std::map<std::string, Eigen::Vector3d>& gps, const GpsAdjustmentOptions& options,
                ceres::Problem* problem) {
   for (auto& [id, ps] : s->poses) {
     problem->AddParameterBlock(ps.q, 4, new ceres::QuaternionManifold());
     problem->AddParameterBlock(ps.t, 3);
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePriorCost, 3, 4, 3>(
-                                  new CentrePriorCost{gps.at(s->source.at(id)->name), 1.0 / o.gps_sigma_m}),
+                                  new CentrePriorCost{gps.at(s->source.at(id)->name), 1.0 / options.gps_sigma_m}),
                               nullptr, ps.q, ps.t);
-    if (o.horizon_weight > 0) {
+    if (options.horizon_weight > 0) {
       problem->AddResidualBlock(new ceres::AutoDiffCostFunction<LevelCameraCost, 1, 4>(
-                                    new LevelCameraCost{o.horizon_weight / kLevelSigmaRad}),
+                                    new LevelCameraCost{options.horizon_weight / kLevelSigmaRad}),
                                 nullptr, ps.q);
     }
   }
@@ -287,24 +287,24 @@ void AddPriors(AdjustmentState* s, CameraRig* rig, const std::vector<std::vector
     BundlePose &a = s->poses.at(l.reference), &b = s->poses.at(l.image);
     RigPose& rp = rig->cameras.at(l.camera);
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<RigOffsetCost, 3, 4, 3, 4, 3, 3>(
-                                  new RigOffsetCost{1.0 / o.rig_offset_sigma_m}),
+                                  new RigOffsetCost{1.0 / options.rig_offset_sigma_m}),
                               nullptr, a.q, a.t, b.q, b.t, rp.t);
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<RigRotationCost, 3, 4, 4, 4>(
-                                  new RigRotationCost{180.0 / M_PI / o.rig_rotation_sigma_deg}),
+                                  new RigRotationCost{180.0 / M_PI / options.rig_rotation_sigma_deg}),
                               nullptr, a.q, b.q, rp.q);
   }
   for (auto& [cam, rp] : rig->cameras) {
-    if (o.rig_calibration.count(cam) && problem->HasParameterBlock(rp.t)) {
+    if (options.rig_calibration.count(cam) && problem->HasParameterBlock(rp.t)) {
       problem->SetParameterBlockConstant(rp.q);
       problem->SetParameterBlockConstant(rp.t);
     }
   }
-  if (o.path_sigma_m > 0) {
+  if (options.path_sigma_m > 0) {
     for (const std::vector<std::uint32_t>& seq : sequences) {
       for (std::size_t k = 0; k + 2 < seq.size(); ++k) {
         BundlePose &a = s->poses.at(seq[k]), &b = s->poses.at(seq[k + 1]), &c = s->poses.at(seq[k + 2]);
         problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothPathCost, 3, 4, 3, 4, 3, 4, 3>(
-                                      new SmoothPathCost{1.0 / o.path_sigma_m}),
+                                      new SmoothPathCost{1.0 / options.path_sigma_m}),
                                   nullptr, a.q, a.t, b.q, b.t, c.q, c.t);
       }
     }
@@ -315,9 +315,10 @@ void AddPriors(AdjustmentState* s, CameraRig* rig, const std::vector<std::vector
 // a Cauchy loss of scale `loss_px`.
 void AdjustRound(AdjustmentState* s, CameraRig* rig, const std::vector<std::vector<std::uint32_t>>& sequences,
                  const std::map<std::uint32_t, CameraIntrinsics>& intrinsics,
-                 const std::map<std::string, Eigen::Vector3d>& gps, const GpsAdjustmentOptions& o, double loss_px) {
+                 const std::map<std::string, Eigen::Vector3d>& gps, const GpsAdjustmentOptions& options,
+                 double loss_px) {
   ceres::Problem problem;
-  AddPriors(s, rig, sequences, gps, o, &problem);
+  AddPriors(s, rig, sequences, gps, options, &problem);
   for (std::size_t i = 0; i < s->points.size(); ++i) {
     BundlePoint& p = s->points[i];
     const std::vector<char>& active = s->active[i];
@@ -336,13 +337,13 @@ void AdjustRound(AdjustmentState* s, CameraRig* rig, const std::vector<std::vect
   so.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
                               ? ceres::SPARSE_SCHUR
                               : ceres::DENSE_SCHUR;
-  so.max_num_iterations = o.max_iterations;
+  so.max_num_iterations = options.max_iterations;
   // The GPS priors decide the gauge (where the whole model sits and how it
   // is turned), a tiny share of the cost: stop on the step size, not on
   // the relative cost change, or the model stays turned as it started.
   so.function_tolerance = 1e-12;
   so.parameter_tolerance = 1e-10;
-  so.num_threads = std::max(1, o.threads);
+  so.num_threads = std::max(1, options.threads);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 }
@@ -366,7 +367,7 @@ void KeepObservationsWithin(AdjustmentState* s, double limit_px) {
 // The adjusted model: every image, its observations of surviving points;
 // the report's final statistics.
 ColmapModel AdjustedModel(AdjustmentState* s, const std::map<std::string, Eigen::Vector3d>& gps,
-                          GpsAdjustmentReport* rep) {
+                          GpsAdjustmentReport* report) {
   ColmapModel& out = s->out;
   for (const auto& [id, ps] : s->poses) {
     ColmapImage im = *s->source.at(id);
@@ -393,33 +394,35 @@ ColmapModel AdjustedModel(AdjustmentState* s, const std::map<std::string, Eigen:
     }
     q.error = e / static_cast<double>(p.obs.size());
     err_sum += e;
-    rep->observations_after += static_cast<int>(p.obs.size());
+    report->observations_after += static_cast<int>(p.obs.size());
     out.points3d.emplace(q.id, std::move(q));
   }
-  rep->points_after = static_cast<int>(out.points3d.size());
-  rep->final_median_m = Median(final_d);
-  rep->mean_error_px = rep->observations_after ? err_sum / rep->observations_after : 0;
+  report->points_after = static_cast<int>(out.points3d.size());
+  report->final_median_m = Median(final_d);
+  report->mean_error_px = report->observations_after ? err_sum / report->observations_after : 0;
   return std::move(out);
 }
 
 ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
-                       const GpsAdjustmentOptions& o, Start start, GpsAdjustmentReport* report) {
-  GpsAdjustmentReport rep;
+                       const GpsAdjustmentOptions& options, Start start, GpsAdjustmentReport* report) {
+  GpsAdjustmentReport summary;
   AdjustmentState s;
   std::vector<double> start_d;
-  for (const ColmapModel& m : models) StartModel(m, gps, o, &s, &rep, &start_d);
-  rep.images = static_cast<int>(s.poses.size());
-  rep.points_before = static_cast<int>(s.points.size());
-  rep.start_median_m = Median(start_d);
+  for (const ColmapModel& m : models) StartModel(m, gps, options, &s, &summary, &start_d);
+  summary.images = static_cast<int>(s.poses.size());
+  summary.points_before = static_cast<int>(s.points.size());
+  summary.start_median_m = Median(start_d);
   if (s.poses.empty()) {
     throw InputError("GPS adjustment: no model with at least three images and GPS baselines of " +
-                     std::to_string(o.min_baseline_m) + " m to orient it");
+                     std::to_string(options.min_baseline_m) + " m to orient it");
   }
-  if (start == Start::kVehicle) rep.vehicle_started = StartFromVehicle(s.source, s.out.cameras, gps, o, &s.poses);
-  CameraRig rig = o.frame_of_image.empty()
-                      ? CameraRig{}
-                      : StartRig(s.source, o.frame_of_image, o.rig_calibration, start == Start::kRigRestart, &s.poses);
-  rep.rig_links = static_cast<int>(rig.links.size());
+  if (start == Start::kVehicle) {
+    summary.vehicle_started = StartFromVehicle(s.source, s.out.cameras, gps, options, &s.poses);
+  }
+  CameraRig rig = options.frame_of_image.empty() ? CameraRig{}
+                                                 : StartRig(s.source, options.frame_of_image, options.rig_calibration,
+                                                            start == Start::kRigRestart, &s.poses);
+  summary.rig_links = static_cast<int>(rig.links.size());
   RetriangulateTracks(&s);
 
   std::map<std::uint32_t, CameraIntrinsics> intrinsics;
@@ -428,21 +431,21 @@ ColmapModel AdjustOnce(const std::vector<ColmapModel>& models, const std::map<st
   // Rounds of robust bundle adjustment, each narrower than the last: the
   // start can be metres off, so the first round must not treat the bulk of
   // the observations as outliers. {Cauchy scale, observations used (px)}.
-  const double rounds[][2] = {{16.0, 1e8}, {4.0, 100.0}, {1.0, 12.0}, {1.0, 2 * o.max_error_px}};
+  const double rounds[][2] = {{16.0, 1e8}, {4.0, 100.0}, {1.0, 12.0}, {1.0, 2 * options.max_error_px}};
   for (const auto& [loss_px, limit_px] : rounds) {
     RefreshActive(&s, limit_px);
-    AdjustRound(&s, &rig, sequences, intrinsics, gps, o, loss_px);
+    AdjustRound(&s, &rig, sequences, intrinsics, gps, options, loss_px);
   }
-  KeepObservationsWithin(&s, o.max_error_px);
-  ColmapModel out = AdjustedModel(&s, gps, &rep);
-  if (report) *report = rep;
+  KeepObservationsWithin(&s, options.max_error_px);
+  ColmapModel out = AdjustedModel(&s, gps, &summary);
+  if (report) *report = summary;
   return out;
 }
 
 }  // namespace
 
 ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std::map<std::string, Eigen::Vector3d>& gps,
-                              const GpsAdjustmentOptions& o, GpsAdjustmentReport* report) {
+                              const GpsAdjustmentOptions& options, GpsAdjustmentReport* report) {
   // Which start leads to the truth is not known beforehand: with a rig, a
   // camera whose part of the model is turned must restart from the other,
   // while restarting a sound camera from a bent one ruins both; where the
@@ -458,13 +461,13 @@ ColmapModel AdjustModelsToGps(const std::vector<ColmapModel>& models, const std:
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const auto [start, name] = starts[k];
     GpsAdjustmentReport r;
-    ColmapModel m = AdjustOnce(models, gps, o, start, &r);
+    ColmapModel m = AdjustOnce(models, gps, options, start, &r);
     ends[name] = r.final_median_m;
     if (k == 0) {
       // The rig restart only where the as-is start linked some images:
       // otherwise it would repeat it.
       if (r.rig_links > 0) starts.emplace_back(Start::kRigRestart, "rig restart");
-      if (!o.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
+      if (!options.two_view.empty()) starts.emplace_back(Start::kVehicle, "vehicle");
     }
     if (ends.size() == 1 || r.final_median_m < best_report.final_median_m) {
       best = std::move(m);

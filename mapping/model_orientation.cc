@@ -33,11 +33,11 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m) {
 }
 
 // The rotation taking the model's frame into ENU (see the header, step 1).
-Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAdjustmentOptions& o) {
+Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAdjustmentOptions& options) {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dirs;  // (model, ENU)
   for (std::size_t i = 0; i < items.size(); ++i) {
-    double want = o.min_baseline_m;
-    for (std::size_t j = i + 1; j < items.size() && want <= 4 * o.min_baseline_m; ++j) {
+    double want = options.min_baseline_m;
+    for (std::size_t j = i + 1; j < items.size() && want <= 4 * options.min_baseline_m; ++j) {
       const Eigen::Vector3d b = items[j].gps - items[i].gps, a = items[j].centre - items[i].centre;
       if (b.norm() < want) continue;
       if (a.norm() > 1e-9) dirs.emplace_back(a.normalized(), b.normalized());
@@ -45,8 +45,8 @@ Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAd
     }
   }
   if (dirs.size() < 2) {
-    throw InputError("GPS adjustment: a model of " + std::to_string(items.size()) +
-                     " images has no GPS baselines of " + std::to_string(o.min_baseline_m) + " m to orient it");
+    throw InputError("GPS adjustment: a model of " + std::to_string(items.size()) + " images has no GPS baselines of " +
+                     std::to_string(options.min_baseline_m) + " m to orient it");
   }
   std::vector<Eigen::Vector3d> x_axes;  // each camera's x axis in the model frame
   std::vector<Eigen::Vector3d> y_axes;  // and its y axis (image down)
@@ -74,7 +74,7 @@ Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAd
     const auto& [a, b] = dirs[pick(rng)];
     const Eigen::Quaterniond q0 = Eigen::Quaterniond::FromTwoVectors(a, b);
     std::vector<Eigen::Quaterniond> hypotheses;
-    if (o.horizon_weight > 0) {
+    if (options.horizon_weight > 0) {
       // Level x axes, and upright: turning 180 degrees about the road
       // keeps the x axes level too, but puts the image y axes (down) up.
       double best_level = 1e300;
@@ -111,8 +111,8 @@ Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAd
                                                    dirs[static_cast<std::size_t>(k)].second, wd}),
                              nullptr, q);
   }
-  if (o.horizon_weight > 0) {
-    const double wh = o.horizon_weight / std::sqrt(static_cast<double>(x_axes.size()));
+  if (options.horizon_weight > 0) {
+    const double wh = options.horizon_weight / std::sqrt(static_cast<double>(x_axes.size()));
     for (const Eigen::Vector3d& x : x_axes) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<HorizonCost, 1, 4>(new HorizonCost{x, wh}), nullptr, q);
     }
@@ -128,19 +128,19 @@ Eigen::Quaterniond OrientModel(const std::vector<TrackImage>& items, const GpsAd
 // Centres from a scale and offset fitted to the GPS positions of the
 // sequence neighbours (the header's step 2), after rotating by `r`.
 std::vector<Eigen::Vector3d> LocalCentres(const std::vector<TrackImage>& items, const Eigen::Matrix3d& r,
-                                          const std::vector<char>& usable, const GpsAdjustmentOptions& o) {
+                                          const std::vector<char>& usable, const GpsAdjustmentOptions& options) {
   const int n = static_cast<int>(items.size());
   std::vector<Eigen::Vector3d> out;
   for (int i = 0; i < n; ++i) {
     std::vector<int> window;
-    for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j) {
+    for (int j = std::max(0, i - options.neighbours); j <= std::min(n - 1, i + options.neighbours); ++j) {
       if (usable[static_cast<std::size_t>(j)]) window.push_back(j);
     }
     Eigen::Vector3d centre = items[static_cast<std::size_t>(i)].gps;
     if (!usable[static_cast<std::size_t>(i)]) {  // its model centre is no guide: the smoothed GPS track
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       int count = 0;
-      for (int j = std::max(0, i - o.neighbours); j <= std::min(n - 1, i + o.neighbours); ++j, ++count) {
+      for (int j = std::max(0, i - options.neighbours); j <= std::min(n - 1, i + options.neighbours); ++j, ++count) {
         sum += items[static_cast<std::size_t>(j)].gps;
       }
       out.push_back(sum / count);
@@ -167,7 +167,9 @@ std::vector<Eigen::Vector3d> LocalCentres(const std::vector<TrackImage>& items, 
       // Second pass without the neighbours the fit leaves far from their GPS.
       std::vector<int> kept;
       for (int j : window) {
-        if ((fit(j) - items[static_cast<std::size_t>(j)].gps).norm() < 3 * std::sqrt(3.0) * o.gps_sigma_m) kept.push_back(j);
+        if ((fit(j) - items[static_cast<std::size_t>(j)].gps).norm() < 3 * std::sqrt(3.0) * options.gps_sigma_m) {
+          kept.push_back(j);
+        }
       }
       if (kept.size() == window.size()) break;
       window = kept;

@@ -84,9 +84,9 @@ void ToArray(const Eigen::Matrix3d& r, double* q) {
 
 std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<SequenceImage>& images,
                                                           const std::vector<PairRotation>& pairs,
-                                                          const VehicleRotationOptions& o,
+                                                          const VehicleRotationOptions& options,
                                                           VehicleRotationReport* report) {
-  VehicleRotationReport rep;
+  VehicleRotationReport summary;
   std::map<std::uint32_t, const SequenceImage*> by_id;
   for (const SequenceImage& im : images) by_id.emplace(im.id, &im);
   // 1. Each camera's direction of travel in its own frame.
@@ -95,7 +95,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
     const auto a = by_id.find(p.a), b = by_id.find(p.b);
     if (a == by_id.end() || b == by_id.end() || a->second->camera != b->second->camera) continue;
     const int gap = b->second->index - a->second->index;
-    if (gap == 0 || std::abs(gap) > o.max_gap) continue;
+    if (gap == 0 || std::abs(gap) > options.max_gap) continue;
     // From the earlier image to the later, in the earlier one's frame: b's
     // centre in a's frame is -R^T t, a's in b's is t.
     const Eigen::Vector3d d = gap > 0 ? Eigen::Vector3d(-p.pose.rotation.transpose() * p.pose.translation)
@@ -104,10 +104,12 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
   }
   std::map<std::uint32_t, Eigen::Matrix3d> mounts;
   for (const auto& [cam, dirs] : travel) {
-    rep.travel_pairs[cam] = static_cast<int>(dirs.size());
-    if (static_cast<int>(dirs.size()) >= o.min_travel_pairs) mounts.emplace(cam, MountFromTravel(RobustMeanDirection(dirs)));
+    summary.travel_pairs[cam] = static_cast<int>(dirs.size());
+    if (static_cast<int>(dirs.size()) >= options.min_travel_pairs) {
+      mounts.emplace(cam, MountFromTravel(RobustMeanDirection(dirs)));
+    }
   }
-  rep.mounts = mounts;
+  summary.mounts = mounts;
 
   // 2. The start, which is also each image's vehicle prior.
   std::map<std::uint32_t, std::array<double, 4>> q;
@@ -123,7 +125,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
   for (auto& [id, qi] : q) {
     problem.AddParameterBlock(qi.data(), 4, new ceres::QuaternionManifold());
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPriorCost, 3, 4>(new RotationPriorCost{
-                                 {qi[0], qi[1], qi[2], qi[3]}, 1.0 / (o.vehicle_sigma_deg * kDeg)}),
+                                 {qi[0], qi[1], qi[2], qi[3]}, 1.0 / (options.vehicle_sigma_deg * kDeg)}),
                              nullptr, qi.data());
   }
   for (const PairRotation& p : pairs) {
@@ -133,16 +135,16 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
       return Eigen::Quaterniond(v[0], v[1], v[2], v[3]).toRotationMatrix();
     };
     const Eigen::Matrix3d start = rotation(b->second) * rotation(a->second).transpose();
-    if (Eigen::AngleAxisd(p.pose.rotation * start.transpose()).angle() > o.max_pair_deviation_deg * kDeg) {
-      ++rep.pairs_left_out;
+    if (Eigen::AngleAxisd(p.pose.rotation * start.transpose()).angle() > options.max_pair_deviation_deg * kDeg) {
+      ++summary.pairs_left_out;
       continue;
     }
     double ref[4];
     ToArray(p.pose.rotation, ref);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PairRotationCost, 3, 4, 4>(new PairRotationCost{
-                                 {ref[0], ref[1], ref[2], ref[3]}, 1.0 / (o.pair_sigma_deg * kDeg)}),
+                                 {ref[0], ref[1], ref[2], ref[3]}, 1.0 / (options.pair_sigma_deg * kDeg)}),
                              new ceres::CauchyLoss(3.0), a->second.data(), b->second.data());
-    ++rep.pairs;
+    ++summary.pairs;
   }
   ceres::Solver::Options so;
   so.logging_type = ceres::SILENT;
@@ -152,13 +154,13 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
     so.linear_solver_type = ceres::DENSE_QR;
   }
   so.max_num_iterations = 200;
-  so.num_threads = std::max(1, o.threads);
+  so.num_threads = std::max(1, options.threads);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 
   std::map<std::uint32_t, Eigen::Matrix3d> out;
   for (const auto& [id, qi] : q) out.emplace(id, Eigen::Quaterniond(qi[0], qi[1], qi[2], qi[3]).normalized().toRotationMatrix());
-  if (report) *report = rep;
+  if (report) *report = summary;
   return out;
 }
 

@@ -26,28 +26,30 @@ struct BaselineOptions {
   ColmapRegistrationOptions colmap;
 };
 
-int Run(const BaselineOptions& o, const CommandIo& io) {
+int Run(const BaselineOptions& options, const CommandIo& io) {
   std::vector<QueryItem> items;
   fs::path image_dir;
-  if (!o.dataset.empty()) {
-    if (o.slice < 0) throw InputError("--dataset needs --slice N");
-    items = QueriesFromCmuSlice(o.dataset, o.slice);
+  if (!options.dataset.empty()) {
+    if (options.slice < 0) throw InputError("--dataset needs --slice N");
+    items = QueriesFromCmuSlice(options.dataset, options.slice);
     image_dir = items.front().image.parent_path();
-  } else if (!o.queries.empty() && !o.query_images.empty()) {
-    items = QueriesFromList(o.queries, o.query_images, {});
-    image_dir = o.query_images;
+  } else if (!options.queries.empty() && !options.query_images.empty()) {
+    items = QueriesFromList(options.queries, options.query_images, {});
+    image_dir = options.query_images;
   } else {
     throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
   }
-  KeepEveryNth(items, o.query_stride);
-  if (o.limit > 0 && items.size() > o.limit) items.erase(items.begin() + static_cast<std::ptrdiff_t>(o.limit), items.end());
+  KeepEveryNth(items, options.query_stride);
+  if (options.limit > 0 && items.size() > options.limit) {
+    items.erase(items.begin() + static_cast<std::ptrdiff_t>(options.limit), items.end());
+  }
   std::vector<ColmapQuery> queries;
   for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
-  ColmapRegistrationOptions co = o.colmap;
-  co.work = o.work.empty() ? fs::path(o.out.string() + ".colmap") : o.work;
-  const ColmapRegistrationResult r =
-      RegisterWithColmap(o.map, image_dir, queries, co, [&](const std::string& s) { io.err << "baseline colmap: " << s << "\n"; });
-  WriteSubmission(o.out, r.poses);
+  ColmapRegistrationOptions co = options.colmap;
+  co.work = options.work.empty() ? fs::path(options.out.string() + ".colmap") : options.work;
+  const ColmapRegistrationResult r = RegisterWithColmap(
+      options.map, image_dir, queries, co, [&](const std::string& s) { io.err << "baseline colmap: " << s << "\n"; });
+  WriteSubmission(options.out, r.poses);
   nlohmann::json steps;
   for (const auto& [name, s] : r.step_seconds) steps[name] = s;
   const double per_query = r.query_seconds / static_cast<double>(queries.size());
@@ -57,12 +59,12 @@ int Run(const BaselineOptions& o, const CommandIo& io) {
                                  {"query_seconds", r.query_seconds},
                                  {"seconds_per_query", per_query},
                                  {"steps", steps}};
-  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
+  if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
   char line[200];
   std::snprintf(line, sizeof line, "baseline colmap: %zu of %zu queries registered; %.0f ms per query (tree %.1f s)\n",
                 r.poses.size(), queries.size(), 1000 * per_query, r.vocabulary_seconds);
   io.err << line;
-  io.out << "wrote " << r.poses.size() << " poses to " << o.out.string() << '\n';
+  io.out << "wrote " << r.poses.size() << " poses to " << options.out.string() << '\n';
   return 0;
 }
 

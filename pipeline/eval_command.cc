@@ -48,13 +48,13 @@ const AccuracyRow* Find(const std::vector<AccuracyRow>& rows, const std::string&
 
 // The ground truth of the selected queries (every --query-stride-th of each
 // slice's test list, as localize takes them), by image name.
-std::map<std::string, TruthEntry> LoadTruth(const EvalOptions& o) {
-  const CmuDataset ds = CmuDataset::Open(o.dataset);
+std::map<std::string, TruthEntry> LoadTruth(const EvalOptions& options) {
+  const CmuDataset ds = CmuDataset::Open(options.dataset);
   std::map<std::string, TruthEntry> truth;
-  const std::vector<int> slices = o.slices.empty() ? ds.SliceNumbers() : o.slices;
+  const std::vector<int> slices = options.slices.empty() ? ds.SliceNumbers() : options.slices;
   for (int s : slices) {
     // The subset is taken from the test list, as localize takes it.
-    const std::set<std::string> subset = EveryNthName(ds.TestImages(s), o.query_stride);
+    const std::set<std::string> subset = EveryNthName(ds.TestImages(s), options.query_stride);
     for (const NamedPose& p : ds.QueryPoses(s)) {
       if (!subset.count(p.name)) continue;
       if (!truth.emplace(p.name, TruthEntry{p.pose, s}).second) {
@@ -62,7 +62,7 @@ std::map<std::string, TruthEntry> LoadTruth(const EvalOptions& o) {
       }
     }
   }
-  if (truth.empty()) throw InputError::InFile(o.dataset.string(), "has no query ground truth (camera-poses/)");
+  if (truth.empty()) throw InputError::InFile(options.dataset.string(), "has no query ground truth (camera-poses/)");
   return truth;
 }
 
@@ -74,13 +74,13 @@ struct Method {
 
 // Each pose file's tables against the truth; a pose for an image without
 // ground truth is ignored (and counted).
-std::vector<Method> ScoreMethods(const EvalOptions& o, const std::map<std::string, TruthEntry>& truth) {
+std::vector<Method> ScoreMethods(const EvalOptions& options, const std::map<std::string, TruthEntry>& truth) {
   std::vector<Method> methods;
-  for (std::size_t i = 0; i < o.poses.size(); ++i) {
+  for (std::size_t i = 0; i < options.poses.size(); ++i) {
     Method m;
-    m.label = o.labels.empty() ? o.poses[i].stem().string() : o.labels[i];
+    m.label = options.labels.empty() ? options.poses[i].stem().string() : options.labels[i];
     std::map<std::string, Pose> est;
-    for (const NamedPose& p : ReadSubmission(o.poses[i])) {
+    for (const NamedPose& p : ReadSubmission(options.poses[i])) {
       const std::string bare = fs::path(p.name).filename().string();
       if (truth.count(bare)) {
         est.emplace(bare, p.pose);
@@ -90,7 +90,8 @@ std::vector<Method> ScoreMethods(const EvalOptions& o, const std::map<std::strin
     }
     m.submitted = est.size();
     if (m.unknown > 0) {
-      spdlog::warn("eval: {}: {} poses for images without ground truth (ignored)", o.poses[i].string(), m.unknown);
+      spdlog::warn("eval: {}: {} poses for images without ground truth (ignored)", options.poses[i].string(),
+                   m.unknown);
     }
     std::vector<EvaluatedQuery> q;
     for (const auto& [name, t] : truth) {
@@ -105,14 +106,16 @@ std::vector<Method> ScoreMethods(const EvalOptions& o, const std::map<std::strin
   return methods;
 }
 
-int Run(const EvalOptions& o, const CommandIo& io) {
-  if (o.poses.empty()) throw InputError("give at least one --poses FILE");
-  if (!o.html.empty() && o.out.empty()) throw InputError("--html needs --out (the page shows OUT.json's tables)");
-  if (!o.labels.empty() && o.labels.size() != o.poses.size()) {
-    throw InputError("--label must be given once per --poses (" + std::to_string(o.poses.size()) + ")");
+int Run(const EvalOptions& options, const CommandIo& io) {
+  if (options.poses.empty()) throw InputError("give at least one --poses FILE");
+  if (!options.html.empty() && options.out.empty()) {
+    throw InputError("--html needs --out (the page shows OUT.json's tables)");
   }
-  const std::map<std::string, TruthEntry> truth = LoadTruth(o);
-  const std::vector<Method> methods = ScoreMethods(o, truth);
+  if (!options.labels.empty() && options.labels.size() != options.poses.size()) {
+    throw InputError("--label must be given once per --poses (" + std::to_string(options.poses.size()) + ")");
+  }
+  const std::map<std::string, TruthEntry> truth = LoadTruth(options);
+  const std::vector<Method> methods = ScoreMethods(options, truth);
 
   // Markdown: one table per grouping, methods as rows.
   std::ostringstream md, csv;
@@ -160,25 +163,25 @@ int Run(const EvalOptions& o, const CommandIo& io) {
     json_methods.push_back({{"method", m.label}, {"submitted", m.submitted}, {"ignored", m.unknown}, {"tables", tj}});
   }
   io.out << md.str();
-  if (!o.out.empty()) {
-    WriteFileAtomically(o.out.string() + ".md", md.str());
-    WriteFileAtomically(o.out.string() + ".csv", csv.str());
-    WriteFileAtomically(o.out.string() + ".json",
+  if (!options.out.empty()) {
+    WriteFileAtomically(options.out.string() + ".md", md.str());
+    WriteFileAtomically(options.out.string() + ".csv", csv.str());
+    WriteFileAtomically(options.out.string() + ".json",
                         nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}}.dump(2) + "\n");
-    io.err << "eval: wrote " << o.out.string() << ".{md,csv,json}\n";
+    io.err << "eval: wrote " << options.out.string() << ".{md,csv,json}\n";
   }
-  if (!o.html.empty()) {
+  if (!options.html.empty()) {
     std::vector<HtmlFigure> figures;
-    if (!o.figures.empty()) {
-      const fs::path page_dir = fs::absolute(o.html).parent_path();
-      for (HtmlFigure f : ReadFigureList(o.figures)) {
-        f.file = fs::relative(fs::absolute(o.figures / f.file), page_dir).generic_string();
+    if (!options.figures.empty()) {
+      const fs::path page_dir = fs::absolute(options.html).parent_path();
+      for (HtmlFigure f : ReadFigureList(options.figures)) {
+        f.file = fs::relative(fs::absolute(options.figures / f.file), page_dir).generic_string();
         figures.push_back(f);
       }
     }
-    WriteHtmlReport(o.html, "proca: localization accuracy", "Scored against " + o.dataset.string() + ".",
-                    o.out.string() + ".json", {}, figures);
-    io.err << "eval: wrote " << o.html.string() << '\n';
+    WriteHtmlReport(options.html, "proca: localization accuracy", "Scored against " + options.dataset.string() + ".",
+                    options.out.string() + ".json", {}, figures);
+    io.err << "eval: wrote " << options.html.string() << '\n';
   }
   return 0;
 }

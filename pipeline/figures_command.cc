@@ -79,9 +79,9 @@ std::string Percent(double v) { return std::to_string(static_cast<int>(100 * v +
 // Similarity matrices of the codes over a sequence of places (queries of
 // one condition and camera against their nearest reference images); returns
 // each panel's diagonal top-1 share.
-json SimilarityFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, const PlaceEncoder& enc,
+json SimilarityFigure(const FiguresOptions& options, const CmuDataset& ds, int slice, const PlaceEncoder& enc,
                       FiguresResult* result) {
-  const std::vector<Place> places = PlaceSequence(ds, slice, o.condition, o.camera, o.places);
+  const std::vector<Place> places = PlaceSequence(ds, slice, options.condition, options.camera, options.places);
   std::vector<fs::path> qpaths, rpaths;
   for (const Place& p : places) {
     qpaths.push_back(p.query_image);
@@ -110,13 +110,15 @@ json SimilarityFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, 
     if (panel.rows.empty() || panel.rows.front().empty()) return;  // the variant has no such encoder
     panels.push_back(std::move(panel));
   };
-  if (!o.model_all.empty()) encode(*PlaceEncoder::Load(o.model_all, o.threads), "(a) all codes (no disentangling)", "place");
+  if (!options.model_all.empty()) {
+    encode(*PlaceEncoder::Load(options.model_all, options.threads), "(a) all codes (no disentangling)", "place");
+  }
   encode(enc, "(b) appearance codes", "appearance");
   encode(enc, "(c) occlusion codes", "occlusion");
   encode(enc, "(d) place codes", "place");
-  WriteSimilarityFigure(panels, o.out / "similarity.png");
-  std::string caption = "Similarity matrices: " + std::to_string(places.size()) + " " + o.condition +
-                        " queries of camera " + o.camera + " along slice " + std::to_string(slice) +
+  WriteSimilarityFigure(panels, options.out / "similarity.png");
+  std::string caption = "Similarity matrices: " + std::to_string(places.size()) + " " + options.condition +
+                        " queries of camera " + options.camera + " along slice " + std::to_string(slice) +
                         " (rows) against the nearest reference image (columns); the ideal is a bright diagonal. "
                         "Row's best column on the diagonal:";
   json diag;
@@ -131,13 +133,13 @@ json SimilarityFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, 
 }
 
 // Query / retrieved pairs, one per condition, from a localize log.
-void PairsFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, FiguresResult* result) {
+void PairsFigure(const FiguresOptions& options, const CmuDataset& ds, int slice, FiguresResult* result) {
   std::map<std::string, Pose> truth;
   for (const NamedPose& p : ds.QueryPoses(slice)) truth.emplace(p.name, p.pose);
   std::map<std::string, Pose> refs;
   for (const NamedPose& p : ds.DatabasePoses(slice)) refs.emplace(p.name, p.pose);
   std::map<std::string, ImagePairExample> by_condition;
-  for (const LoggedRetrieval& r : ReadLoggedRetrievals(o.log)) {
+  for (const LoggedRetrieval& r : ReadLoggedRetrievals(options.log)) {
     const std::string& name = r.query;
     const std::string& top = r.top_candidate;
     const std::optional<Condition> c = ConditionOfImage(name);
@@ -156,17 +158,20 @@ void PairsFigure(const FiguresOptions& o, const CmuDataset& ds, int slice, Figur
     if (by_condition.count(col)) pairs.push_back(by_condition.at(col));
   }
   if (!pairs.empty()) {
-    WritePairFigure(pairs, o.out / "pairs.png");
-    result->figures.push_back({"pairs.png", "Query (left) and its top-1 retrieved reference image (right), one per "
-                                           "condition, from " + o.log.filename().string() +
-                                           "; green: within 5 m and 30 deg of the query, red: not."});
+    WritePairFigure(pairs, options.out / "pairs.png");
+    result->figures.push_back({"pairs.png",
+                               "Query (left) and its top-1 retrieved reference image (right), one per "
+                               "condition, from " +
+                                   options.log.filename().string() +
+                                   "; green: within 5 m and 30 deg of the query, red: not."});
   }
 }
 
 // PROCA translations: the run's newest training grids.
-void TranslationGridsFigure(const FiguresOptions& o, FiguresResult* result) {
+void TranslationGridsFigure(const FiguresOptions& options, FiguresResult* result) {
   std::vector<fs::path> grids;
-  const fs::path grid_dir = (fs::is_directory(o.model) ? o.model : o.model.parent_path().parent_path()) / "grids";
+  const fs::path grid_dir =
+      (fs::is_directory(options.model) ? options.model : options.model.parent_path().parent_path()) / "grids";
   if (fs::is_directory(grid_dir)) {
     for (const auto& e : fs::directory_iterator(grid_dir)) {
       const std::string n = e.path().filename().string();
@@ -182,10 +187,10 @@ void TranslationGridsFigure(const FiguresOptions& o, FiguresResult* result) {
   std::sort(grids.begin(), grids.end(), [&](const fs::path& a, const fs::path& b) { return iteration(a) < iteration(b); });
   if (grids.size() > 4) grids.erase(grids.begin(), grids.end() - 4);
   if (!grids.empty()) {
-    WriteCaptionedStrips(grids,
-                         {"x", "y", "y in x's domain", "x in y's domain", "x cycle", "y cycle", "x self", "y self",
-                          "x->y rot. back"},
-                         o.out / "translations.png");
+    WriteCaptionedStrips(
+        grids,
+        {"x", "y", "y in x's domain", "x in y's domain", "x cycle", "y cycle", "x self", "y self", "x->y rot. back"},
+        options.out / "translations.png");
     result->figures.push_back({"translations.png", "PROCA translations during training (newest " +
                                                       std::to_string(grids.size()) + " grids of the run, iterations " +
                                                       std::to_string(iteration(grids.front())) + " to " +
@@ -194,14 +199,16 @@ void TranslationGridsFigure(const FiguresOptions& o, FiguresResult* result) {
 }
 
 // The translation check on the run's training images.
-json TranslationCheckFigure(const FiguresOptions& o, const PlaceEncoder& enc, FiguresResult* result) {
+json TranslationCheckFigure(const FiguresOptions& options, const PlaceEncoder& enc, FiguresResult* result) {
   const fs::path training =
-      !o.training.empty() ? o.training : (fs::is_directory(o.dataset / "training") ? o.dataset / "training" : fs::path());
+      !options.training.empty()
+          ? options.training
+          : (fs::is_directory(options.dataset / "training") ? options.dataset / "training" : fs::path());
   json check_json;
   if (training.empty() || !enc.Spec().parts.translation) return check_json;
   TranslationCheckOptions tc;
   tc.data = training;
-  tc.sheet = o.out / "translation-check.png";
+  tc.sheet = options.out / "translation-check.png";
   const TranslationCheck c = CheckTranslations(enc, tc);
   char cap[640];
   std::snprintf(cap, sizeof cap,
@@ -230,24 +237,23 @@ json TranslationCheckFigure(const FiguresOptions& o, const PlaceEncoder& enc, Fi
 
 }  // namespace
 
-FiguresResult WriteFigures(const FiguresOptions& o) {
-  if (o.model.empty()) throw InputError("figures: give --model RUN");
-  const CmuDataset ds = CmuDataset::Open(o.dataset);
-  const int slice = o.slice >= 0 ? o.slice : ds.SliceNumbers().front();
-  fs::create_directories(o.out);
+FiguresResult WriteFigures(const FiguresOptions& options) {
+  if (options.model.empty()) throw InputError("figures: give --model RUN");
+  const CmuDataset ds = CmuDataset::Open(options.dataset);
+  const int slice = options.slice >= 0 ? options.slice : ds.SliceNumbers().front();
+  fs::create_directories(options.out);
   FiguresResult result;
-  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(o.model, o.threads);
-  const json diag = SimilarityFigure(o, ds, slice, *enc, &result);
-  if (!o.log.empty()) PairsFigure(o, ds, slice, &result);
-  TranslationGridsFigure(o, &result);
-  const json check_json = TranslationCheckFigure(o, *enc, &result);
+  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(options.model, options.threads);
+  const json diag = SimilarityFigure(options, ds, slice, *enc, &result);
+  if (!options.log.empty()) PairsFigure(options, ds, slice, &result);
+  TranslationGridsFigure(options, &result);
+  const json check_json = TranslationCheckFigure(options, *enc, &result);
 
   json list = json::array();
   for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});
-  WriteFileAtomically(o.out / "figures.json",
-                      json{{"figures", list}, {"similarity_diagonal_top1", diag}, {"translation_check", check_json}}
-                              .dump(2) +
-                          "\n");
+  WriteFileAtomically(
+      options.out / "figures.json",
+      json{{"figures", list}, {"similarity_diagonal_top1", diag}, {"translation_check", check_json}}.dump(2) + "\n");
   return result;
 }
 

@@ -20,27 +20,28 @@ struct IndexOptions {
   PlaceIndexOptions search;
 };
 
-int Run(const IndexOptions& o, const CommandIo& io) {
-  const std::filesystem::path store = std::filesystem::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+int Run(const IndexOptions& options, const CommandIo& io) {
+  const std::filesystem::path store =
+      std::filesystem::is_directory(options.map) ? MapStorePath(options.map) : options.map;
   const ReferenceMap map = LoadReferenceMap(store);
   // One run per output: two would share OUT.partial.
-  const OutputLock lock(LockFileBeside(o.out), "the index " + o.out.string());
-  RetrievalIndex::CheckOutput(o.out, MapFingerprint(map));  // before the encoding, not after
-  const std::filesystem::path images = o.images.empty() ? MapImageDir(o.map) : o.images;
+  const OutputLock lock(LockFileBeside(options.out), "the index " + options.out.string());
+  RetrievalIndex::CheckOutput(options.out, MapFingerprint(map));  // before the encoding, not after
+  const std::filesystem::path images = options.images.empty() ? MapImageDir(options.map) : options.images;
   spdlog::info("index: {} reference images from {}, method {}", map.images.size(), images.string(),
-               o.descriptor.method);
+               options.descriptor.method);
   ProgressBar bar(io.err, "index", "images", io.interactive);
-  const RetrievalIndex index =
-      RetrievalIndex::Build(map, images, o.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); }, o.search);
+  const RetrievalIndex index = RetrievalIndex::Build(
+      map, images, options.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); }, options.search);
   bar.Finish();
-  index.Save(o.out);
+  index.Save(options.out);
   char line[256];
   std::snprintf(line, sizeof line,
                 "index: %zu images, %d floats (%zu bytes) per image, %s index %.0f bytes per image, %.1f images/s\n",
-                index.size(), index.descriptor().Dimension(), index.BytesPerImage(), o.search.type.c_str(),
+                index.size(), index.descriptor().Dimension(), index.BytesPerImage(), options.search.type.c_str(),
                 index.IndexBytesPerImage(), index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
   io.err << line;
-  io.out << "wrote " << o.out.string() << '\n';
+  io.out << "wrote " << options.out.string() << '\n';
   return 0;
 }
 

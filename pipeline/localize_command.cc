@@ -77,19 +77,22 @@ Camera CameraForImage(const QueryItem& q) {
 // the candidates come from, and every feature, matching and pose option
 // (threads excepted: results do not depend on them). A resumed run must
 // agree on all of it, or one submission would mix two runs.
-json ResultSettings(const LocalizeOptions& o, const ReferenceMap& map) {
-  json s = {{"map", MapFingerprint(map)}, {"retrieval", o.retrieval},     {"mode", o.mode},
-            {"top_k", o.top_k},           {"same_camera", o.same_camera}};
-  if (o.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(o.index));
-  if (o.retrieval == "oracle") s["oracle_max_angle_deg"] = o.oracle_max_angle_deg;
-  if (o.mode == "refine") {
-    const AbsolutePoseOptions& p = o.localizer.pose;
-    s["sift"] = {{"max_features", o.sift.max_features},
-                 {"contrast_threshold", o.sift.contrast_threshold},
-                 {"edge_threshold", o.sift.edge_threshold}};
-    s["matching"] = {{"ratio", o.localizer.matching.ratio},
-                     {"mutual", o.localizer.matching.mutual},
-                     {"max_distance", o.localizer.matching.max_distance}};
+json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map) {
+  json s = {{"map", MapFingerprint(map)},
+            {"retrieval", options.retrieval},
+            {"mode", options.mode},
+            {"top_k", options.top_k},
+            {"same_camera", options.same_camera}};
+  if (options.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(options.index));
+  if (options.retrieval == "oracle") s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
+  if (options.mode == "refine") {
+    const AbsolutePoseOptions& p = options.localizer.pose;
+    s["sift"] = {{"max_features", options.sift.max_features},
+                 {"contrast_threshold", options.sift.contrast_threshold},
+                 {"edge_threshold", options.sift.edge_threshold}};
+    s["matching"] = {{"ratio", options.localizer.matching.ratio},
+                     {"mutual", options.localizer.matching.mutual},
+                     {"max_distance", options.localizer.matching.max_distance}};
     s["pose"] = {{"max_error_px", p.max_error_px},
                  {"max_iterations", p.max_iterations},
                  {"confidence", p.confidence},
@@ -106,20 +109,22 @@ json ResultSettings(const LocalizeOptions& o, const ReferenceMap& map) {
 // The queries the options select (a dataset slice or a list, every
 // --query-stride-th, the first --limit), checked against what the chosen
 // retrieval needs.
-std::vector<QueryItem> SelectQueries(const LocalizeOptions& o) {
+std::vector<QueryItem> SelectQueries(const LocalizeOptions& options) {
   std::vector<QueryItem> queries;
-  if (!o.dataset.empty()) {
-    if (o.slice < 0) throw InputError("--dataset needs --slice N");
-    queries = QueriesFromCmuSlice(o.dataset, o.slice);
-  } else if (!o.queries.empty()) {
-    if (o.query_images.empty()) throw InputError("--queries needs --query-images DIR");
-    queries = QueriesFromList(o.queries, o.query_images, o.truth);
+  if (!options.dataset.empty()) {
+    if (options.slice < 0) throw InputError("--dataset needs --slice N");
+    queries = QueriesFromCmuSlice(options.dataset, options.slice);
+  } else if (!options.queries.empty()) {
+    if (options.query_images.empty()) throw InputError("--queries needs --query-images DIR");
+    queries = QueriesFromList(options.queries, options.query_images, options.truth);
   } else {
     throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
   }
-  KeepEveryNth(queries, o.query_stride);
-  if (o.limit > 0 && queries.size() > o.limit) queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(o.limit), queries.end());
-  if (o.retrieval == "oracle") {
+  KeepEveryNth(queries, options.query_stride);
+  if (options.limit > 0 && queries.size() > options.limit) {
+    queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(options.limit), queries.end());
+  }
+  if (options.retrieval == "oracle") {
     for (const QueryItem& q : queries) {
       if (!q.truth) throw InputError("--retrieval oracle needs the ground truth of query " + q.name);
     }
@@ -190,9 +195,9 @@ struct QueryPose {
 // copy mode). Counts and times go into `line` / `seconds`; an unreadable
 // query fails alone.
 QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& candidates, const ReferenceMap& map,
-                      const LocalizeOptions& o, json* line, json* seconds) {
+                      const LocalizeOptions& options, json* line, json* seconds) {
   QueryPose out;
-  if (o.mode == "copy") {
+  if (options.mode == "copy") {
     if (!candidates.empty()) out.pose = map.images[candidates.front()].pose;
     out.status = out.pose ? "copied" : "failed";
     return out;
@@ -200,15 +205,15 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
   try {
     const auto tf = std::chrono::steady_clock::now();
     const Camera camera = CameraForImage(q);
-    const ImageFeatures features = ExtractSiftFeatures(q.image, o.sift);
+    const ImageFeatures features = ExtractSiftFeatures(q.image, options.sift);
     (*seconds)["features"] = Seconds(tf);
     std::vector<CandidateFeatures> cf;
     cf.reserve(candidates.size());
     for (std::uint32_t c : candidates) cf.push_back(CandidateFeaturesOf(map, c));
     // An exhaustive list has no order, so no top-1 to fall back to.
     std::optional<Pose> fallback;
-    if (o.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
-    const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, o.localizer);
+    if (options.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
+    const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, options.localizer);
     out.status = std::string(LocalizationStatusName(r.status));
     if (r.status != LocalizationStatus::kFailed) out.pose = r.pose;
     (*line)["features"] = features.size();
@@ -234,7 +239,7 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
 // The submission (in query order; queries without a pose are left out, the
 // benchmark counts them as failures), the report, and the printed summary
 // with the accuracy where the queries have ground truth.
-void Summarize(const LocalizeOptions& o, const std::vector<QueryItem>& queries,
+void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& queries,
                const std::map<std::string, json>& done, const fs::path& store, const CommandIo& io) {
   std::vector<NamedPose> poses;
   std::map<std::string, int> status_counts;
@@ -256,10 +261,10 @@ void Summarize(const LocalizeOptions& o, const std::vector<QueryItem>& queries,
       outcomes.push_back(g);
     }
   }
-  WriteSubmission(o.out, poses);
+  WriteSubmission(options.out, poses);
 
-  json report = {{"queries", queries.size()}, {"map", store.string()}, {"retrieval", o.retrieval},
-                 {"mode", o.mode},            {"top_k", o.top_k},       {"status", status_counts}};
+  json report = {{"queries", queries.size()}, {"map", store.string()},  {"retrieval", options.retrieval},
+                 {"mode", options.mode},      {"top_k", options.top_k}, {"status", status_counts}};
   json medians;
   for (const auto& [stage, v] : stage_seconds) medians[stage] = Median(v);
   report["median_seconds"] = medians;
@@ -284,36 +289,36 @@ void Summarize(const LocalizeOptions& o, const std::vector<QueryItem>& queries,
     }
     report["accuracy"] = rows;
   }
-  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
-  io.out << "wrote " << poses.size() << " poses to " << o.out.string() << '\n';
+  if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
+  io.out << "wrote " << poses.size() << " poses to " << options.out.string() << '\n';
 }
 
-int Run(const LocalizeOptions& o, const CommandIo& io) {
-  if (o.map.empty() || o.out.empty()) throw InputError("give --map MAP and --out POSES");
+int Run(const LocalizeOptions& options, const CommandIo& io) {
+  if (options.map.empty() || options.out.empty()) throw InputError("give --map MAP and --out POSES");
   // One run per output: two would append the same queries to one log.
-  const OutputLock lock(LockFileBeside(o.out), "the localization " + o.out.string());
-  if (o.retrieval == "index" && o.index.empty()) throw InputError("--retrieval index needs --index INDEX");
-  if (o.same_camera && o.dataset.empty()) {
+  const OutputLock lock(LockFileBeside(options.out), "the localization " + options.out.string());
+  if (options.retrieval == "index" && options.index.empty()) throw InputError("--retrieval index needs --index INDEX");
+  if (options.same_camera && options.dataset.empty()) {
     throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
   }
-  if (o.mode == "copy" && o.retrieval == "exhaustive") {
+  if (options.mode == "copy" && options.retrieval == "exhaustive") {
     throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
   }
-  const std::vector<QueryItem> queries = SelectQueries(o);
-  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+  const std::vector<QueryItem> queries = SelectQueries(options);
+  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
   const ReferenceMap map = LoadReferenceMap(store);
-  CandidateSource candidate_source(o, map);
+  CandidateSource candidate_source(options, map);
   spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
-               store.string(), map.images.size(), map.points.size(), o.retrieval, o.mode);
+               store.string(), map.images.size(), map.points.size(), options.retrieval, options.mode);
 
-  const fs::path log_path = o.log.empty() ? fs::path(o.out.string() + ".jsonl") : o.log;
+  const fs::path log_path = options.log.empty() ? fs::path(options.out.string() + ".jsonl") : options.log;
   std::map<std::string, json> done = ResumeLog(log_path);
   std::size_t resumed = 0;
   for (const QueryItem& q : queries) resumed += done.count(q.name);
-  for (const fs::path& f : {log_path, o.out}) {
+  for (const fs::path& f : {log_path, options.out}) {
     if (f.has_parent_path()) fs::create_directories(f.parent_path());
   }
-  CheckResumeSettings(log_path, !done.empty(), ResultSettings(o, map));
+  CheckResumeSettings(log_path, !done.empty(), ResultSettings(options, map));
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
@@ -326,13 +331,13 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    json line = {{"name", q.name}, {"retrieval", o.retrieval}, {"mode", o.mode}, {"top_k", o.top_k}};
+    json line = {{"name", q.name}, {"retrieval", options.retrieval}, {"mode", options.mode}, {"top_k", options.top_k}};
     json seconds;
     const std::vector<std::uint32_t> candidates = candidate_source.For(q, &line, &seconds);
     json names = json::array();
     for (std::uint32_t c : candidates) names.push_back(map.images[c].name);
     line["candidates"] = names;
-    const QueryPose result = LocalizeOne(q, candidates, map, o, &line, &seconds);
+    const QueryPose result = LocalizeOne(q, candidates, map, options, &line, &seconds);
     line["status"] = result.status;
     if (result.pose) line["pose"] = PoseJson(*result.pose);
     if (result.pose && q.truth) {
@@ -348,7 +353,7 @@ int Run(const LocalizeOptions& o, const CommandIo& io) {
     bar.Update(++finished, queries.size());
   }
   bar.Finish();
-  Summarize(o, queries, done, store, io);
+  Summarize(options, queries, done, store, io);
   return 0;
 }
 

@@ -69,22 +69,22 @@ void PrintCentreDistances(std::ostream& out, const ReferenceMap& map, const std:
   out << buf;
 }
 
-int Run(const MapCommandOptions& o, const CommandIo& io) {
-  if (!o.stats.empty()) {
+int Run(const MapCommandOptions& options, const CommandIo& io) {
+  if (!options.stats.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::filesystem::path store =
-        std::filesystem::is_directory(o.stats) ? MapStorePath(o.stats) : o.stats;
+        std::filesystem::is_directory(options.stats) ? MapStorePath(options.stats) : options.stats;
     const ReferenceMap map = LoadReferenceMap(store);
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io.out << store.string() << ": ";
     PrintStats(io.out, ComputeMapStats(map));
-    if (!o.export_ply.empty()) {
-      const std::size_t n = ExportPointCloudPly(map, o.export_ply, o.voxel_m);
-      io.out << "wrote " << n << " points to " << o.export_ply.string() << '\n';
+    if (!options.export_ply.empty()) {
+      const std::size_t n = ExportPointCloudPly(map, options.export_ply, options.voxel_m);
+      io.out << "wrote " << n << " points to " << options.export_ply.string() << '\n';
     }
-    if (!o.mesh.empty()) {
+    if (!options.mesh.empty()) {
       // How far the 3D points are from the true surfaces (synthetic maps).
-      const synth::TriangleMesh mesh = synth::ReadScenePly(o.mesh);
+      const synth::TriangleMesh mesh = synth::ReadScenePly(options.mesh);
       std::vector<Eigen::Vector3d> xyz;
       for (const MapPoint& p : map.points) xyz.push_back(p.xyz);
       const std::vector<double> d = synth::MeshDistance(mesh).SortedDistances(xyz);
@@ -95,27 +95,29 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
         io.out << buf;
       }
     }
-    if (!o.truth_gps.empty()) PrintCentreDistances(io.out, map, o.truth_gps);
+    if (!options.truth_gps.empty()) PrintCentreDistances(io.out, map, options.truth_gps);
     spdlog::info("map: loaded in {:.3f} s", load_s);
     return kExitOk;
   }
-  if (o.out.empty()) throw InputError("--out MAP is required to build a map");
+  if (options.out.empty()) throw InputError("--out MAP is required to build a map");
   MapInput input;
-  if (!o.gps.empty()) {
-    if (o.images.empty() || o.intrinsics.empty()) throw InputError("--gps needs --images DIR and --intrinsics FILE");
-    input = MapInputFromGps(o.images, o.gps, o.intrinsics);
-  } else if (!o.dataset.empty()) {
-    if (o.slice < 0) throw InputError("--dataset needs --slice N");
-    input = MapInputFromCmuSlice(o.dataset, o.slice);
-  } else if (!o.images.empty() && !o.model.empty()) {
-    input = MapInputFromColmapModel(o.images, o.model);
+  if (!options.gps.empty()) {
+    if (options.images.empty() || options.intrinsics.empty()) {
+      throw InputError("--gps needs --images DIR and --intrinsics FILE");
+    }
+    input = MapInputFromGps(options.images, options.gps, options.intrinsics);
+  } else if (!options.dataset.empty()) {
+    if (options.slice < 0) throw InputError("--dataset needs --slice N");
+    input = MapInputFromCmuSlice(options.dataset, options.slice);
+  } else if (!options.images.empty() && !options.model.empty()) {
+    input = MapInputFromColmapModel(options.images, options.model);
   } else {
     throw InputError("give --dataset DIR --slice N, --images DIR --model POSES, or --images DIR --gps FILE --intrinsics FILE (or --stats MAP)");
   }
-  MapBuildOptions build = o.build;
-  build.out = o.out;
+  MapBuildOptions build = options.build;
+  build.out = options.out;
   spdlog::info("map: {} reference images, {} cameras, into {}", input.images.size(), input.cameras.size(),
-               o.out.string());
+               options.out.string());
   const MapBuildReport r = BuildMap(input, build, [&](int i, int n, const std::string& step) {
     io.err << "map [" << i << "/" << n << "] " << step << "\n" << std::flush;
   });
@@ -149,8 +151,8 @@ int Run(const MapCommandOptions& o, const CommandIo& io) {
                   r.registered_images, input.images.size(), r.gps_median_m, r.gps_max_m);
     io.err << buf;
   }
-  WriteFileAtomically(o.out / "report.json", full.dump(2) + "\n");
-  io.out << MapStorePath(o.out).string() << ": ";
+  WriteFileAtomically(options.out / "report.json", full.dump(2) + "\n");
+  io.out << MapStorePath(options.out).string() << ": ";
   PrintStats(io.out, r.stats);
   return kExitOk;
 }

@@ -63,7 +63,7 @@ std::vector<fs::path> ImagesIn(const fs::path& dir) {
   return out;
 }
 
-int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, const nlohmann::json& extra,
+int Report(const RecallOptions& options, const std::vector<QueryRanking>& rankings, const nlohmann::json& extra,
            const CommandIo& io) {
   std::vector<std::string> groups = {"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"};
   for (const QueryRanking& q : rankings) {
@@ -76,11 +76,11 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
   groups.push_back("All");
   nlohmann::json rows = nlohmann::json::array();
   std::string header = "group | queries";
-  for (int k : o.ks) header += " | R@" + std::to_string(k);
+  for (int k : options.ks) header += " | R@" + std::to_string(k);
   io.out << header << '\n';
   for (const std::string& g : groups) {
     std::size_t n = 0, without = 0;
-    std::vector<std::size_t> hits(o.ks.size(), 0);
+    std::vector<std::size_t> hits(options.ks.size(), 0);
     for (const QueryRanking& q : rankings) {
       if (g != "All" && q.group != g) continue;
       if (std::find(q.positive.begin(), q.positive.end(), 1) == q.positive.end()) {
@@ -88,8 +88,8 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
         continue;
       }
       ++n;
-      for (std::size_t ki = 0; ki < o.ks.size(); ++ki) {
-        const std::size_t top = std::min<std::size_t>(static_cast<std::size_t>(o.ks[ki]), q.ranked.size());
+      for (std::size_t ki = 0; ki < options.ks.size(); ++ki) {
+        const std::size_t top = std::min<std::size_t>(static_cast<std::size_t>(options.ks[ki]), q.ranked.size());
         for (std::size_t r = 0; r < top; ++r) {
           if (q.positive[q.ranked[r]]) {
             ++hits[ki];
@@ -101,9 +101,9 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
     if (n == 0 && without == 0) continue;
     nlohmann::json recall;
     std::string line = g + " | " + std::to_string(n);
-    for (std::size_t ki = 0; ki < o.ks.size(); ++ki) {
+    for (std::size_t ki = 0; ki < options.ks.size(); ++ki) {
       const double r = n ? 100.0 * hits[ki] / n : 0.0;
-      recall["R@" + std::to_string(o.ks[ki])] = r;
+      recall["R@" + std::to_string(options.ks[ki])] = r;
       char buf[32];
       std::snprintf(buf, sizeof buf, " | %.1f", r);
       line += buf;
@@ -113,18 +113,18 @@ int Report(const RecallOptions& o, const std::vector<QueryRanking>& rankings, co
   }
   nlohmann::json report = extra;
   report["rows"] = rows;
-  if (!o.report.empty()) WriteFileAtomically(o.report, report.dump(2) + "\n");
+  if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
   return 0;
 }
 
 // Positives of a query among posed reference images: within the distance
 // and the viewing angle.
-std::vector<char> PositivesOf(const RecallOptions& o, const Pose& truth, const std::vector<Pose>& refs) {
-  const double min_cos = std::cos(o.max_angle_deg * M_PI / 180);
+std::vector<char> PositivesOf(const RecallOptions& options, const Pose& truth, const std::vector<Pose>& refs) {
+  const double min_cos = std::cos(options.max_angle_deg * M_PI / 180);
   const Eigen::Vector3d axis = truth.Rotation().row(2).transpose();
   std::vector<char> positive(refs.size(), 0);
   for (std::size_t i = 0; i < refs.size(); ++i) {
-    const bool near = (refs[i].Center() - truth.Center()).norm() <= o.max_distance_m;
+    const bool near = (refs[i].Center() - truth.Center()).norm() <= options.max_distance_m;
     const bool facing = refs[i].Rotation().row(2).dot(axis.transpose()) >= min_cos;
     positive[i] = near && facing;
   }
@@ -139,12 +139,12 @@ struct QueryTimes {
 // references (`ref_poses`, in the order the search numbers them), then
 // encoded and searched. Shared by the mapped and the map-less mode.
 std::vector<QueryRanking> RankSliceQueries(
-    const RecallOptions& o, const std::vector<Pose>& ref_poses, const std::string& label,
+    const RecallOptions& options, const std::vector<Pose>& ref_poses, const std::string& label,
     const std::function<std::vector<float>(const fs::path&)>& encode,
     const std::function<std::vector<RetrievalHit>(const std::vector<float>&, int, const std::string&)>& search,
     const CommandIo& io, QueryTimes* times) {
-  const std::vector<QueryItem> queries = QueriesFromCmuSlice(o.dataset, o.slice);
-  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  const std::vector<QueryItem> queries = QueriesFromCmuSlice(options.dataset, options.slice);
+  const int kmax = *std::max_element(options.ks.begin(), options.ks.end());
   std::vector<QueryRanking> rankings;
   ProgressBar bar(io.err, label, "queries", io.interactive);
   std::size_t seen = 0;
@@ -153,26 +153,28 @@ std::vector<QueryRanking> RankSliceQueries(
     if (!q.truth) continue;
     QueryRanking r;
     r.group = q.condition.empty() ? "-" : q.condition;
-    r.positive = PositivesOf(o, *q.truth, ref_poses);
+    r.positive = PositivesOf(options, *q.truth, ref_poses);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<float> d = encode(q.image);
     const auto t1 = std::chrono::steady_clock::now();
-    for (const RetrievalHit& h : search(d, kmax, o.same_camera ? q.camera_key : "")) r.ranked.push_back(h.reference);
+    for (const RetrievalHit& h : search(d, kmax, options.same_camera ? q.camera_key : "")) {
+      r.ranked.push_back(h.reference);
+    }
     times->search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
     times->encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
     rankings.push_back(std::move(r));
   }
   bar.Update(queries.size(), queries.size());
   bar.Finish();
-  if (rankings.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no query ground truth");
+  if (rankings.empty()) throw InputError("slice " + std::to_string(options.slice) + " has no query ground truth");
   return rankings;
 }
 
-int RunMapped(const RecallOptions& o, const CommandIo& io) {
-  const fs::path store = fs::is_directory(o.map) ? MapStorePath(o.map) : o.map;
+int RunMapped(const RecallOptions& options, const CommandIo& io) {
+  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
   const ReferenceMap map = LoadReferenceMap(store);
-  const RetrievalIndex index = RetrievalIndex::Load(o.index);
-  index.CheckBuiltFor(map, "index " + o.index.string());
+  const RetrievalIndex index = RetrievalIndex::Load(options.index);
+  index.CheckBuiltFor(map, "index " + options.index.string());
   // The map's poses in the index's order.
   std::map<std::string, const Pose*> pose_of;
   for (const MapImage& im : map.images) pose_of[im.name] = &im.pose;
@@ -180,75 +182,82 @@ int RunMapped(const RecallOptions& o, const CommandIo& io) {
   for (const std::string& name : index.names()) ref_poses.push_back(*pose_of.at(name));
   QueryTimes t;
   const std::vector<QueryRanking> rankings = RankSliceQueries(
-      o, ref_poses, "recall", [&](const fs::path& image) { return index.descriptor().Encode(image); },
+      options, ref_poses, "recall", [&](const fs::path& image) { return index.descriptor().Encode(image); },
       [&](const std::vector<float>& d, int k, const std::string& camera) { return index.Search(d, k, camera); }, io,
       &t);
   const std::vector<double>& encode_s = t.encode_s;
   const std::vector<double>& search_s = t.search_s;
-  const nlohmann::json extra = {{"method", index.method()}, {"queries", rankings.size()},
+  const nlohmann::json extra = {{"method", index.method()},
+                                {"queries", rankings.size()},
                                 {"bytes_per_image", index.BytesPerImage()},
                                 {"index_type", index.search_options().type},
                                 {"index_bytes_per_image", index.IndexBytesPerImage()},
-                                {"median_encode_seconds", Median(encode_s)}, {"median_search_seconds", Median(search_s)},
-                                {"max_distance_m", o.max_distance_m}, {"max_angle_deg", o.max_angle_deg}};
+                                {"median_encode_seconds", Median(encode_s)},
+                                {"median_search_seconds", Median(search_s)},
+                                {"max_distance_m", options.max_distance_m},
+                                {"max_angle_deg", options.max_angle_deg}};
   io.err << "recall: " << index.method() << ", " << rankings.size() << " queries, " << index.BytesPerImage()
          << " bytes per reference image, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5)
          << " ms, search " << Median(search_s) * 1000 << " ms per query\n";
-  return Report(o, rankings, extra, io);
+  return Report(options, rankings, extra, io);
 }
 
 // No map and no index: the slice's reference images and ground-truth poses
 // encoded with the descriptor options given, searched in memory. What a
 // descriptor retrieves, without building a map first.
-int RunPosed(const RecallOptions& o, const CommandIo& io) {
-  const CmuDataset data = CmuDataset::Open(o.dataset);
-  const std::vector<NamedPose> db = data.DatabasePoses(o.slice);
+int RunPosed(const RecallOptions& options, const CommandIo& io) {
+  const CmuDataset data = CmuDataset::Open(options.dataset);
+  const std::vector<NamedPose> db = data.DatabasePoses(options.slice);
   std::vector<fs::path> refs;
   std::vector<Pose> ref_poses;
   for (const NamedPose& p : db) {
-    refs.push_back(data.Slice(o.slice).DatabaseDir() / p.name);
+    refs.push_back(data.Slice(options.slice).DatabaseDir() / p.name);
     ref_poses.push_back(p.pose);
   }
-  if (refs.empty()) throw InputError("slice " + std::to_string(o.slice) + " has no reference images");
+  if (refs.empty()) throw InputError("slice " + std::to_string(options.slice) + " has no reference images");
   std::vector<std::vector<float>> ref_desc;
   ProgressBar bar(io.err, "recall: references", "images", io.interactive);
-  const std::unique_ptr<GlobalDescriptor> d =
-      TrainGlobalDescriptor(o.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
+  const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(
+      options.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
   bar.Finish();
-  PlaceIndex index(d->Dimension(), o.search);
+  PlaceIndex index(d->Dimension(), options.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(db[i].name, CameraIdOfImage(db[i].name), ref_desc[i].data());
   index.Finish();
   QueryTimes t;
   const std::vector<QueryRanking> rankings = RankSliceQueries(
-      o, ref_poses, "recall: queries", [&](const fs::path& image) { return d->Encode(image); },
+      options, ref_poses, "recall: queries", [&](const fs::path& image) { return d->Encode(image); },
       [&](const std::vector<float>& q, int k, const std::string& camera) { return index.Search(q.data(), k, camera); },
       io, &t);
   const std::vector<double>& encode_s = t.encode_s;
   io.err << "recall: " << d->Method() << " (no index), " << refs.size() << " references, " << rankings.size()
          << " queries, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5) << " ms\n";
-  const nlohmann::json extra = {{"method", d->Method()}, {"queries", rankings.size()}, {"references", refs.size()},
+  const nlohmann::json extra = {{"method", d->Method()},
+                                {"queries", rankings.size()},
+                                {"references", refs.size()},
                                 {"bytes_per_image", d->Dimension() * sizeof(float)},
                                 {"median_encode_seconds", Median(encode_s)},
-                                {"max_distance_m", o.max_distance_m}, {"max_angle_deg", o.max_angle_deg}};
-  return Report(o, rankings, extra, io);
+                                {"max_distance_m", options.max_distance_m},
+                                {"max_angle_deg", options.max_angle_deg}};
+  return Report(options, rankings, extra, io);
 }
 
-int RunAligned(const RecallOptions& o, const CommandIo& io) {
+int RunAligned(const RecallOptions& options, const CommandIo& io) {
   // Both folders cut to the same positions: frame k still shows reference k.
-  const FrameRange range = o.frames.empty() ? FrameRange{} : FrameRange::Parse(o.frames, "--frames");
-  const std::vector<fs::path> refs = range.Apply(ImagesIn(o.reference)), queries = range.Apply(ImagesIn(o.queries));
-  if (refs.empty() || queries.empty()) throw InputError("--frames " + o.frames + " leaves no frames");
+  const FrameRange range = options.frames.empty() ? FrameRange{} : FrameRange::Parse(options.frames, "--frames");
+  const std::vector<fs::path> refs = range.Apply(ImagesIn(options.reference)),
+                              queries = range.Apply(ImagesIn(options.queries));
+  if (refs.empty() || queries.empty()) throw InputError("--frames " + options.frames + " leaves no frames");
   std::vector<std::vector<float>> ref_desc;
   ProgressBar bar(io.err, "recall: references", "images", io.interactive);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::unique_ptr<GlobalDescriptor> d =
-      TrainGlobalDescriptor(o.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
+  const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(
+      options.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
   bar.Finish();
   const double ref_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  PlaceIndex index(d->Dimension(), o.search);
+  PlaceIndex index(d->Dimension(), options.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(refs[i].filename().string(), "", ref_desc[i].data());
   index.Finish();
-  const int kmax = *std::max_element(o.ks.begin(), o.ks.end());
+  const int kmax = *std::max_element(options.ks.begin(), options.ks.end());
   std::vector<QueryRanking> rankings;
   ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
   const auto t1 = std::chrono::steady_clock::now();
@@ -256,8 +265,8 @@ int RunAligned(const RecallOptions& o, const CommandIo& io) {
     QueryRanking r;
     r.group = "-";
     r.positive.assign(refs.size(), 0);
-    for (std::size_t k = qi >= static_cast<std::size_t>(o.tolerance) ? qi - o.tolerance : 0;
-         k <= qi + static_cast<std::size_t>(o.tolerance) && k < refs.size(); ++k) {
+    for (std::size_t k = qi >= static_cast<std::size_t>(options.tolerance) ? qi - options.tolerance : 0;
+         k <= qi + static_cast<std::size_t>(options.tolerance) && k < refs.size(); ++k) {
       r.positive[k] = 1;
     }
     const std::vector<float> q = d->Encode(queries[qi]);
@@ -270,25 +279,32 @@ int RunAligned(const RecallOptions& o, const CommandIo& io) {
   io.err << "recall: " << d->Method() << ", " << refs.size() << " references (" << refs.size() / ref_s
          << " images/s with training), " << queries.size() << " queries (" << queries.size() / q_s
          << " images/s), " << d->Dimension() * sizeof(float) << " bytes per image\n";
-  const nlohmann::json extra = {{"method", d->Method()}, {"references", refs.size()}, {"queries", queries.size()},
-                                {"tolerance", o.tolerance}, {"bytes_per_image", d->Dimension() * sizeof(float)},
+  const nlohmann::json extra = {{"method", d->Method()},
+                                {"references", refs.size()},
+                                {"queries", queries.size()},
+                                {"tolerance", options.tolerance},
+                                {"bytes_per_image", d->Dimension() * sizeof(float)},
                                 {"query_images_per_second", queries.size() / q_s}};
-  return Report(o, rankings, extra, io);
+  return Report(options, rankings, extra, io);
 }
 
-int Run(const RecallOptions& o, const CommandIo& io) {
-  if (o.ks.empty() || *std::min_element(o.ks.begin(), o.ks.end()) <= 0) throw InputError("--ks must be positive");
-  if (!o.reference.empty() || !o.queries.empty()) {
-    if (o.reference.empty() || o.queries.empty()) throw InputError("frame-aligned recall needs --reference and --queries");
-    return RunAligned(o, io);
+int Run(const RecallOptions& options, const CommandIo& io) {
+  if (options.ks.empty() || *std::min_element(options.ks.begin(), options.ks.end()) <= 0) {
+    throw InputError("--ks must be positive");
   }
-  if (o.dataset.empty() || o.slice < 0) {
+  if (!options.reference.empty() || !options.queries.empty()) {
+    if (options.reference.empty() || options.queries.empty()) {
+      throw InputError("frame-aligned recall needs --reference and --queries");
+    }
+    return RunAligned(options, io);
+  }
+  if (options.dataset.empty() || options.slice < 0) {
     throw InputError(
         "give --index INDEX --map MAP --dataset DIR --slice N, --dataset DIR --slice N --retrieval M (no index), "
         "or --reference DIR --queries DIR");
   }
-  if (o.index.empty() != o.map.empty()) throw InputError("--index and --map go together");
-  return o.index.empty() ? RunPosed(o, io) : RunMapped(o, io);
+  if (options.index.empty() != options.map.empty()) throw InputError("--index and --map go together");
+  return options.index.empty() ? RunPosed(options, io) : RunMapped(options, io);
 }
 
 }  // namespace

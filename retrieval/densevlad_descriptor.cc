@@ -23,8 +23,8 @@ namespace {
 constexpr int kSift = 128;
 
 // Dense multi-scale RootSIFT of an image (rows of 128 floats).
-std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& o) {
-  return DenseRootSiftGrid(image, o.grid_step, o.bin_sizes);
+std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& options) {
+  return DenseRootSiftGrid(image, options.grid_step, options.bin_sizes);
 }
 
 // The raw VLAD (words x 128, signed square root, intra-normalised, L2) of
@@ -96,14 +96,13 @@ class DenseVladDescriptor : public GlobalDescriptor {
   PcaWhitening pca_;
 };
 
-
-void CheckDenseVlad(const DescriptorOptions& o, const OptionChecker& checker) {
-  checker.Within("--max-side", o.max_side, 16, 16384);
-  checker.Within("--grid-step", o.grid_step, 1, 256);
-  checker.Within("--words", o.words, 1, 65536);
-  checker.Within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
-  if (o.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
-  for (float b : o.bin_sizes) {
+void CheckDenseVlad(const DescriptorOptions& options, const OptionChecker& checker) {
+  checker.Within("--max-side", options.max_side, 16, 16384);
+  checker.Within("--grid-step", options.grid_step, 1, 256);
+  checker.Within("--words", options.words, 1, 65536);
+  checker.Within("--pca-dimension", options.pca_dimension, 1, 1 << 20);
+  if (options.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
+  for (float b : options.bin_sizes) {
     if (!std::isfinite(b) || b < 1 || b > 256) {
       checker.Fail("--bin-sizes " + std::to_string(b) + " is out of range (1 to 256 px)");
     }
@@ -112,20 +111,21 @@ void CheckDenseVlad(const DescriptorOptions& o, const OptionChecker& checker) {
 
 // Pass 1 learns the vocabulary by k-means on a sample of the references'
 // dense features, pass 2 the PCA-whitening on their raw VLADs.
-std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, const std::vector<std::filesystem::path>& refs,
+std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& options,
+                                                 const std::vector<std::filesystem::path>& refs,
                                                  std::vector<std::vector<float>>* out, const EncodeProgress& progress) {
   // Pass 1: a fixed-seed sample of every image's dense features for k-means.
   const std::size_t per_image =
-      std::max<std::size_t>(1, static_cast<std::size_t>(o.max_training_descriptors) / refs.size());
+      std::max<std::size_t>(1, static_cast<std::size_t>(options.max_training_descriptors) / refs.size());
   std::vector<std::vector<float>> samples(refs.size());
   ParallelEncode(
-      refs.size(), o.threads,
+      refs.size(), options.threads,
       [&](std::size_t i) {
-        const std::vector<float> f = DenseRootSift(ReadGrayImage(refs[i], o.max_side), o);
+        const std::vector<float> f = DenseRootSift(ReadGrayImage(refs[i], options.max_side), options);
         const std::size_t n = f.size() / 128;
         std::vector<std::size_t> pick(n);
         for (std::size_t k = 0; k < n; ++k) pick[k] = k;
-        std::mt19937_64 rng(o.seed + i);
+        std::mt19937_64 rng(options.seed + i);
         std::shuffle(pick.begin(), pick.end(), rng);
         pick.resize(std::min(n, per_image));
         std::sort(pick.begin(), pick.end());
@@ -137,16 +137,17 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, con
   std::vector<float> train;
   for (const std::vector<float>& s : samples) train.insert(train.end(), s.begin(), s.end());
   const std::size_t n_train = train.size() / 128;
-  if (n_train < static_cast<std::size_t>(o.words)) {
-    throw InputError("DenseVLAD: " + std::to_string(n_train) + " training features for " + std::to_string(o.words) +
-                     " words (images too small for the grid?)");
+  if (n_train < static_cast<std::size_t>(options.words)) {
+    throw InputError("DenseVLAD: " + std::to_string(n_train) + " training features for " +
+                     std::to_string(options.words) + " words (images too small for the grid?)");
   }
-  FloatMatrix vocabulary{static_cast<std::size_t>(o.words), 128, std::vector<float>(static_cast<std::size_t>(o.words) * 128)};
+  FloatMatrix vocabulary{static_cast<std::size_t>(options.words), 128,
+                         std::vector<float>(static_cast<std::size_t>(options.words) * 128)};
   faiss::ClusteringParameters cp;
-  cp.seed = static_cast<int>(o.seed);
+  cp.seed = static_cast<int>(options.seed);
   cp.niter = 25;
   cp.max_points_per_centroid = 100000;  // use every sampled feature
-  faiss::Clustering clustering(128, o.words, cp);
+  faiss::Clustering clustering(128, options.words, cp);
   faiss::IndexFlatL2 assign(128);
   clustering.train(static_cast<faiss::Index::idx_t>(n_train), train.data(), assign);
   std::copy(clustering.centroids.begin(), clustering.centroids.end(), vocabulary.data.begin());
@@ -154,15 +155,17 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& o, con
   // Pass 2: raw VLADs of every reference, then the PCA learned on them.
   std::vector<std::vector<float>> raw(refs.size());
   ParallelEncode(
-      refs.size(), o.threads,
-      [&](std::size_t i) { raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], o.max_side), o), vocabulary); },
+      refs.size(), options.threads,
+      [&](std::size_t i) {
+        raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.max_side), options), vocabulary);
+      },
       [&](std::size_t d, std::size_t n) {
         if (progress) progress((n + d) / 2, n);
       });
-  PcaWhitening pca = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage);
+  PcaWhitening pca = PcaWhitening::Learn(raw, options.pca_dimension, options.whitening_shrinkage);
   out->clear();
   for (const std::vector<float>& r : raw) out->push_back(pca.Apply(r));
-  return std::make_unique<DenseVladDescriptor>(o, std::move(vocabulary), std::move(pca));
+  return std::make_unique<DenseVladDescriptor>(options, std::move(vocabulary), std::move(pca));
 }
 
 std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir, const nlohmann::json& j) {

@@ -64,26 +64,26 @@ std::string KnownRetrievalMethods() {
   return list;
 }
 
-void CheckDescriptorOptions(const DescriptorOptions& o, const std::string& origin) {
+void CheckDescriptorOptions(const DescriptorOptions& options, const std::string& origin) {
   const OptionChecker checker(origin);
-  checker.Within("--encode-threads", o.threads, 1, 1024);
-  if (const DescriptorMethod* method = FindMethod(o.method)) method->check(o, checker);
-  if (!std::isfinite(o.whitening_shrinkage) || o.whitening_shrinkage < 0) {
+  checker.Within("--encode-threads", options.threads, 1, 1024);
+  if (const DescriptorMethod* method = FindMethod(options.method)) method->check(options, checker);
+  if (!std::isfinite(options.whitening_shrinkage) || options.whitening_shrinkage < 0) {
     checker.Fail("--whitening-shrinkage must be finite and >= 0");
   }
 }
 
-std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& o,
+std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& options,
                                                         const std::vector<std::filesystem::path>& refs,
                                                         std::vector<std::vector<float>>* out,
                                                         const EncodeProgress& progress) {
   if (refs.empty()) throw InputError("no reference images to encode");
-  CheckDescriptorOptions(o, "");
-  const DescriptorMethod* method = FindMethod(o.method);
+  CheckDescriptorOptions(options, "");
+  const DescriptorMethod* method = FindMethod(options.method);
   if (!method) {
-    throw InputError("unknown retrieval method '" + o.method + "' (known: " + KnownRetrievalMethods() + ")");
+    throw InputError("unknown retrieval method '" + options.method + "' (known: " + KnownRetrievalMethods() + ")");
   }
-  return method->train(o, refs, out, progress);
+  return method->train(options, refs, out, progress);
 }
 
 std::unique_ptr<GlobalDescriptor> LoadGlobalDescriptor(const std::filesystem::path& dir) {

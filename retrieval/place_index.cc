@@ -38,21 +38,21 @@ std::string KnownIndexTypes() { return "flat, flat16, hnsw, ivfpq"; }
 
 namespace {
 
-std::unique_ptr<faiss::Index> MakeIndex(int d, const PlaceIndexOptions& o) {
-  if (o.type == "flat") return std::make_unique<faiss::IndexFlatIP>(d);
-  if (o.type == "flat16") {
+std::unique_ptr<faiss::Index> MakeIndex(int d, const PlaceIndexOptions& options) {
+  if (options.type == "flat") return std::make_unique<faiss::IndexFlatIP>(d);
+  if (options.type == "flat16") {
     return std::make_unique<faiss::IndexScalarQuantizer>(d, faiss::ScalarQuantizer::QT_fp16,
                                                          faiss::METRIC_INNER_PRODUCT);
   }
-  if (o.type == "hnsw") {
-    if (o.hnsw_m < 2) throw InputError("hnsw: M must be at least 2");
-    auto h = std::make_unique<faiss::IndexHNSWFlat>(d, o.hnsw_m, faiss::METRIC_INNER_PRODUCT);
-    h->hnsw.efConstruction = std::max(o.hnsw_ef_construction, o.hnsw_m);
-    h->hnsw.efSearch = std::max(o.hnsw_ef_search, 1);
+  if (options.type == "hnsw") {
+    if (options.hnsw_m < 2) throw InputError("hnsw: M must be at least 2");
+    auto h = std::make_unique<faiss::IndexHNSWFlat>(d, options.hnsw_m, faiss::METRIC_INNER_PRODUCT);
+    h->hnsw.efConstruction = std::max(options.hnsw_ef_construction, options.hnsw_m);
+    h->hnsw.efSearch = std::max(options.hnsw_ef_search, 1);
     return h;
   }
-  if (o.type == "ivfpq") return nullptr;  // made in Finish(), when N is known
-  throw InputError("unknown index type '" + o.type + "' (known: " + KnownIndexTypes() + ")");
+  if (options.type == "ivfpq") return nullptr;  // made in Finish(), when N is known
+  throw InputError("unknown index type '" + options.type + "' (known: " + KnownIndexTypes() + ")");
 }
 
 int PqBytes(int d, int requested) {

@@ -134,37 +134,40 @@ class ProcaDescriptor : public GlobalDescriptor {
   PcaWhitening pca_;
 };
 
-void CheckProcaOptions(const DescriptorOptions& o) {
-  if (o.proca_descriptor != "full" && o.proca_descriptor != "compact") {
-    throw InputError("--descriptor must be full or compact, got '" + o.proca_descriptor + "'");
+void CheckProcaOptions(const DescriptorOptions& options) {
+  if (options.proca_descriptor != "full" && options.proca_descriptor != "compact") {
+    throw InputError("--descriptor must be full or compact, got '" + options.proca_descriptor + "'");
   }
-  if (o.proca_grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
-  if (o.proca_projection != "span" && o.proca_projection != "whiten") {
-    throw InputError("--proca-projection must be span or whiten, got '" + o.proca_projection + "'");
+  if (options.proca_grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
+  if (options.proca_projection != "span" && options.proca_projection != "whiten") {
+    throw InputError("--proca-projection must be span or whiten, got '" + options.proca_projection + "'");
   }
 }
 
 // The ranges of the proca options (CheckProcaOptions checks their words).
-void CheckProcaRanges(const DescriptorOptions& o, const OptionChecker& checker) {
-  checker.Within("--proca-grid", o.proca_grid, 0, 1024);
-  if (o.proca_input != 0) {
-    checker.Within("--proca-input", o.proca_input, 16, 4096);
-    if (o.proca_input % 4 != 0) checker.Fail("--proca-input " + std::to_string(o.proca_input) + " is not a multiple of 4");
+void CheckProcaRanges(const DescriptorOptions& options, const OptionChecker& checker) {
+  checker.Within("--proca-grid", options.proca_grid, 0, 1024);
+  if (options.proca_input != 0) {
+    checker.Within("--proca-input", options.proca_input, 16, 4096);
+    if (options.proca_input % 4 != 0) {
+      checker.Fail("--proca-input " + std::to_string(options.proca_input) + " is not a multiple of 4");
+    }
   }
-  checker.Within("--pca-dimension", o.pca_dimension, 1, 1 << 20);
+  checker.Within("--pca-dimension", options.pca_dimension, 1, 1 << 20);
 }
 
 // PROCA place codes from a trained run (options.model).
-std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& o, const std::vector<fs::path>& refs,
+std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& options,
+                                                       const std::vector<fs::path>& refs,
                                                        std::vector<std::vector<float>>* out,
                                                        const EncodeProgress& progress) {
-  CheckProcaOptions(o);
-  if (o.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
-  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.model, o.threads));
-  const int input = o.proca_input > 0 ? o.proca_input : DefaultPlaceTestInput(encoder->Spec());
-  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), input);
-  if (o.proca_grid > d->Cells()) {
-    throw InputError("--proca-grid " + std::to_string(o.proca_grid) + " exceeds the place code's " +
+  CheckProcaOptions(options);
+  if (options.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
+  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(options.model, options.threads));
+  const int input = options.proca_input > 0 ? options.proca_input : DefaultPlaceTestInput(encoder->Spec());
+  auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoder), input);
+  if (options.proca_grid > d->Cells()) {
+    throw InputError("--proca-grid " + std::to_string(options.proca_grid) + " exceeds the place code's " +
                      std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
   }
   // Batches of images through the network (torch parallelises inside).
@@ -179,8 +182,8 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
     if (progress) progress(raw.size(), refs.size());
   }
   if (d->UsesPca()) {
-    const bool whiten = o.proca_projection == "whiten";
-    d->pca_ = PcaWhitening::Learn(raw, o.pca_dimension, o.whitening_shrinkage, whiten, whiten);
+    const bool whiten = options.proca_projection == "whiten";
+    d->pca_ = PcaWhitening::Learn(raw, options.pca_dimension, options.whitening_shrinkage, whiten, whiten);
   }
   out->clear();
   for (std::vector<float>& r : raw) out->push_back(d->Finish(std::move(r)));

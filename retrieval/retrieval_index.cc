@@ -15,8 +15,9 @@ namespace proca {
 
 namespace fs = std::filesystem;
 
-RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& image_dir, const DescriptorOptions& o,
-                                     const EncodeProgress& progress, const PlaceIndexOptions& search) {
+RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& image_dir,
+                                     const DescriptorOptions& options, const EncodeProgress& progress,
+                                     const PlaceIndexOptions& search) {
   if (map.images.empty()) throw InputError("the map has no reference images to index");
   RetrievalIndex r;
   std::vector<fs::path> paths;
@@ -26,7 +27,7 @@ RetrievalIndex RetrievalIndex::Build(const ReferenceMap& map, const fs::path& im
     r.cameras_.push_back(map.cameras.at(im.camera).key);
   }
   const auto t0 = std::chrono::steady_clock::now();
-  r.descriptor_ = TrainGlobalDescriptor(o, paths, &r.descriptors_, progress);
+  r.descriptor_ = TrainGlobalDescriptor(options, paths, &r.descriptors_, progress);
   r.encode_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.method_ = r.descriptor_->Method();
   r.map_fingerprint_ = MapFingerprint(map);
@@ -42,10 +43,14 @@ void RetrievalIndex::BuildSearch(const PlaceIndexOptions& options) {
 
 namespace {
 
-nlohmann::json SearchJson(const PlaceIndexOptions& o) {
-  return {{"type", o.type},           {"hnsw_m", o.hnsw_m},       {"hnsw_ef_construction", o.hnsw_ef_construction},
-          {"hnsw_ef_search", o.hnsw_ef_search}, {"ivf_lists", o.ivf_lists}, {"pq_bytes", o.pq_bytes},
-          {"ivf_probes", o.ivf_probes}};
+nlohmann::json SearchJson(const PlaceIndexOptions& options) {
+  return {{"type", options.type},
+          {"hnsw_m", options.hnsw_m},
+          {"hnsw_ef_construction", options.hnsw_ef_construction},
+          {"hnsw_ef_search", options.hnsw_ef_search},
+          {"ivf_lists", options.ivf_lists},
+          {"pq_bytes", options.pq_bytes},
+          {"ivf_probes", options.ivf_probes}};
 }
 
 PlaceIndexOptions SearchFromJson(const nlohmann::json& j) {

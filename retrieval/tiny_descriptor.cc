@@ -73,18 +73,20 @@ class TinyDescriptor : public GlobalDescriptor {
   DescriptorOptions o_;
 };
 
-void CheckTiny(const DescriptorOptions& o, const OptionChecker& checker) {
-  checker.Within("--tiny-width", o.tiny_width, 1, 4096);
-  checker.Within("--tiny-height", o.tiny_height, 1, 4096);
-  checker.Within("--tiny-patch", o.tiny_patch, 1, std::max(o.tiny_width, o.tiny_height));
+void CheckTiny(const DescriptorOptions& options, const OptionChecker& checker) {
+  checker.Within("--tiny-width", options.tiny_width, 1, 4096);
+  checker.Within("--tiny-height", options.tiny_height, 1, 4096);
+  checker.Within("--tiny-patch", options.tiny_patch, 1, std::max(options.tiny_width, options.tiny_height));
 }
 
 // Nothing to learn: the references are just encoded.
-std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& o, const std::vector<std::filesystem::path>& refs,
+std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& options,
+                                            const std::vector<std::filesystem::path>& refs,
                                             std::vector<std::vector<float>>* out, const EncodeProgress& progress) {
-  auto d = std::make_unique<TinyDescriptor>(o);
+  auto d = std::make_unique<TinyDescriptor>(options);
   out->assign(refs.size(), {});
-  ParallelEncode(refs.size(), o.threads, [&](std::size_t i) { (*out)[i] = d->Encode(refs[i]); }, progress);
+  ParallelEncode(
+      refs.size(), options.threads, [&](std::size_t i) { (*out)[i] = d->Encode(refs[i]); }, progress);
   return d;
 }
 

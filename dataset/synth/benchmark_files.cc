@@ -28,21 +28,19 @@ std::string RelativeName(const Job& job, const Context& ctx) {
 
 }  // namespace
 
-void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const World& world,
-                         const CameraRig& rig, const std::vector<Section>& slices,
-                         const std::vector<Context>& contexts, const std::vector<Job>& jobs,
-                         SynthSummary* summary) {
-  WriteCameraList(o.out / "intrinsics.txt", {{"c0", rig.cameras[0]}, {"c1", rig.cameras[1]}},
-                  "proca synthetic benchmark: CMU-Seasons PINHOLE c0/c1 scaled to " +
-                      std::to_string(preset.width) + "x" + std::to_string(preset.height) +
-                      "\nCAMERA_ID MODEL WIDTH HEIGHT fx fy cx cy");
+void WriteBenchmarkFiles(const SynthOptions& options, const Preset& preset, const World& world, const CameraRig& rig,
+                         const std::vector<Section>& slices, const std::vector<Context>& contexts,
+                         const std::vector<Job>& jobs, SynthSummary* summary) {
+  WriteCameraList(options.out / "intrinsics.txt", {{"c0", rig.cameras[0]}, {"c1", rig.cameras[1]}},
+                  "proca synthetic benchmark: CMU-Seasons PINHOLE c0/c1 scaled to " + std::to_string(preset.width) +
+                      "x" + std::to_string(preset.height) + "\nCAMERA_ID MODEL WIDTH HEIGHT fx fy cx cy");
   const LocalEnuFrame enu(kOrigin);
-  Rng gps_rng(o.seed, 99);
+  Rng gps_rng(options.seed, 99);
   std::ostringstream gps, gps_true;
   const std::string gps_header = "# image latitude longitude altitude (WGS84), ENU origin " +
                                  FormatDouble(kOrigin.latitude_deg) + " " + FormatDouble(kOrigin.longitude_deg) +
                                  " " + FormatDouble(kOrigin.altitude_m) + "\n";
-  gps << gps_header << "# noise sigma " << FormatDouble(o.gps_noise_m) << " m per axis\n";
+  gps << gps_header << "# noise sigma " << FormatDouble(options.gps_noise_m) << " m per axis\n";
   gps_true << gps_header << "# noiseless\n";
   json images = json::object();
   json training = json::object();
@@ -55,7 +53,7 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
   std::map<std::pair<int, std::string>, std::vector<NamedPose>> query_poses;
   for (const Job& job : jobs) {
     const Context& ctx = contexts[job.context];
-    const bool occluded = job.occlusion > o.occluded_share;
+    const bool occluded = job.occlusion > options.occluded_share;
     if (job.role == Job::kTrain) {
       training[std::string("CMU_urban/train") + ctx.condition->domain + (occluded ? "O" : "")].push_back(job.name);
       train_poses.push_back({job.name, job.pose});
@@ -88,8 +86,8 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
     const Eigen::Vector3d c = job.pose.Center();
     const GeodeticPoint truth = enu.ToGeodetic(c);
     Eigen::Vector3d noise = Eigen::Vector3d::Zero();
-    if (o.gps_noise_m > 0) {
-      for (int k = 0; k < 3; ++k) noise[k] = gps_rng.Normal() * o.gps_noise_m;  // in a fixed order
+    if (options.gps_noise_m > 0) {
+      for (int k = 0; k < 3; ++k) noise[k] = gps_rng.Normal() * options.gps_noise_m;  // in a fixed order
     }
     const Eigen::Vector3d noisy_enu = c + noise;
     const GeodeticPoint noisy = enu.ToGeodetic(noisy_enu);
@@ -99,7 +97,7 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
              << FormatDouble(truth.altitude_m) << '\n';
   }
   for (const Section& sec : slices) {
-    const fs::path dir = SliceDir(o.out, sec.slice);
+    const fs::path dir = SliceDir(options.out, sec.slice);
     fs::create_directories(dir / "camera-poses");
     WriteCmuPoses(dir / ("ground-truth-database-images-slice" + std::to_string(sec.slice) + ".txt"), db_poses[sec.slice]);
     std::string list;
@@ -108,44 +106,45 @@ void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const Worl
     summary->slices.push_back(sec.slice);
   }
   for (const auto& [key, poses] : query_poses) {
-    WriteCmuPoses(SliceDir(o.out, key.first) / "camera-poses" / ("query-" + key.second + ".txt"), poses);
+    WriteCmuPoses(SliceDir(options.out, key.first) / "camera-poses" / ("query-" + key.second + ".txt"), poses);
   }
   for (const auto& [folder, names] : training.items()) {
     if (names.empty()) {
       throw InputError("training folder " + folder + " came out empty: raise --train-frames");
     }
   }
-  WriteFileAtomically(o.out / "training" / "CMU_Seasons_Occlusions.json", training.dump(1) + "\n");
+  WriteFileAtomically(options.out / "training" / "CMU_Seasons_Occlusions.json", training.dump(1) + "\n");
   // Where each training image was taken, so that place codes can be
   // supervised by position (proca train reads it when present).
-  WriteCmuPoses(o.out / "training" / kTrainingPosesFile, train_poses);
-  WriteFileAtomically(o.out / "gps.txt", gps.str());
-  if (o.gps_noise_m > 0) WriteFileAtomically(o.out / "gps-noiseless.txt", gps_true.str());
-  json conditions = {{"origin", {{"latitude", kOrigin.latitude_deg}, {"longitude", kOrigin.longitude_deg},
-                                 {"altitude", kOrigin.altitude_m}}},
-                     {"occluded_share", o.occluded_share},
-                     {"conditions", json::array()},
-                     {"images", images}};
+  WriteCmuPoses(options.out / "training" / kTrainingPosesFile, train_poses);
+  WriteFileAtomically(options.out / "gps.txt", gps.str());
+  if (options.gps_noise_m > 0) WriteFileAtomically(options.out / "gps-noiseless.txt", gps_true.str());
+  json conditions = {
+      {"origin",
+       {{"latitude", kOrigin.latitude_deg}, {"longitude", kOrigin.longitude_deg}, {"altitude", kOrigin.altitude_m}}},
+      {"occluded_share", options.occluded_share},
+      {"conditions", json::array()},
+      {"images", images}};
   for (const Condition& c : AllConditions()) {
     conditions["conditions"].push_back({{"domain", std::string(1, c.domain)}, {"date", c.date},
                                         {"condition", c.Label()}, {"reference", c.IsReference()}});
   }
-  WriteFileAtomically(o.out / "conditions.json", conditions.dump(1) + "\n");
-  WriteStaticScenePly(o.out / "scene.ply", world.scene);
+  WriteFileAtomically(options.out / "conditions.json", conditions.dump(1) + "\n");
+  WriteStaticScenePly(options.out / "scene.ply", world.scene);
 }
 
-void WriteContactSheetFor(const SynthOptions& o, const Preset& preset, const World& world,
-                          const CameraRig& rig, const std::vector<Section>& slices,
-                          const std::map<char, Drive>& drives, const std::vector<Job>& jobs) {
+void WriteContactSheetFor(const SynthOptions& options, const Preset& preset, const World& world, const CameraRig& rig,
+                          const std::vector<Section>& slices, const std::map<char, Drive>& drives,
+                          const std::vector<Job>& jobs) {
   const Section& sec = slices.front();
   const double s = 0.5 * (sec.s0 + sec.s1);
   const Pose pose = rig.rig_to_camera[0] * drives.at('A').RigPose(world.route, s);
   std::vector<Thumbnail> cells(AllConditions().size());
-  ParallelFor(cells.size(), o.threads, [&](std::size_t i) {
+  ParallelFor(cells.size(), options.threads, [&](std::size_t i) {
     const Condition& c = AllConditions()[i];
     const Drive& drive = drives.at(c.domain);
     RenderContext rc;
-    BuildContext(world, {&c, &drive, &sec, "query"}, preset.shadow_resolution_m, o.seed, true, &rc);
+    BuildContext(world, {&c, &drive, &sec, "query"}, preset.shadow_resolution_m, options.seed, true, &rc);
     const std::vector<SceneObject> moving =
         MovingAt(world, rc.traffic, (s - sec.s0) / drive.speed_mps, s, 80);
     std::vector<const SceneObject*> draw = rc.draw;
@@ -173,9 +172,9 @@ void WriteContactSheetFor(const SynthOptions& o, const Preset& preset, const Wor
                   queries[k]->name.substr(0, 18).c_str());
     cells.push_back({label, queries[k]->image, {}, 0, 0, queries[k]->mask});
   }
-  WriteContactSheet(o.out / "contact-sheet.png", cells, 4, 256, 192,
-                           "proca synth: slice " + std::to_string(sec.slice) +
-                               ", one place under the 12 CMU-Seasons conditions; most occluded queries");
+  WriteContactSheet(options.out / "contact-sheet.png", cells, 4, 256, 192,
+                    "proca synth: slice " + std::to_string(sec.slice) +
+                        ", one place under the 12 CMU-Seasons conditions; most occluded queries");
 }
 
 }  // namespace proca::synth

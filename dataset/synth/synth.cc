@@ -37,12 +37,17 @@ using synth::Section;
 constexpr const char* kManifestName = "synth-manifest.json";
 constexpr const char* kFormatVersion = "proca-synth-1";
 
-json CanonicalOptions(const SynthOptions& o, const Preset& p) {
-  return {{"format", kFormatVersion},     {"preset", o.preset},
-          {"seed", o.seed},               {"width", p.width},
-          {"height", p.height},           {"reference_frames", p.reference_frames},
-          {"query_spacing_m", p.query_spacing_m}, {"train_frames", p.train_frames},
-          {"gps_noise_m", o.gps_noise_m}, {"occluded_share", o.occluded_share}};
+json CanonicalOptions(const SynthOptions& options, const Preset& p) {
+  return {{"format", kFormatVersion},
+          {"preset", options.preset},
+          {"seed", options.seed},
+          {"width", p.width},
+          {"height", p.height},
+          {"reference_frames", p.reference_frames},
+          {"query_spacing_m", p.query_spacing_m},
+          {"train_frames", p.train_frames},
+          {"gps_noise_m", options.gps_noise_m},
+          {"occluded_share", options.occluded_share}};
 }
 
 bool IsEmptyDir(const fs::path& dir) {
@@ -63,69 +68,72 @@ bool IsSynthOutputEntry(const std::string& name) {
 }
 
 // Decides whether to start afresh, resume or refuse; returns true to resume.
-bool PrepareOutput(const SynthOptions& o, const json& options) {
+bool PrepareOutput(const SynthOptions& options, const json& canonical) {
   std::error_code ec;
-  const fs::path manifest = o.out / kManifestName;
-  if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec)) {
-    throw InputError::InFile(o.out.string(), "exists and is not a folder");
+  const fs::path manifest = options.out / kManifestName;
+  if (fs::exists(options.out, ec) && !fs::is_directory(options.out, ec)) {
+    throw InputError::InFile(options.out.string(), "exists and is not a folder");
   }
-  if (fs::exists(o.out, ec) && !IsEmptyDir(o.out)) {
+  if (fs::exists(options.out, ec) && !IsEmptyDir(options.out)) {
     bool same = false, complete = false;
     if (fs::is_regular_file(manifest, ec)) {
       std::ifstream in(manifest);
       const json m = json::parse(in, nullptr, /*allow_exceptions=*/false);
-      same = m.is_object() && m.value("options", json()) == options;
+      same = m.is_object() && m.value("options", json()) == canonical;
       complete = m.is_object() && m.value("complete", false);
     }
-    if (o.force) {
+    if (options.force) {
       // Only ever clear what looks like a benchmark proca wrote, so that a
       // mistyped --out cannot wipe an unrelated folder.
-      for (const fs::directory_entry& e : fs::directory_iterator(o.out)) {
+      for (const fs::directory_entry& e : fs::directory_iterator(options.out)) {
         if (!IsSynthOutputEntry(e.path().filename().string())) {
-          throw InputError::InFile(o.out.string(), "holds '" + e.path().filename().string() +
+          throw InputError::InFile(options.out.string(), "holds '" + e.path().filename().string() +
                                                        "', which proca synth did not write; --force only "
                                                        "replaces a synth output, remove the folder yourself");
         }
       }
-      for (const fs::directory_entry& e : fs::directory_iterator(o.out)) fs::remove_all(e.path());
+      for (const fs::directory_entry& e : fs::directory_iterator(options.out)) fs::remove_all(e.path());
       return false;
     }
     if (same && !complete) return true;
-    throw InputError::InFile(o.out.string(), same ? "already holds this benchmark (use --force to render it again)"
+    throw InputError::InFile(options.out.string(), same ? "already holds this benchmark (use --force to render it again)"
                                                   : "is not empty (use --force to replace its contents)");
   }
-  fs::create_directories(o.out, ec);
-  if (ec) throw InputError::InFile(o.out.string(), "cannot create folder: " + ec.message());
+  fs::create_directories(options.out, ec);
+  if (ec) throw InputError::InFile(options.out.string(), "cannot create folder: " + ec.message());
   return false;
 }
 
-void WriteManifest(const fs::path& out, const json& options, bool complete, const json& summary = {}) {
-  json m = {{"options", options}, {"complete", complete}};
+void WriteManifest(const fs::path& out, const json& canonical, bool complete, const json& summary = {}) {
+  json m = {{"options", canonical}, {"complete", complete}};
   if (!summary.is_null()) m["summary"] = summary;
   WriteFileAtomically(out / kManifestName, m.dump(2) + "\n");
 }
 
 // The preset with the options' overrides, after checking them.
-Preset ResolvePreset(const SynthOptions& o) {
-  Preset preset = synth::GetPreset(o.preset);
-  if (o.out.empty()) throw InputError("an output folder is required (--out)");
-  if ((o.width > 0) != (o.height > 0)) throw InputError("give both --width and --height, or neither");
-  if (o.width > 0) {
-    if (o.width < 64 || o.height < 48 || o.width > 4096 || o.height > 4096) {
+Preset ResolvePreset(const SynthOptions& options) {
+  Preset preset = synth::GetPreset(options.preset);
+  if (options.out.empty()) throw InputError("an output folder is required (--out)");
+  if ((options.width > 0) != (options.height > 0)) throw InputError("give both --width and --height, or neither");
+  if (options.width > 0) {
+    if (options.width < 64 || options.height < 48 || options.width > 4096 || options.height > 4096) {
       throw InputError("image size must be between 64x48 and 4096x4096");
     }
-    preset.width = o.width;
-    preset.height = o.height;
+    preset.width = options.width;
+    preset.height = options.height;
   }
-  if (o.reference_frames < 0 || o.train_frames < 0 || o.query_spacing_m < 0 || o.gps_noise_m < 0) {
+  if (options.reference_frames < 0 || options.train_frames < 0 || options.query_spacing_m < 0 ||
+      options.gps_noise_m < 0) {
     throw InputError("frame counts, spacing and GPS noise must not be negative");
   }
-  if (o.reference_frames > 0) preset.reference_frames = o.reference_frames;
-  if (o.query_spacing_m > 0) preset.query_spacing_m = o.query_spacing_m;
-  if (o.train_frames > 0) preset.train_frames = o.train_frames;
+  if (options.reference_frames > 0) preset.reference_frames = options.reference_frames;
+  if (options.query_spacing_m > 0) preset.query_spacing_m = options.query_spacing_m;
+  if (options.train_frames > 0) preset.train_frames = options.train_frames;
   if (preset.train_frames < 2) throw InputError("--train-frames must be at least 2 (occluded and clear)");
-  if (!(o.occluded_share > 0 && o.occluded_share < 1)) throw InputError("--occluded-share must be in (0, 1)");
-  if (o.threads < 1) throw InputError("--threads must be at least 1");
+  if (!(options.occluded_share > 0 && options.occluded_share < 1)) {
+    throw InputError("--occluded-share must be in (0, 1)");
+  }
+  if (options.threads < 1) throw InputError("--threads must be at least 1");
   return preset;
 }
 
@@ -138,7 +146,7 @@ struct RenderPlan {
 // The reference traversal (condition A) of each slice, each query domain's
 // traversal of each slice, and one traversal per domain of the training
 // section; both cameras of the rig at every position.
-RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::World& world,
+RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const synth::World& world,
                       const std::vector<Section>& slices, const synth::CameraRig& rig,
                       const std::map<char, Drive>& drives, const std::map<char, Drive>& train_drives) {
   const std::vector<Condition>& conditions = synth::AllConditions();
@@ -159,7 +167,7 @@ RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::
         Job job{role, ci, s, cam, counter, role == Job::kTrain && k % 2 == 0,
                 synth::ImageName(counter, cam, ts), rig.rig_to_camera[cam] * rig_pose, 0, {}, {}};
         if (role != Job::kTrain) {
-          const fs::path dir = synth::SliceDir(o.out, ctx.section->slice);
+          const fs::path dir = synth::SliceDir(options.out, ctx.section->slice);
           const char* sub = role == Job::kDatabase ? "database" : "query";
           job.image = dir / sub / job.name;
           job.mask = dir / "masks" / sub / synth::MaskName(job.name);
@@ -171,7 +179,7 @@ RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::
   };
   const Drive& reference = drives.at('A');
   for (const Section& sec : slices) {
-    Rng rng(o.seed, 60 + static_cast<std::uint64_t>(sec.slice));
+    Rng rng(options.seed, 60 + static_cast<std::uint64_t>(sec.slice));
     std::vector<double> ref;
     const double step = (sec.s1 - sec.s0) / preset.reference_frames;
     for (int k = 0; k < preset.reference_frames; ++k) ref.push_back(sec.s0 + (k + 0.5) * step + rng.Uniform(-0.1, 0.1) * step);
@@ -180,7 +188,7 @@ RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::
   for (char domain : preset.query_domains) {
     const Drive& drive = drives.at(domain);
     for (const Section& sec : slices) {
-      Rng rng(o.seed, 70 + static_cast<std::uint64_t>(domain) * 100 + static_cast<std::uint64_t>(sec.slice));
+      Rng rng(options.seed, 70 + static_cast<std::uint64_t>(domain) * 100 + static_cast<std::uint64_t>(sec.slice));
       std::vector<double> q;
       for (double s = sec.s0 + rng.Uniform(0.2, 0.8) * preset.query_spacing_m; s < sec.s1;
            s += preset.query_spacing_m * rng.Uniform(0.9, 1.1)) {
@@ -202,13 +210,13 @@ RenderPlan PlanImages(const SynthOptions& o, const Preset& preset, const synth::
 // Renders the images of context `ci` that are not on disk yet (resume:
 // an image counts as done when its image and mask both exist), the
 // context's shadow map shared by them; `done` counts finished images.
-void RenderContextImages(const SynthOptions& o, const Preset& preset, const synth::World& world,
+void RenderContextImages(const SynthOptions& options, const Preset& preset, const synth::World& world,
                          const synth::CameraRig& rig, const std::vector<Context>& contexts, std::size_t ci,
                          std::vector<Job>* all_jobs, std::size_t* done_count, const SynthProgress& progress) {
   std::vector<Job>& jobs = *all_jobs;
   std::size_t& done = *done_count;
   const std::size_t total = jobs.size();
-  const fs::path train_root = o.out / "training" / "CMU_urban";
+  const fs::path train_root = options.out / "training" / "CMU_urban";
   const auto train_dir = [&](const Job& job, bool occluded) {
     return train_root / (std::string("train") + contexts[job.context].condition->domain + (occluded ? "O" : ""));
   };
@@ -245,9 +253,9 @@ void RenderContextImages(const SynthOptions& o, const Preset& preset, const synt
   if (todo.empty()) return;
   const Context& ctx = contexts[ci];
   RenderContext rc;
-  synth::BuildContext(world, ctx, preset.shadow_resolution_m, o.seed, ctx.role != "train", &rc);
+  synth::BuildContext(world, ctx, preset.shadow_resolution_m, options.seed, ctx.role != "train", &rc);
   std::mutex progress_mutex;
-  ParallelFor(todo.size(), o.threads, [&](std::size_t k) {
+  ParallelFor(todo.size(), options.threads, [&](std::size_t k) {
     Job& job = jobs[todo[k]];
     const double t = (job.s - ctx.section->s0) / ctx.drive->speed_mps;
     std::vector<synth::SceneObject> dynamic =
@@ -263,7 +271,7 @@ void RenderContextImages(const SynthOptions& o, const Preset& preset, const synt
                        sky_seed, &vis, &img);
     job.occlusion = img.occlusion;
     if (job.role == Job::kTrain) {
-      job.image = train_dir(job, img.occlusion > o.occluded_share) / job.name;
+      job.image = train_dir(job, img.occlusion > options.occluded_share) / job.name;
       job.mask = train_root / "masks" / synth::MaskName(job.name);
     }
     fs::create_directories(job.image.parent_path());
@@ -281,13 +289,13 @@ void RenderContextImages(const SynthOptions& o, const Preset& preset, const synt
 
 std::vector<std::string> SynthPresetNames() { return {"tiny", "small", "full"}; }
 
-SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress& progress) {
+SynthSummary RenderSyntheticBenchmark(const SynthOptions& options, const SynthProgress& progress) {
   const auto t_start = std::chrono::steady_clock::now();
-  const Preset preset = ResolvePreset(o);
-  const json options = CanonicalOptions(o, preset);
+  const Preset preset = ResolvePreset(options);
+  const json canonical = CanonicalOptions(options, preset);
   SynthSummary summary;
-  summary.resumed = PrepareOutput(o, options);
-  WriteManifest(o.out, options, false);
+  summary.resumed = PrepareOutput(options, canonical);
+  WriteManifest(options.out, canonical, false);
 
   // The world: the training section first, then the benchmark's slices.
   std::vector<Section> sections;
@@ -296,7 +304,7 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress
   // Texels per metre: enough for the image size, capped so that the full
   // preset's thousand facades stay within a few GB.
   const float density = std::clamp(50.0f * preset.width / 512.0f, 16.0f, 64.0f);
-  const synth::World world = synth::BuildWorld(sections, o.seed, density, o.threads);
+  const synth::World world = synth::BuildWorld(sections, options.seed, density, options.threads);
   const std::vector<Section> slices(world.sections.begin() + 1, world.sections.end());
   const synth::CameraRig rig = synth::CameraRig::Cmu(preset.width, preset.height);
 
@@ -305,24 +313,24 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& o, const SynthProgress
   const std::vector<Condition>& conditions = synth::AllConditions();
   std::map<char, Drive> drives, train_drives;
   for (const Condition& c : conditions) {
-    drives.emplace(c.domain, Drive::Make(c, o.seed, c.IsReference()));
-    train_drives.emplace(c.domain, Drive::Make(c, o.seed ^ 0x5eed7a1full, false));
+    drives.emplace(c.domain, Drive::Make(c, options.seed, c.IsReference()));
+    train_drives.emplace(c.domain, Drive::Make(c, options.seed ^ 0x5eed7a1full, false));
   }
 
-  RenderPlan plan = PlanImages(o, preset, world, slices, rig, drives, train_drives);
+  RenderPlan plan = PlanImages(options, preset, world, slices, rig, drives, train_drives);
   const std::vector<Context>& contexts = plan.contexts;
   std::vector<Job>& jobs = plan.jobs;
   // Render, one context at a time (its shadow map is shared by its images).
   std::size_t done = 0;
   if (progress) progress(0, jobs.size());
   for (std::size_t ci = 0; ci < contexts.size(); ++ci) {
-    RenderContextImages(o, preset, world, rig, contexts, ci, &jobs, &done, progress);
+    RenderContextImages(options, preset, world, rig, contexts, ci, &jobs, &done, progress);
   }
 
-  synth::WriteBenchmarkFiles(o, preset, world, rig, slices, contexts, jobs, &summary);
-  synth::WriteContactSheetFor(o, preset, world, rig, slices, drives, jobs);
+  synth::WriteBenchmarkFiles(options, preset, world, rig, slices, contexts, jobs, &summary);
+  synth::WriteContactSheetFor(options, preset, world, rig, slices, drives, jobs);
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  WriteManifest(o.out, options, true,
+  WriteManifest(options.out, canonical, true,
                 {{"reference_images", summary.reference_images}, {"query_images", summary.query_images},
                  {"training_images", summary.training_images}, {"slices", summary.slices}});
   return summary;
