@@ -30,15 +30,10 @@ include(ProcaDependencies)
 #   localization  features, 2D-3D matching, RANSAC PnP, refinement
 #   eval          accuracy tables, figures, the COLMAP peer
 #   pipeline      the `proca` command line
-add_subdirectory(core)
-add_subdirectory(geometry)
-add_subdirectory(dataset)
-add_subdirectory(mapping)
-add_subdirectory(learning)
-add_subdirectory(retrieval)
-add_subdirectory(localization)
-add_subdirectory(eval)
-add_subdirectory(pipeline)
+set(PROCA_MODULES core geometry dataset mapping learning retrieval localization eval pipeline)
+foreach(module IN LISTS PROCA_MODULES)
+  add_subdirectory(${module})
+endforeach()
 
 if(PROCA_BUILD_TESTS)
   enable_testing()

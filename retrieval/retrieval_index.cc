@@ -44,12 +44,8 @@ void RetrievalIndex::BuildSearch(const PlaceIndexOptions& options) {
 namespace {
 
 nlohmann::json SearchJson(const PlaceIndexOptions& options) {
-  return {{"type", options.type},
-          {"hnsw_m", options.hnsw_m},
-          {"hnsw_ef_construction", options.hnsw_ef_construction},
-          {"hnsw_ef_search", options.hnsw_ef_search},
-          {"ivf_lists", options.ivf_lists},
-          {"pq_bytes", options.pq_bytes},
+  return {{"type", options.type}, {"hnsw_m", options.hnsw_m}, {"hnsw_ef_construction", options.hnsw_ef_construction},
+          {"hnsw_ef_search", options.hnsw_ef_search}, {"ivf_lists", options.ivf_lists}, {"pq_bytes", options.pq_bytes},
           {"ivf_probes", options.ivf_probes}};
 }
 

@@ -38,16 +38,11 @@ constexpr const char* kManifestName = "synth-manifest.json";
 constexpr const char* kFormatVersion = "proca-synth-1";
 
 json CanonicalOptions(const SynthOptions& options, const Preset& p) {
-  return {{"format", kFormatVersion},
-          {"preset", options.preset},
-          {"seed", options.seed},
-          {"width", p.width},
-          {"height", p.height},
-          {"reference_frames", p.reference_frames},
-          {"query_spacing_m", p.query_spacing_m},
-          {"train_frames", p.train_frames},
-          {"gps_noise_m", options.gps_noise_m},
-          {"occluded_share", options.occluded_share}};
+  return {{"format", kFormatVersion},     {"preset", options.preset},
+          {"seed", options.seed},         {"width", p.width},
+          {"height", p.height},           {"reference_frames", p.reference_frames},
+          {"query_spacing_m", p.query_spacing_m}, {"train_frames", p.train_frames},
+          {"gps_noise_m", options.gps_noise_m}, {"occluded_share", options.occluded_share}};
 }
 
 bool IsEmptyDir(const fs::path& dir) {

@@ -25,6 +25,7 @@
 #include "mapping/colmap_model.h"
 #include "mapping/two_view_geometry.h"
 #include "support/temp_dir.h"
+#include "support/tiny_benchmark.h"
 #include "tiny_map_fixture.h"
 
 namespace proca {
@@ -220,10 +221,7 @@ TEST_F(TinyMapTest, BadInputIsNamed) {
 // 2 m case is measured on `small` (118 m slices), see the README.
 TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   testing::TempDir dir;
-  SynthOptions so;
-  so.preset = "tiny";
-  so.seed = 5;
-  so.out = dir / "d";
+  SynthOptions so = testing::TinyBenchmark(dir / "d", 5);
   so.gps_noise_m = 0.5;
   RenderSyntheticBenchmark(so);
   // The slice's reference images from gps.txt (which lists every image).

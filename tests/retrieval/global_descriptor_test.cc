@@ -16,6 +16,7 @@
 #include "dataset/synth/synth.h"
 #include "retrieval/place_index.h"
 #include "support/temp_dir.h"
+#include "support/tiny_benchmark.h"
 
 namespace proca {
 namespace {
@@ -125,10 +126,7 @@ TEST(GlobalDescriptorTest, BadInputIsNamed) {
 // are reference images within 5 m looking within 30 degrees of the query.
 TEST(GlobalDescriptorTest, DenseVladBeatsTheThumbnailOnTheTinyBenchmark) {
   testing::TempDir dir;
-  SynthOptions s;
-  s.preset = "tiny";
-  s.seed = 3;
-  s.out = dir / "tiny";
+  const SynthOptions s = testing::TinyBenchmark(dir / "tiny", 3);
   RenderSyntheticBenchmark(s);
   const CmuDataset ds = CmuDataset::Open(s.out);
   const std::vector<NamedPose> refs = ds.DatabasePoses(3), queries = ds.QueryPoses(3);

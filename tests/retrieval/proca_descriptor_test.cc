@@ -22,16 +22,22 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// A three-iteration run on six frames of two domains in `dir`: enough to
+// have a model, not to retrieve.
+ProcaTrainOptions ShortRun(const fs::path& dir) {
+  testing::WriteDomainFolders(dir / "data", 6);
+  ProcaTrainOptions t;
+  t.data = dir / "data";
+  t.out = dir / "run";
+  t.iterations = 3;
+  t.grid_every = 0;
+  return t;
+}
+
 class ProcaDescriptorTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    testing::WriteDomainFolders(dir_ / "data", 6);
-    ProcaTrainOptions t;
-    t.data = dir_ / "data";
-    t.out = dir_ / "run";
-    t.iterations = 3;
-    t.grid_every = 0;
-    TrainProca(t);
+    TrainProca(ShortRun(dir_.path()));
     for (int i = 0; i < 6; ++i) refs_.push_back(dir_ / "data" / (i % 2 ? "winter" : "summer") / ("frame" + std::to_string(i) + ".png"));
   }
   DescriptorOptions Options(const std::string& kind) const {
@@ -139,12 +145,7 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
 // input, the cpu profile's 64 px crop size here), no PCA.
 TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   testing::TempDir dir;
-  testing::WriteDomainFolders(dir / "data", 6);
-  ProcaTrainOptions t;
-  t.data = dir / "data";
-  t.out = dir / "run";
-  t.iterations = 3;
-  t.grid_every = 0;
+  ProcaTrainOptions t = ShortRun(dir.path());
   t.labels.aligned_frames = 0;
   t.place_rule.frames = 0;
   t.place.head_channels = 4;

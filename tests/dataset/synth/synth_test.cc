@@ -15,6 +15,7 @@
 #include "dataset/synth/image_files.h"
 #include "geometry/geodetic.h"
 #include "support/temp_dir.h"
+#include "support/tiny_benchmark.h"
 
 namespace proca {
 namespace {
@@ -209,10 +210,7 @@ TEST_F(SynthTinyTest, GpsIsTheCameraCentreThroughTheEnuFrame) {
 
 TEST_F(SynthTinyTest, SameSeedGivesTheSameBytesWhateverTheThreadCount) {
   testing::TempDir other;
-  SynthOptions o;
-  o.preset = "tiny";
-  o.seed = 7;
-  o.out = other / "again";
+  SynthOptions o = testing::TinyBenchmark(other / "again", 7);
   o.gps_noise_m = 2.0;
   o.threads = 1;
   RenderSyntheticBenchmark(o);
