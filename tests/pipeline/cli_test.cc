@@ -116,7 +116,7 @@ TEST(CliTest, SynthBadOptions) {
 
 // The index and recall commands on a built map: what they refuse to write
 // over, bad descriptor parameters, output locks.
-void CheckIndexAndRecallOnMap(testing::TempDir& dir, const std::string& data, const std::string& map) {
+void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
   // proca index replaces only an index of this map: never unrelated files,
   // a regular file or the map itself.
   dir.Write("unrelated/notes.txt", "mine");
@@ -185,7 +185,8 @@ void CheckIndexAndRecallOnMap(testing::TempDir& dir, const std::string& data, co
 
 // Localize against the map with one query image broken: the log, resuming,
 // refusing other settings, copy mode. Returns the refine poses' file.
-void CheckLocalizeOnMap(testing::TempDir& dir, const std::string& data, const std::string& map, std::string* poses_file) {
+void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,
+                        std::string* poses_file) {
   // Localize the slice's queries against it; one query image is broken.
   const std::string poses = (dir / "poses.txt").string();
   *poses_file = poses;
@@ -236,7 +237,8 @@ void CheckLocalizeOnMap(testing::TempDir& dir, const std::string& data, const st
 }
 
 // The COLMAP peer on the same queries, then every pose file in one table.
-void CheckPeerAndEvalOnMap(testing::TempDir& dir, const std::string& data, const std::string& map, const std::string& poses) {
+void CheckPeerAndEvalOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,
+                           const std::string& poses) {
   // The COLMAP peer on the same queries (its own tree, matching, registrator).
   const std::string peer = (dir / "colmap.txt").string();
   const CliRun colmap = Proca({"baseline", "colmap", "--map", map, "--dataset", data, "--slice", "3", "--out", peer,
