@@ -23,7 +23,7 @@ void BM_DenseRootSift512x384(benchmark::State& state) {
   const DescriptorOptions o;
   std::size_t n = 0;
   for (auto _ : state) {
-    const std::vector<float> d = DenseRootSiftGrid(img, static_cast<int>(state.range(0)), o.bin_sizes);
+    const std::vector<float> d = DenseRootSiftGrid(img, static_cast<int>(state.range(0)), o.densevlad.bin_sizes);
     n = d.size() / 128;
     benchmark::DoNotOptimize(d.data());
   }

@@ -135,7 +135,7 @@ struct ProcaModelSpec {
 };
 
 // The side a `cpu` run's place code is computed at as a descriptor unless
-// told (DescriptorOptions::proca_input): three times the run's place input,
+// told (ProcaCodeOptions::input): three times the run's place input,
 // whatever the images' size. The encoder is convolutional, so a larger test
 // image gives a finer code of the same filters; measured, R@1 rises from
 // 128 to 384 px on the synthetic urban slice and flattens beyond, and on

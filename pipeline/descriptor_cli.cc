@@ -6,32 +6,32 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
   cmd->add_option("--retrieval", o->method, "Descriptor method: " + KnownRetrievalMethods())
       ->capture_default_str()
       ->check(CLI::IsMember(RetrievalMethodNames()));
-  cmd->add_option("--model", o->model, "proca: a run folder (or checkpoint) from proca train");
-  cmd->add_option("--descriptor", o->proca_descriptor,
+  cmd->add_option("--model", o->proca.model, "proca: a run folder (or checkpoint) from proca train");
+  cmd->add_option("--descriptor", o->proca.descriptor,
                   "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
                   "output; for runs without one, grid-pooled and PCA-whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"full", "compact"}));
-  cmd->add_option("--proca-grid", o->proca_grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
-  cmd->add_option("--proca-input", o->proca_input,
+  cmd->add_option("--proca-grid", o->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
+  cmd->add_option("--proca-input", o->proca.input,
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
                   "times the run's place input; a run with a place head: its place input)")
       ->capture_default_str();
-  cmd->add_option("--proca-projection", o->proca_projection,
+  cmd->add_option("--proca-projection", o->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")
       ->capture_default_str()
       ->check(CLI::IsMember({"span", "whiten"}));
-  cmd->add_option("--tiny-width", o->tiny_width, "tiny: thumbnail width")->capture_default_str();
-  cmd->add_option("--tiny-height", o->tiny_height, "tiny: thumbnail height")->capture_default_str();
-  cmd->add_option("--tiny-patch", o->tiny_patch, "tiny: normalisation patch size")->capture_default_str();
-  cmd->add_option("--max-side", o->max_side, "densevlad: shrink images to this longer side first")
+  cmd->add_option("--tiny-width", o->tiny.width, "tiny: thumbnail width")->capture_default_str();
+  cmd->add_option("--tiny-height", o->tiny.height, "tiny: thumbnail height")->capture_default_str();
+  cmd->add_option("--tiny-patch", o->tiny.patch, "tiny: normalisation patch size")->capture_default_str();
+  cmd->add_option("--max-side", o->densevlad.max_side, "densevlad: shrink images to this longer side first")
       ->capture_default_str();
-  cmd->add_option("--grid-step", o->grid_step, "densevlad: px between dense descriptors")->capture_default_str();
-  cmd->add_option("--bin-sizes", o->bin_sizes, "densevlad: SIFT cell size (px), one per scale")
+  cmd->add_option("--grid-step", o->densevlad.grid_step, "densevlad: px between dense descriptors")->capture_default_str();
+  cmd->add_option("--bin-sizes", o->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")
       ->capture_default_str()
       ->delimiter(',');
-  cmd->add_option("--words", o->words, "densevlad: vocabulary size")->capture_default_str();
+  cmd->add_option("--words", o->densevlad.words, "densevlad: vocabulary size")->capture_default_str();
   cmd->add_option("--pca-dimension", o->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")
       ->capture_default_str();
   cmd->add_option("--whitening-shrinkage", o->whitening_shrinkage,

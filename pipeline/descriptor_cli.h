@@ -9,7 +9,7 @@
 
 namespace proca {
 
-void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o);
+void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options);
 // --index-type and its parameters.
 void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* o);
 

@@ -24,7 +24,7 @@ constexpr int kSift = 128;
 
 // Dense multi-scale RootSIFT of an image (rows of 128 floats).
 std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& options) {
-  return DenseRootSiftGrid(image, options.grid_step, options.bin_sizes);
+  return DenseRootSiftGrid(image, options.densevlad.grid_step, options.densevlad.bin_sizes);
 }
 
 // The raw VLAD (words x 128, signed square root, intra-normalised, L2) of
@@ -74,14 +74,14 @@ class DenseVladDescriptor : public GlobalDescriptor {
     return pca_.Apply(RawVlad(DenseRootSift(image, o_), vocabulary_));
   }
   std::vector<float> Encode(const std::filesystem::path& image) const override {
-    return Encode(ReadGrayImage(image, o_.max_side));
+    return Encode(ReadGrayImage(image, o_.densevlad.max_side));
   }
 
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);
-    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.max_side},
-                              {"grid_step", o_.grid_step},  {"bin_sizes", o_.bin_sizes},
-                              {"words", o_.words},          {"pca_dimension", Dimension()},
+    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.densevlad.max_side},
+                              {"grid_step", o_.densevlad.grid_step},  {"bin_sizes", o_.densevlad.bin_sizes},
+                              {"words", o_.densevlad.words},          {"pca_dimension", Dimension()},
                               {"whitening_shrinkage", o_.whitening_shrinkage}};
     WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
     FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
@@ -97,12 +97,12 @@ class DenseVladDescriptor : public GlobalDescriptor {
 };
 
 void CheckDenseVlad(const DescriptorOptions& options, const OptionChecker& checker) {
-  checker.Within("--max-side", options.max_side, 16, 16384);
-  checker.Within("--grid-step", options.grid_step, 1, 256);
-  checker.Within("--words", options.words, 1, 65536);
+  checker.Within("--max-side", options.densevlad.max_side, 16, 16384);
+  checker.Within("--grid-step", options.densevlad.grid_step, 1, 256);
+  checker.Within("--words", options.densevlad.words, 1, 65536);
   checker.Within("--pca-dimension", options.pca_dimension, 1, 1 << 20);
-  if (options.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
-  for (float b : options.bin_sizes) {
+  if (options.densevlad.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
+  for (float b : options.densevlad.bin_sizes) {
     if (!std::isfinite(b) || b < 1 || b > 256) {
       checker.Fail("--bin-sizes " + std::to_string(b) + " is out of range (1 to 256 px)");
     }
@@ -116,12 +116,12 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
                                                  std::vector<std::vector<float>>* out, const EncodeProgress& progress) {
   // Pass 1: a fixed-seed sample of every image's dense features for k-means.
   const std::size_t per_image =
-      std::max<std::size_t>(1, static_cast<std::size_t>(options.max_training_descriptors) / refs.size());
+      std::max<std::size_t>(1, static_cast<std::size_t>(options.densevlad.max_training_descriptors) / refs.size());
   std::vector<std::vector<float>> samples(refs.size());
   ParallelEncode(
       refs.size(), options.threads,
       [&](std::size_t i) {
-        const std::vector<float> f = DenseRootSift(ReadGrayImage(refs[i], options.max_side), options);
+        const std::vector<float> f = DenseRootSift(ReadGrayImage(refs[i], options.densevlad.max_side), options);
         const std::size_t n = f.size() / 128;
         std::vector<std::size_t> pick(n);
         for (std::size_t k = 0; k < n; ++k) pick[k] = k;
@@ -137,17 +137,17 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
   std::vector<float> train;
   for (const std::vector<float>& s : samples) train.insert(train.end(), s.begin(), s.end());
   const std::size_t n_train = train.size() / 128;
-  if (n_train < static_cast<std::size_t>(options.words)) {
+  if (n_train < static_cast<std::size_t>(options.densevlad.words)) {
     throw InputError("DenseVLAD: " + std::to_string(n_train) + " training features for " +
-                     std::to_string(options.words) + " words (images too small for the grid?)");
+                     std::to_string(options.densevlad.words) + " words (images too small for the grid?)");
   }
-  FloatMatrix vocabulary{static_cast<std::size_t>(options.words), 128,
-                         std::vector<float>(static_cast<std::size_t>(options.words) * 128)};
+  FloatMatrix vocabulary{static_cast<std::size_t>(options.densevlad.words), 128,
+                         std::vector<float>(static_cast<std::size_t>(options.densevlad.words) * 128)};
   faiss::ClusteringParameters cp;
   cp.seed = static_cast<int>(options.seed);
   cp.niter = 25;
   cp.max_points_per_centroid = 100000;  // use every sampled feature
-  faiss::Clustering clustering(128, options.words, cp);
+  faiss::Clustering clustering(128, options.densevlad.words, cp);
   faiss::IndexFlatL2 assign(128);
   clustering.train(static_cast<faiss::Index::idx_t>(n_train), train.data(), assign);
   std::copy(clustering.centroids.begin(), clustering.centroids.end(), vocabulary.data.begin());
@@ -157,7 +157,7 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
   ParallelEncode(
       refs.size(), options.threads,
       [&](std::size_t i) {
-        raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.max_side), options), vocabulary);
+        raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.densevlad.max_side), options), vocabulary);
       },
       [&](std::size_t d, std::size_t n) {
         if (progress) progress((n + d) / 2, n);
@@ -171,10 +171,10 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
 std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "densevlad";
-  o.max_side = j.at("max_side").get<int>();
-  o.grid_step = j.at("grid_step").get<int>();
-  o.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
-  o.words = j.at("words").get<int>();
+  o.densevlad.max_side = j.at("max_side").get<int>();
+  o.densevlad.grid_step = j.at("grid_step").get<int>();
+  o.densevlad.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
+  o.densevlad.words = j.at("words").get<int>();
   o.pca_dimension = j.at("pca_dimension").get<int>();
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
   CheckDescriptorOptions(o, (dir / "descriptor.json").string());
@@ -182,7 +182,7 @@ std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir
   PcaWhitening pca;
   pca.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
   pca.projection = ReadFloatMatrix(dir / "pca-projection.f32");
-  if (vocabulary.cols != 128 || vocabulary.rows != static_cast<std::size_t>(o.words) ||
+  if (vocabulary.cols != 128 || vocabulary.rows != static_cast<std::size_t>(o.densevlad.words) ||
       pca.projection.cols != vocabulary.rows * 128 || pca.mean.size() != pca.projection.cols) {
     throw InputError::InFile(dir.string(), "DenseVLAD parameter files disagree in size");
   }

@@ -23,32 +23,16 @@
 
 namespace proca {
 
-struct DescriptorOptions {
-  std::string method = "densevlad";
-  // tiny
-  int tiny_width = 64, tiny_height = 48, tiny_patch = 8;
-  // densevlad
-  int max_side = 640;               // images are shrunk to this longer side first
-  int grid_step = 4;                // px between dense descriptors
-  std::vector<float> bin_sizes = {4, 6, 8, 10};  // SIFT cell size (px) of each scale, as DenseVLAD
-  int words = 128;                  // vocabulary size
-  int max_training_descriptors = 150000;
-  int pca_dimension = 256;          // output size (at most the references' rank)
-  double whitening_shrinkage = 0.1; // eigenvalues + this x their mean: tempers whitening learned on few images
-  // proca
-  std::filesystem::path model;      // run folder or checkpoint (proca train)
-  std::string proca_descriptor = "compact";  // full or compact
-  int proca_grid = 0;               // compact: pooling cells per side (0: the trained code's, e.g. 32 for a 128 px run)
-  // Side of the square each image is resized to before its place code is
-  // computed (a multiple of 4); 0: DefaultPlaceTestInput of the run.
-  int proca_input = 0;
-  // compact without a place head: "span" projects onto the references'
-  // uncentred principal directions (keeps the full code's ranking when
-  // pca_dimension >= references), "whiten" centres and PCA-whitens.
-  std::string proca_projection = "span";
-  std::uint64_t seed = 1;
-  int threads = 2;
+// Each method's own options; DescriptorOptions holds one of each and the
+// settings every method shares.
+struct TinyOptions {
+  int width = 64, height = 48, patch = 8;  // thumbnail size, normalisation patch (px)
 };
+
+struct DenseVladOptions {
+  int max_side = 640;                            // images are shrunk to this longer side first
+  int grid_step = 4;                             // px between dense descriptors
+  std::vector<float> bin_sizes = {4, 6, 8, 10};
 
 class GlobalDescriptor {
  public:

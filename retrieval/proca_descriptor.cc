@@ -7,7 +7,7 @@
 // pooled code does in as many floats as references; `whiten`: centred
 // PCA-whitening — and L2-normalises again; for a run with a learned place
 // head it is the head's output as trained (no PCA). Images are resized to
-// an `input` x `input` square first (DescriptorOptions::proca_input, by
+// an `input` x `input` square first (ProcaCodeOptions::input, by
 // default DefaultPlaceTestInput of the run), recorded with the index.
 #include <cmath>
 #include <fstream>
@@ -61,19 +61,19 @@ class ProcaDescriptor : public GlobalDescriptor {
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
     const int cells = Cells() * Cells();
-    if (o_.proca_descriptor == "full") return encoder_->Channels() * cells;
+    if (o_.proca.descriptor == "full") return encoder_->Channels() * cells;
     if (UsesHead()) return encoder_->Spec().place_head_channels * cells;
     return pca_.OutputDimension();
   }
   // compact from a run with a learned place head: its output, as trained
   // (no PCA learned on the references).
-  bool UsesHead() const { return o_.proca_descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
-  bool UsesPca() const { return o_.proca_descriptor != "full" && !UsesHead(); }
+  bool UsesHead() const { return o_.proca.descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
+  bool UsesPca() const { return o_.proca.descriptor != "full" && !UsesHead(); }
   // Pooling cells per side; 0 asks for the trained code's (so a code
   // computed at three times the place input is average-pooled over 3 x 3
   // cells: as many floats as at the place input, and measured no worse than
   // unpooled).
-  int Grid() const { return o_.proca_grid > 0 ? o_.proca_grid : std::min(encoder_->Size(), Cells()); }
+  int Grid() const { return o_.proca.grid > 0 ? o_.proca.grid : std::min(encoder_->Size(), Cells()); }
   // Cells per side of the place code of an input_ x input_ image.
   int Cells() const { return input_ / 4; }
   RgbImage Prepare(const fs::path& image) const { return ReadTrainingImage(image, input_); }
@@ -84,7 +84,7 @@ class ProcaDescriptor : public GlobalDescriptor {
     if (UsesHead()) return encoder_->EncodeHead(images);
     std::vector<std::vector<float>> codes = encoder_->Encode(images);
     for (std::vector<float>& c : codes) {
-      if (o_.proca_descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder_->Channels(), Cells(), Grid());
+      if (o_.proca.descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder_->Channels(), Cells(), Grid());
       Normalise(&c);
     }
     return codes;
@@ -109,12 +109,12 @@ class ProcaDescriptor : public GlobalDescriptor {
     fs::create_directories(dir);
     const fs::path ckpt = fs::absolute(encoder_->Checkpoint());
     nlohmann::json j = {{"method", "proca"},
-                        {"descriptor", o_.proca_descriptor},
-                        {"grid", o_.proca_grid},
+                        {"descriptor", o_.proca.descriptor},
+                        {"grid", o_.proca.grid},
                         {"input", input_},
                         {"pca_dimension", UsesPca() ? pca_.OutputDimension() : 0},
                         {"place_head", UsesHead()},
-                        {"projection", o_.proca_projection},
+                        {"projection", o_.proca.projection},
                         {"whitening_shrinkage", o_.whitening_shrinkage},
                         {"checkpoint", ckpt.string()},
                         {"checkpoint_fingerprint", std::to_string(FileFingerprint(ckpt))},
@@ -135,39 +135,39 @@ class ProcaDescriptor : public GlobalDescriptor {
 };
 
 void CheckProcaOptions(const DescriptorOptions& options) {
-  if (options.proca_descriptor != "full" && options.proca_descriptor != "compact") {
-    throw InputError("--descriptor must be full or compact, got '" + options.proca_descriptor + "'");
+  if (options.proca.descriptor != "full" && options.proca.descriptor != "compact") {
+    throw InputError("--descriptor must be full or compact, got '" + options.proca.descriptor + "'");
   }
-  if (options.proca_grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
-  if (options.proca_projection != "span" && options.proca_projection != "whiten") {
-    throw InputError("--proca-projection must be span or whiten, got '" + options.proca_projection + "'");
+  if (options.proca.grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
+  if (options.proca.projection != "span" && options.proca.projection != "whiten") {
+    throw InputError("--proca-projection must be span or whiten, got '" + options.proca.projection + "'");
   }
 }
 
 // The ranges of the proca options (CheckProcaOptions checks their words).
 void CheckProcaRanges(const DescriptorOptions& options, const OptionChecker& checker) {
-  checker.Within("--proca-grid", options.proca_grid, 0, 1024);
-  if (options.proca_input != 0) {
-    checker.Within("--proca-input", options.proca_input, 16, 4096);
-    if (options.proca_input % 4 != 0) {
-      checker.Fail("--proca-input " + std::to_string(options.proca_input) + " is not a multiple of 4");
+  checker.Within("--proca-grid", options.proca.grid, 0, 1024);
+  if (options.proca.input != 0) {
+    checker.Within("--proca-input", options.proca.input, 16, 4096);
+    if (options.proca.input % 4 != 0) {
+      checker.Fail("--proca-input " + std::to_string(options.proca.input) + " is not a multiple of 4");
     }
   }
   checker.Within("--pca-dimension", options.pca_dimension, 1, 1 << 20);
 }
 
-// PROCA place codes from a trained run (options.model).
+// PROCA place codes from a trained run (options.proca.model).
 std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& options,
                                                        const std::vector<fs::path>& refs,
                                                        std::vector<std::vector<float>>* out,
                                                        const EncodeProgress& progress) {
   CheckProcaOptions(options);
-  if (options.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
-  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(options.model, options.threads));
-  const int input = options.proca_input > 0 ? options.proca_input : DefaultPlaceTestInput(encoder->Spec());
+  if (options.proca.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
+  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(options.proca.model, options.threads));
+  const int input = options.proca.input > 0 ? options.proca.input : DefaultPlaceTestInput(encoder->Spec());
   auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoder), input);
-  if (options.proca_grid > d->Cells()) {
-    throw InputError("--proca-grid " + std::to_string(options.proca_grid) + " exceeds the place code's " +
+  if (options.proca.grid > d->Cells()) {
+    throw InputError("--proca-grid " + std::to_string(options.proca.grid) + " exceeds the place code's " +
                      std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
   }
   // Batches of images through the network (torch parallelises inside).
@@ -182,7 +182,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
     if (progress) progress(raw.size(), refs.size());
   }
   if (d->UsesPca()) {
-    const bool whiten = options.proca_projection == "whiten";
+    const bool whiten = options.proca.projection == "whiten";
     d->pca_ = PcaWhitening::Learn(raw, options.pca_dimension, options.whitening_shrinkage, whiten, whiten);
   }
   out->clear();
@@ -194,26 +194,26 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
 std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "proca";
-  o.proca_descriptor = j.at("descriptor").get<std::string>();
-  o.proca_grid = j.at("grid").get<int>();
+  o.proca.descriptor = j.at("descriptor").get<std::string>();
+  o.proca.grid = j.at("grid").get<int>();
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
-  o.proca_projection = j.value("projection", "whiten");  // indexes from before the option whitened
-  o.model = j.at("checkpoint").get<std::string>();
+  o.proca.projection = j.value("projection", "whiten");  // indexes from before the option whitened
+  o.proca.model = j.at("checkpoint").get<std::string>();
   CheckProcaOptions(o);
   const fs::path file = dir / "descriptor.json";
-  if (!fs::is_regular_file(o.model)) {
-    throw InputError::InFile(file.string(), "the PROCA checkpoint it was built with is gone: " + o.model.string());
+  if (!fs::is_regular_file(o.proca.model)) {
+    throw InputError::InFile(file.string(), "the PROCA checkpoint it was built with is gone: " + o.proca.model.string());
   }
-  if (std::to_string(FileFingerprint(o.model)) != j.at("checkpoint_fingerprint").get<std::string>()) {
-    throw InputError::InFile(file.string(), "built with another model: " + o.model.string() +
+  if (std::to_string(FileFingerprint(o.proca.model)) != j.at("checkpoint_fingerprint").get<std::string>()) {
+    throw InputError::InFile(file.string(), "built with another model: " + o.proca.model.string() +
                                                 " has changed since; rebuild the index");
   }
-  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.model));
+  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.proca.model));
   // Indexes from before the option coded at the run's place input.
-  o.proca_input = j.value("input", encoder->Spec().PlaceInput());
-  if (o.proca_input == 0) throw InputError::InFile(file.string(), "input 0 is not a place input size");
+  o.proca.input = j.value("input", encoder->Spec().PlaceInput());
+  if (o.proca.input == 0) throw InputError::InFile(file.string(), "input 0 is not a place input size");
   CheckDescriptorOptions(o, file.string());
-  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), o.proca_input);
+  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), o.proca.input);
   if (j.value("place_head", false) != d->UsesHead()) {
     throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
   }

@@ -17,17 +17,17 @@ class TinyDescriptor : public GlobalDescriptor {
  public:
   explicit TinyDescriptor(const DescriptorOptions& o) : o_(o) {}
   std::string Method() const override { return "tiny"; }
-  int Dimension() const override { return o_.tiny_width * o_.tiny_height; }
+  int Dimension() const override { return o_.tiny.width * o_.tiny.height; }
 
   std::vector<float> Encode(const GrayImage& image) const override {
     const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
     cv::Mat small;
-    cv::resize(src, small, cv::Size(o_.tiny_width, o_.tiny_height), 0, 0, cv::INTER_AREA);
+    cv::resize(src, small, cv::Size(o_.tiny.width, o_.tiny.height), 0, 0, cv::INTER_AREA);
     std::vector<float> d(static_cast<std::size_t>(Dimension()));
-    const int p = o_.tiny_patch;
-    for (int py = 0; py < o_.tiny_height; py += p) {
-      for (int px = 0; px < o_.tiny_width; px += p) {
-        const int ey = std::min(py + p, o_.tiny_height), ex = std::min(px + p, o_.tiny_width);
+    const int p = o_.tiny.patch;
+    for (int py = 0; py < o_.tiny.height; py += p) {
+      for (int px = 0; px < o_.tiny.width; px += p) {
+        const int ey = std::min(py + p, o_.tiny.height), ex = std::min(px + p, o_.tiny.width);
         double sum = 0, sum2 = 0;
         int n = 0;
         for (int y = py; y < ey; ++y) {
@@ -43,7 +43,7 @@ class TinyDescriptor : public GlobalDescriptor {
         const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
         for (int y = py; y < ey; ++y) {
           for (int x = px; x < ex; ++x) {
-            d[static_cast<std::size_t>(y * o_.tiny_width + x)] =
+            d[static_cast<std::size_t>(y * o_.tiny.width + x)] =
                 sd > 1.0 ? static_cast<float>((small.at<std::uint8_t>(y, x) - mean) / sd) : 0.f;
           }
         }
@@ -63,9 +63,9 @@ class TinyDescriptor : public GlobalDescriptor {
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);
     const nlohmann::json j = {{"method", "tiny"},
-                              {"tiny_width", o_.tiny_width},
-                              {"tiny_height", o_.tiny_height},
-                              {"tiny_patch", o_.tiny_patch}};
+                              {"tiny_width", o_.tiny.width},
+                              {"tiny_height", o_.tiny.height},
+                              {"tiny_patch", o_.tiny.patch}};
     WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
   }
 
@@ -74,9 +74,9 @@ class TinyDescriptor : public GlobalDescriptor {
 };
 
 void CheckTiny(const DescriptorOptions& options, const OptionChecker& checker) {
-  checker.Within("--tiny-width", options.tiny_width, 1, 4096);
-  checker.Within("--tiny-height", options.tiny_height, 1, 4096);
-  checker.Within("--tiny-patch", options.tiny_patch, 1, std::max(options.tiny_width, options.tiny_height));
+  checker.Within("--tiny-width", options.tiny.width, 1, 4096);
+  checker.Within("--tiny-height", options.tiny.height, 1, 4096);
+  checker.Within("--tiny-patch", options.tiny.patch, 1, std::max(options.tiny.width, options.tiny.height));
 }
 
 // Nothing to learn: the references are just encoded.
@@ -93,9 +93,9 @@ std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& options,
 std::unique_ptr<GlobalDescriptor> LoadTiny(const std::filesystem::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "tiny";
-  o.tiny_width = j.at("tiny_width").get<int>();
-  o.tiny_height = j.at("tiny_height").get<int>();
-  o.tiny_patch = j.at("tiny_patch").get<int>();
+  o.tiny.width = j.at("tiny_width").get<int>();
+  o.tiny.height = j.at("tiny_height").get<int>();
+  o.tiny.patch = j.at("tiny_patch").get<int>();
   CheckDescriptorOptions(o, (dir / "descriptor.json").string());
   return std::make_unique<TinyDescriptor>(o);
 }

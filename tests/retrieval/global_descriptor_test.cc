@@ -52,8 +52,8 @@ double Norm(const std::vector<float>& v) {
 DescriptorOptions SmallVlad() {
   DescriptorOptions o;
   o.method = "densevlad";
-  o.words = 16;
-  o.grid_step = 4;
+  o.densevlad.words = 16;
+  o.densevlad.grid_step = 4;
   return o;
 }
 
@@ -136,7 +136,7 @@ TEST(GlobalDescriptorTest, DenseVladBeatsTheThumbnailOnTheTinyBenchmark) {
   for (const std::string method : {"tiny", "densevlad"}) {
     DescriptorOptions o;
     o.method = method;
-    o.grid_step = 4;  // 256x192 images
+    o.densevlad.grid_step = 4;  // 256x192 images
     std::vector<std::vector<float>> rd;
     const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(o, ref_paths, &rd);
     PlaceIndex index(d->Dimension());

@@ -43,9 +43,9 @@ class ProcaDescriptorTest : public ::testing::Test {
   DescriptorOptions Options(const std::string& kind) const {
     DescriptorOptions o;
     o.method = "proca";
-    o.model = dir_ / "run";
-    o.proca_descriptor = kind;
-    o.proca_grid = 2;
+    o.proca.model = dir_ / "run";
+    o.proca.descriptor = kind;
+    o.proca.grid = 2;
     return o;
   }
   testing::TempDir dir_;
@@ -81,7 +81,7 @@ TEST_F(ProcaDescriptorTest, FullAndCompactAreDeterministicNormalisedAndFindEachI
 TEST_F(ProcaDescriptorTest, ThePlaceInputSizeIsChosenRecordedAndReloaded) {
   std::vector<std::vector<float>> descriptors;
   DescriptorOptions o = Options("full");
-  o.proca_input = 96;
+  o.proca.input = 96;
   const auto d = TrainGlobalDescriptor(o, refs_, &descriptors);
   EXPECT_EQ(d->Dimension(), 64 * 24 * 24);
   d->Save(dir_ / "at96");
@@ -101,7 +101,7 @@ TEST_F(ProcaDescriptorTest, ThePlaceInputSizeIsChosenRecordedAndReloaded) {
   EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "at96"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("not a multiple of 4")));
 
-  o.proca_input = 8;
+  o.proca.input = 8;
   EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs_, &descriptors); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("--proca-input 8 is out of range")));
 }
@@ -135,7 +135,7 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
   TrainProca(t);
   EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "saved"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("checkpoint it was built with is gone")));
-  o.model.clear();
+  o.proca.model.clear();
   EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs_, &out); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("needs --model")));
 }
@@ -155,7 +155,7 @@ TEST(ProcaHeadDescriptorTest, CompactIsTheLearnedHeadWhenTheRunHasOne) {
   for (int i = 0; i < 6; ++i) refs.push_back(dir / "data" / "summer" / ("frame" + std::to_string(i) + ".png"));
   DescriptorOptions o;
   o.method = "proca";
-  o.model = dir / "run";
+  o.proca.model = dir / "run";
   std::vector<std::vector<float>> descriptors;
   const auto d = TrainGlobalDescriptor(o, refs, &descriptors);
   EXPECT_EQ(d->Dimension(), 4 * 16 * 16);

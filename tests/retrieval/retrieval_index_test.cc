@@ -43,8 +43,8 @@ TEST(RetrievalIndexTest, SavedIndexSearchesLikeTheBuiltOneAndEveryImageFindsItse
   const ReferenceMap map = MakeMap(dir.path(), 12);
   DescriptorOptions o;
   o.method = "tiny";
-  o.tiny_width = 32;
-  o.tiny_height = 24;
+  o.tiny.width = 32;
+  o.tiny.height = 24;
   // ivfpq needs 256 images to train; PlaceIndexTypeTest covers it.
   for (const char* type : {"flat", "flat16", "hnsw"}) {
   SCOPED_TRACE(type);
