@@ -2,56 +2,56 @@
 
 namespace proca {
 
-void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* o) {
-  cmd->add_option("--retrieval", o->method, "Descriptor method: " + KnownRetrievalMethods())
+void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
+  cmd->add_option("--retrieval", options->method, "Descriptor method: " + KnownRetrievalMethods())
       ->capture_default_str()
       ->check(CLI::IsMember(RetrievalMethodNames()));
-  cmd->add_option("--model", o->proca.model, "proca: a run folder (or checkpoint) from proca train");
-  cmd->add_option("--descriptor", o->proca.descriptor,
+  cmd->add_option("--model", options->proca.model, "proca: a run folder (or checkpoint) from proca train");
+  cmd->add_option("--descriptor", options->proca.descriptor,
                   "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
                   "output; for runs without one, grid-pooled and PCA-whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"full", "compact"}));
-  cmd->add_option("--proca-grid", o->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
-  cmd->add_option("--proca-input", o->proca.input,
+  cmd->add_option("--proca-grid", options->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
+  cmd->add_option("--proca-input", options->proca.input,
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
                   "times the run's place input; a run with a place head: its place input)")
       ->capture_default_str();
-  cmd->add_option("--proca-projection", o->proca.projection,
+  cmd->add_option("--proca-projection", options->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")
       ->capture_default_str()
       ->check(CLI::IsMember({"span", "whiten"}));
-  cmd->add_option("--tiny-width", o->tiny.width, "tiny: thumbnail width")->capture_default_str();
-  cmd->add_option("--tiny-height", o->tiny.height, "tiny: thumbnail height")->capture_default_str();
-  cmd->add_option("--tiny-patch", o->tiny.patch, "tiny: normalisation patch size")->capture_default_str();
-  cmd->add_option("--max-side", o->densevlad.max_side, "densevlad: shrink images to this longer side first")
+  cmd->add_option("--tiny-width", options->tiny.width, "tiny: thumbnail width")->capture_default_str();
+  cmd->add_option("--tiny-height", options->tiny.height, "tiny: thumbnail height")->capture_default_str();
+  cmd->add_option("--tiny-patch", options->tiny.patch, "tiny: normalisation patch size")->capture_default_str();
+  cmd->add_option("--max-side", options->densevlad.max_side, "densevlad: shrink images to this longer side first")
       ->capture_default_str();
-  cmd->add_option("--grid-step", o->densevlad.grid_step, "densevlad: px between dense descriptors")->capture_default_str();
-  cmd->add_option("--bin-sizes", o->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")
+  cmd->add_option("--grid-step", options->densevlad.grid_step, "densevlad: px between dense descriptors")->capture_default_str();
+  cmd->add_option("--bin-sizes", options->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")
       ->capture_default_str()
       ->delimiter(',');
-  cmd->add_option("--words", o->densevlad.words, "densevlad: vocabulary size")->capture_default_str();
-  cmd->add_option("--pca-dimension", o->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")
+  cmd->add_option("--words", options->densevlad.words, "densevlad: vocabulary size")->capture_default_str();
+  cmd->add_option("--pca-dimension", options->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")
       ->capture_default_str();
-  cmd->add_option("--whitening-shrinkage", o->whitening_shrinkage,
+  cmd->add_option("--whitening-shrinkage", options->whitening_shrinkage,
                   "densevlad: whiten by 1/sqrt(lambda + s*mean lambda)")
       ->capture_default_str();
-  cmd->add_option("--encode-threads", o->threads, "Images encoded in parallel")->capture_default_str();
+  cmd->add_option("--encode-threads", options->threads, "Images encoded in parallel")->capture_default_str();
 }
 
-void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* o) {
-  cmd->add_option("--index-type", o->type,
+void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options) {
+  cmd->add_option("--index-type", options->type,
                   "Search structure: flat (exact), flat16 (exact on float16 codes), hnsw or ivfpq (approximate)")
       ->capture_default_str()
       ->check(CLI::IsMember({"flat", "flat16", "hnsw", "ivfpq"}));
-  cmd->add_option("--hnsw-m", o->hnsw_m, "hnsw: graph degree")->capture_default_str();
-  cmd->add_option("--hnsw-ef-construction", o->hnsw_ef_construction, "hnsw: candidate list while building")
+  cmd->add_option("--hnsw-m", options->hnsw_m, "hnsw: graph degree")->capture_default_str();
+  cmd->add_option("--hnsw-ef-construction", options->hnsw_ef_construction, "hnsw: candidate list while building")
       ->capture_default_str();
-  cmd->add_option("--hnsw-ef-search", o->hnsw_ef_search, "hnsw: candidate list while searching")->capture_default_str();
-  cmd->add_option("--ivf-lists", o->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->capture_default_str();
-  cmd->add_option("--ivf-probes", o->ivf_probes, "ivfpq: lists visited per query")->capture_default_str();
-  cmd->add_option("--pq-bytes", o->pq_bytes, "ivfpq: bytes per code (0: automatic)")->capture_default_str();
+  cmd->add_option("--hnsw-ef-search", options->hnsw_ef_search, "hnsw: candidate list while searching")->capture_default_str();
+  cmd->add_option("--ivf-lists", options->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->capture_default_str();
+  cmd->add_option("--ivf-probes", options->ivf_probes, "ivfpq: lists visited per query")->capture_default_str();
+  cmd->add_option("--pq-bytes", options->pq_bytes, "ivfpq: bytes per code (0: automatic)")->capture_default_str();
 }
 
 }  // namespace proca

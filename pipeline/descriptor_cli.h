@@ -11,6 +11,6 @@ namespace proca {
 
 void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options);
 // --index-type and its parameters.
-void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* o);
+void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options);
 
 }  // namespace proca

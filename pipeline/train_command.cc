@@ -34,11 +34,11 @@ double* WeightByName(ProcaLossWeights* w, const std::string& name) {
   throw InputError("--weight: unknown loss '" + name + "' (known: " + known + ")");
 }
 
-void ApplyCliOptions(TrainCliOptions* o) {
-  for (const std::string& kv : o->weights) {
+void ApplyCliOptions(TrainCliOptions* options) {
+  for (const std::string& kv : options->weights) {
     const std::size_t eq = kv.find('=');
     if (eq == std::string::npos) throw InputError("--weight expects NAME=VALUE, got '" + kv + "'");
-    double* w = WeightByName(&o->train.weights, kv.substr(0, eq));
+    double* w = WeightByName(&options->train.weights, kv.substr(0, eq));
     try {
       *w = std::stod(kv.substr(eq + 1));
     } catch (const std::exception&) {
@@ -46,17 +46,17 @@ void ApplyCliOptions(TrainCliOptions* o) {
     }
     if (!std::isfinite(*w) || *w < 0) throw InputError("--weight " + kv + ": must be finite and >= 0");
   }
-  if (o->paper_losses) {
-    if (!o->train.labels.poses.empty() || o->train.labels.aligned_frames >= 0) {
+  if (options->paper_losses) {
+    if (!options->train.labels.poses.empty() || options->train.labels.aligned_frames >= 0) {
       throw InputError("--paper-losses trains without place labels; drop --place-poses / --aligned-frames");
     }
-    o->train.labels.enabled = false;
+    options->train.labels.enabled = false;
   }
-  if (o->train.labels.aligned_frames >= 0) o->train.place_rule.frames = o->train.labels.aligned_frames;
-  if (!o->frames.empty()) {
-    const FrameRange r = FrameRange::Parse(o->frames, "--frames");
-    o->train.subset.first = r.first;
-    o->train.subset.last = r.last;
+  if (options->train.labels.aligned_frames >= 0) options->train.place_rule.frames = options->train.labels.aligned_frames;
+  if (!options->frames.empty()) {
+    const FrameRange r = FrameRange::Parse(options->frames, "--frames");
+    options->train.subset.first = r.first;
+    options->train.subset.last = r.last;
   }
 }
 
