@@ -13,15 +13,21 @@
 
 namespace proca {
 
+// y = R(q) v for a constant vector v.
+template <typename T>
+void RotateConstant(const T* q, const Eigen::Vector3d& v, T* y) {
+  const T x[3] = {T(v.x()), T(v.y()), T(v.z())};
+  ceres::UnitQuaternionRotatePoint(q, x, y);
+}
+
 // r = w (R a - b): a model direction rotated onto its GPS direction.
 struct DirectionCost {
   Eigen::Vector3d a, b;
   double w;
   template <typename T>
   bool operator()(const T* q, T* r) const {
-    const T x[3] = {T(a.x()), T(a.y()), T(a.z())};
     T y[3];
-    ceres::UnitQuaternionRotatePoint(q, x, y);
+    RotateConstant(q, a, y);
     for (int k = 0; k < 3; ++k) r[k] = T(w) * (y[k] - T(b[k]));
     return true;
   }
@@ -33,9 +39,8 @@ struct HorizonCost {
   double w;
   template <typename T>
   bool operator()(const T* q, T* r) const {
-    const T v[3] = {T(x.x()), T(x.y()), T(x.z())};
     T y[3];
-    ceres::UnitQuaternionRotatePoint(q, v, y);
+    RotateConstant(q, x, y);
     r[0] = T(w) * y[2];
     return true;
   }
