@@ -86,7 +86,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
                                                           const std::vector<PairRotation>& pairs,
                                                           const VehicleRotationOptions& options,
                                                           VehicleRotationReport* report) {
-  VehicleRotationReport summary;
+  VehicleRotationReport result;
   std::map<std::uint32_t, const SequenceImage*> by_id;
   for (const SequenceImage& im : images) by_id.emplace(im.id, &im);
   // 1. Each camera's direction of travel in its own frame.
@@ -104,12 +104,12 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
   }
   std::map<std::uint32_t, Eigen::Matrix3d> mounts;
   for (const auto& [cam, dirs] : travel) {
-    summary.travel_pairs[cam] = static_cast<int>(dirs.size());
+    result.travel_pairs[cam] = static_cast<int>(dirs.size());
     if (static_cast<int>(dirs.size()) >= options.min_travel_pairs) {
       mounts.emplace(cam, MountFromTravel(RobustMeanDirection(dirs)));
     }
   }
-  summary.mounts = mounts;
+  result.mounts = mounts;
 
   // 2. The start, which is also each image's vehicle prior.
   std::map<std::uint32_t, std::array<double, 4>> q;
@@ -136,7 +136,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
     };
     const Eigen::Matrix3d start = rotation(b->second) * rotation(a->second).transpose();
     if (Eigen::AngleAxisd(p.pose.rotation * start.transpose()).angle() > options.max_pair_deviation_deg * kDeg) {
-      ++summary.pairs_left_out;
+      ++result.pairs_left_out;
       continue;
     }
     double ref[4];
@@ -144,7 +144,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PairRotationCost, 3, 4, 4>(new PairRotationCost{
                                  {ref[0], ref[1], ref[2], ref[3]}, 1.0 / (options.pair_sigma_deg * kDeg)}),
                              new ceres::CauchyLoss(3.0), a->second.data(), b->second.data());
-    ++summary.pairs;
+    ++result.pairs;
   }
   ceres::Solver::Options so;
   so.logging_type = ceres::SILENT;
@@ -160,7 +160,7 @@ std::map<std::uint32_t, Eigen::Matrix3d> VehicleRotations(const std::vector<Sequ
 
   std::map<std::uint32_t, Eigen::Matrix3d> out;
   for (const auto& [id, qi] : q) out.emplace(id, Eigen::Quaterniond(qi[0], qi[1], qi[2], qi[3]).normalized().toRotationMatrix());
-  if (report) *report = summary;
+  if (report) *report = result;
   return out;
 }
 

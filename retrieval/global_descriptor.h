@@ -32,7 +32,35 @@ struct TinyOptions {
 struct DenseVladOptions {
   int max_side = 640;                            // images are shrunk to this longer side first
   int grid_step = 4;                             // px between dense descriptors
-  std::vector<float> bin_sizes = {4, 6, 8, 10};
+  std::vector<float> bin_sizes = {4, 6, 8, 10};  // SIFT cell size (px) of each scale, as DenseVLAD
+  int words = 128;                               // vocabulary size
+  int max_training_descriptors = 150000;
+};
+
+struct ProcaCodeOptions {
+  std::filesystem::path model;         // run folder or checkpoint (proca train)
+  std::string descriptor = "compact";  // full or compact
+  int grid = 0;  // compact: pooling cells per side (0: the trained code's, e.g. 32 for a 128 px run)
+  // Side of the square each image is resized to before its place code is
+  // computed (a multiple of 4); 0: DefaultPlaceTestInput of the run.
+  int input = 0;
+  // compact without a place head: "span" projects onto the references'
+  // uncentred principal directions (keeps the full code's ranking when
+  // pca_dimension >= references), "whiten" centres and PCA-whitens.
+  std::string projection = "span";
+};
+
+struct DescriptorOptions {
+  std::string method = "densevlad";
+  TinyOptions tiny;
+  DenseVladOptions densevlad;
+  ProcaCodeOptions proca;
+  // The PCA step of the methods that learn one (densevlad, proca compact).
+  int pca_dimension = 256;           // output size (at most the references' rank)
+  double whitening_shrinkage = 0.1;  // eigenvalues + this x their mean: tempers whitening learned on few images
+  std::uint64_t seed = 1;
+  int threads = 2;
+};
 
 class GlobalDescriptor {
  public:

@@ -1,4 +1,5 @@
 proca_add_test_suite(geometry_tests
   SOURCES camera_test.cc geodetic_test.cc pose_test.cc pose_error_test.cc
-  LIBS proca_geometry
+  # OpenGV is linked here to check our pose convention against its real solver.
+  LIBS proca_geometry opengv
 )

@@ -9,5 +9,5 @@ proca_add_test_suite(mapping_tests
 # lives here because it needs the map this suite builds.
 proca_add_test_suite(mapping_builder_tests ONE_PROCESS
   SOURCES map_builder_test.cc map_localization_test.cc
-  LIBS proca_mapping proca_localization nlohmann_json::nlohmann_json
+  LIBS proca_mapping proca_localization proca_eval nlohmann_json::nlohmann_json
 )
