@@ -1,6 +1,6 @@
 // proca demo: the whole pipeline on the embedded synthetic benchmark, as a
 // sequence of ordinary proca commands run in-process — synth, a map per
-// slice, PROCA and its ablations trained, indexes, localization in refine and
+// slice, PROCA and PROCA-all trained (PROCA-A and PROCA-O too with --ablations), indexes, localization in refine and
 // copy modes, the COLMAP peer, the three tables, figures and index.html.
 // Every stage has an output that its command writes last and atomically; a
 // re-run skips stages whose output exists, and the commands themselves
@@ -46,7 +46,8 @@ struct DemoOptions {
   std::string preset = "small";
   int seed = 1;
   int iters = 1500;           // PROCA and "all"
-  int ablation_iters = 500;   // PROCA-A and PROCA-O
+  bool ablations = false;     // also PROCA-A and PROCA-O
+  int ablation_iters = 500;   // theirs
   double lr = 5e-4, place_lr = 2e-4;
   int query_stride = 2;
   std::string colmap_slice = "first";  // first | N | none
@@ -58,8 +59,10 @@ struct DemoOptions {
 struct Variant {
   const char* id;     // proca train --variant
   const char* label;  // table row
+  bool ablation;      // trained only with --ablations, for --ablation-iters
 };
-constexpr Variant kVariants[] = {{"full", "PROCA"}, {"A", "PROCA-A"}, {"O", "PROCA-O"}, {"all", "PROCA-all"}};
+constexpr Variant kVariants[] = {
+    {"full", "PROCA", false}, {"A", "PROCA-A", true}, {"O", "PROCA-O", true}, {"all", "PROCA-all", false}};
 
 double Seconds(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -79,16 +82,24 @@ json ReadJson(const fs::path& p) {
   return j;
 }
 
-// The top-1 candidate's pose for every query of a localize log.
-std::vector<NamedPose> TopOnePoses(const fs::path& log, const ReferenceMap& map) {
+// Copy mode of a localize log: each query takes the pose of its best
+// candidate from the query's own camera (the paper searches within one
+// camera; CMU's two cameras look to opposite sides, so the other camera's
+// image of the same place is a wrong pose). A query whose candidates are
+// all of the other camera gets no pose and counts as not localized.
+std::vector<NamedPose> CopyPoses(const fs::path& log, const ReferenceMap& map) {
   std::map<std::string, const MapImage*> by_name;
   for (const MapImage& im : map.images) by_name.emplace(im.name, &im);
   std::vector<NamedPose> out;
   for (const LoggedRetrieval& r : ReadLoggedRetrievals(log)) {
-    if (r.top_candidate.empty()) continue;
-    const auto it = by_name.find(r.top_candidate);
-    if (it == by_name.end()) throw InputError::AtLine(log.string(), r.line, "candidate not in the map");
-    out.push_back({r.query, it->second->pose});
+    const std::string camera = CameraIdOfImage(r.query);
+    for (const std::string& c : r.candidates) {
+      if (CameraIdOfImage(c) != camera) continue;
+      const auto it = by_name.find(c);
+      if (it == by_name.end()) throw InputError::AtLine(log.string(), r.line, "candidate " + c + " is not in the map");
+      out.push_back({r.query, it->second->pose});
+      break;
+    }
   }
   return out;
 }
@@ -127,6 +138,15 @@ class Demo {
   std::string Str(const fs::path& p) const { return p.string(); }
   std::string Threads() const { return std::to_string(o_.threads); }
   std::string Stride() const { return std::to_string(o_.query_stride); }
+  // PROCA and PROCA-all always (the figures compare them), PROCA-A and
+  // PROCA-O with --ablations.
+  std::vector<Variant> Variants() const {
+    std::vector<Variant> v;
+    for (const Variant& x : kVariants) {
+      if (!x.ablation || o_.ablations) v.push_back(x);
+    }
+    return v;
+  }
 
   const DemoOptions& o_;
   const CommandIo& io_;
@@ -221,8 +241,10 @@ int Demo::Run() {
     earlier_stages_ = ReadJson(o_.out / "demo-stages.json").value("stages", json::array());
     for (const json& st : earlier_stages_) earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
   }
-  spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, ablations {} it, every {} query", o_.preset, o_.seed,
-               o_.out.string(), o_.iters, o_.ablation_iters, o_.query_stride);
+  spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, {}, every {} query", o_.preset, o_.seed,
+               o_.out.string(), o_.iters,
+               o_.ablations ? "PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) + " it" : "no ablations",
+               o_.query_stride);
   Synthesize();
   BuildMaps();
   Train();
@@ -277,9 +299,8 @@ void Demo::BuildMaps() {
 
 // 3. PROCA and its ablations.
 void Demo::Train() {
-  for (const Variant& v : kVariants) {
-    const bool ablation = std::string(v.id) == "A" || std::string(v.id) == "O";
-    const int iters = ablation ? o_.ablation_iters : o_.iters;
+  for (const Variant& v : Variants()) {
+    const int iters = v.ablation ? o_.ablation_iters : o_.iters;
     const fs::path run = Dir("runs") / v.id;
     const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
     std::vector<std::string> args = {"train",   "--data",     Str(Dir("data") / "training"),   "--out",
@@ -296,7 +317,7 @@ void Demo::Train() {
 // 4. Indexes: each run's compact place codes, and DenseVLAD.
 std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
-  for (const Variant& v : kVariants) {
+  for (const Variant& v : Variants()) {
     methods.push_back({std::string("proca-") + v.id, v.label,
                        {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}});
   }
@@ -314,8 +335,9 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
 }
 
 // 5. Localization per method and slice in refine mode; the copy rows take
-// the top-1 of the same retrieval (what `localize --mode copy` computes),
-// so the queries are not encoded twice. Then one submission per method and
+// the best same-camera candidate of the same retrieval (what `localize
+// --mode copy --same-camera` computes whenever one is in the top 10), so
+// the queries are not encoded twice. Then one submission per method and
 // mode over all slices, added to `eval_args`.
 void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args) {
   std::map<int, ReferenceMap> maps;
@@ -336,7 +358,7 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
       const json medians = ReadJson(report)["median_seconds"];
       refine_ms.push_back(1000 * medians.value("total", 0.0));
       retrieval_ms.push_back(1000 * medians.value("retrieval", 0.0));
-      const std::vector<NamedPose> c = TopOnePoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
+      const std::vector<NamedPose> c = CopyPoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
       WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
       copied.insert(copied.end(), c.begin(), c.end());
     }
@@ -414,10 +436,10 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
   const std::string intro = "The synthetic benchmark's " + o_.preset + " preset (seed " + std::to_string(o_.seed) +
                             "), every " + std::to_string(o_.query_stride) +
-                            " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) +
-                            " iterations, PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) +
+                            " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) + " iterations" +
+                            (o_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) : "") +
                             ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
-                            "the top-1 reference pose (the paper's protocol).";
+                            "the pose of the best reference image of the query's camera (the paper's protocol).";
   WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections_,
                   figures.figures);
   WriteStageLog();
@@ -448,6 +470,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--iters", o->iters, "Training iterations of PROCA and PROCA-all")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_flag("--ablations", o->ablations, "Also train, index and localize PROCA-A and PROCA-O");
   cmd->add_option("--ablation-iters", o->ablation_iters, "Training iterations of PROCA-A and PROCA-O")
       ->capture_default_str()
       ->check(Above(0));

@@ -141,7 +141,7 @@ void PairsFigure(const FiguresOptions& options, const CmuDataset& ds, int slice,
   std::map<std::string, ImagePairExample> by_condition;
   for (const LoggedRetrieval& r : ReadLoggedRetrievals(options.log)) {
     const std::string& name = r.query;
-    const std::string& top = r.top_candidate;
+    const std::string top = r.candidates.empty() ? "" : r.candidates.front();
     const std::optional<Condition> c = ConditionOfImage(name);
     if (!c || by_condition.count(c->WeatherColumn()) || !truth.count(name)) continue;
     if (top.empty() || !refs.count(top)) continue;

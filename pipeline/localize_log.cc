@@ -42,9 +42,12 @@ std::vector<LoggedRetrieval> ReadLoggedRetrievals(const std::filesystem::path& l
     if (j.is_discarded() || !j.contains("name") || !j["name"].is_string()) {
       throw InputError::AtLine(log.string(), line_number, "not a localize log line");
     }
-    LoggedRetrieval r{j["name"].get<std::string>(), "", line_number};
-    if (j.contains("candidates") && j["candidates"].is_array() && !j["candidates"].empty()) {
-      r.top_candidate = j["candidates"][0].get<std::string>();
+    LoggedRetrieval r{j["name"].get<std::string>(), {}, line_number};
+    if (j.contains("candidates") && j["candidates"].is_array()) {
+      for (const json& c : j["candidates"]) {
+        if (!c.is_string()) throw InputError::AtLine(log.string(), line_number, "a candidate that is not a name");
+        r.candidates.push_back(c.get<std::string>());
+      }
     }
     out.push_back(std::move(r));
   }

@@ -20,7 +20,7 @@ namespace proca {
 
 struct LoggedRetrieval {
   std::string query;
-  std::string top_candidate;  // empty when the query got no candidates
+  std::vector<std::string> candidates;  // best first; empty when the query got none
   std::size_t line = 0;       // in the log, for error messages
 };
 

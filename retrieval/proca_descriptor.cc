@@ -171,7 +171,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
                      std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
   }
   // Batches of images through the network (torch parallelises inside).
-  constexpr std::size_t kBatch = 8;
+  constexpr std::size_t kBatch = 1;
   std::vector<std::vector<float>> raw;
   for (std::size_t i = 0; i < refs.size(); i += kBatch) {
     std::vector<RgbImage> batch;

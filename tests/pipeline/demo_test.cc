@@ -45,8 +45,8 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   testing::TempDir dir;
   const fs::path demo = dir / "demo";
   // Seed 4, not the README's 1: the suite must not pass only on the world
-  // the defaults were tuned on.
-  const std::vector<std::string> args = {"demo", "--seed", "4", "--preset", "tiny", "--out", demo.string(),
+  // the defaults were tuned on. --ablations, so every variant's path runs.
+  const std::vector<std::string> args = {"demo", "--ablations", "--seed", "4", "--preset", "tiny", "--out", demo.string(),
                                          "--iters",        "40",             "--ablation-iters", "20",
                                          "--query-stride", "1",              "--colmap-words", "256"};
   std::string out, err;
