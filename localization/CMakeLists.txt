@@ -1,6 +1,7 @@
 # proca_localization: the fine stage — SIFT query features, descriptor
 # matching, OpenGV RANSAC PnP, Ceres pose refinement, the map's 2D-3D
-# candidates and the query localizer that runs them per retrieved image.
+# candidates and the query localizer that runs them per retrieved image;
+# the sequence prior that narrows a traversal's next query to where it can be.
 # OpenCV, OpenGV and Ceres are private.
 add_library(proca_localization
   absolute_pose.cc
@@ -8,6 +9,7 @@ add_library(proca_localization
   map_candidates.cc
   pose_refinement.cc
   query_localizer.cc
+  sequence_prior.cc
   sift_features.cc
 )
 target_link_libraries(proca_localization

@@ -114,6 +114,7 @@ class Demo {
   struct Method {
     std::string id, label;
     std::vector<std::string> index_args;  // proca index's retrieval options
+    bool sequence = false;                // also localized with --sequence
   };
   void Synthesize();
   void BuildMaps();
@@ -319,9 +320,9 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : Variants()) {
     methods.push_back({std::string("proca-") + v.id, v.label,
-                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}});
+                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, std::string(v.id) == "full"});
   }
-  methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}});
+  methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}, true});
   for (const Method& m : methods) {
     for (int s : slices_) {
       const fs::path idx = Dir("indexes") / (m.id + "-slice" + std::to_string(s));
@@ -337,35 +338,51 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
 // 5. Localization per method and slice in refine mode; the copy rows take
 // the best same-camera candidate of the same retrieval (what `localize
 // --mode copy --same-camera` computes whenever one is in the top 10), so
-// the queries are not encoded twice. Then one submission per method and
-// mode over all slices, added to `eval_args`.
+// the queries are not encoded twice. PROCA and DenseVLAD also run with
+// --sequence. Then one submission per method and mode over all slices,
+// added to `eval_args`.
 void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args) {
   std::map<int, ReferenceMap> maps;
   for (int s : slices_) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
   for (const Method& m : methods) {
-    std::vector<NamedPose> refined, copied;
-    std::vector<double> refine_ms, retrieval_ms;
+    std::vector<NamedPose> refined, copied, sequenced;
+    std::vector<double> refine_ms, retrieval_ms, sequence_ms;
     for (int s : slices_) {
       const std::string sn = std::to_string(s);
-      const fs::path poses = Dir("poses") / (m.id + "-refine-slice" + sn + ".txt");
-      const fs::path report = Dir("poses") / (m.id + "-refine-slice" + sn + ".json");
-      Stage("localize", "localize " + m.label + " slice " + sn, report,
-            {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(Dir("data")), "--slice", sn,
-             "--retrieval", "index", "--index", Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", "refine",
-             "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses), "--report", Str(report)});
+      const auto localize = [&](const std::string& name, const std::string& label, bool sequence) {
+        const fs::path poses = Dir("poses") / (m.id + "-" + name + "-slice" + sn + ".txt");
+        const fs::path report = Dir("poses") / (m.id + "-" + name + "-slice" + sn + ".json");
+        std::vector<std::string> args = {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset",
+                                         Str(Dir("data")), "--slice", sn, "--retrieval", "index", "--index",
+                                         Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", "refine",
+                                         "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses),
+                                         "--report", Str(report)};
+        if (sequence) args.push_back("--sequence");
+        Stage("localize", "localize " + m.label + label + " slice " + sn, report, args);
+        return std::pair{poses, ReadJson(report)["median_seconds"]};
+      };
+      const auto [poses, medians] = localize("refine", "", false);
       const std::vector<NamedPose> p = ReadSubmission(poses);
       refined.insert(refined.end(), p.begin(), p.end());
-      const json medians = ReadJson(report)["median_seconds"];
       refine_ms.push_back(1000 * medians.value("total", 0.0));
       retrieval_ms.push_back(1000 * medians.value("retrieval", 0.0));
       const std::vector<NamedPose> c = CopyPoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
       WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
       copied.insert(copied.end(), c.begin(), c.end());
+      if (m.sequence) {
+        const auto [seq_poses, seq_medians] = localize("sequence", ", sequence", true);
+        const std::vector<NamedPose> q = ReadSubmission(seq_poses);
+        sequenced.insert(sequenced.end(), q.begin(), q.end());
+        sequence_ms.push_back(1000 * seq_medians.value("total", 0.0));
+      }
     }
-    for (const auto& [mode, poses, ms] : {std::tuple{"refine", &refined, &refine_ms}, std::tuple{"copy", &copied, &retrieval_ms}}) {
+    std::vector<std::tuple<std::string, std::vector<NamedPose>*, std::vector<double>*>> rows = {
+        {"refine", &refined, &refine_ms}, {"copy", &copied, &retrieval_ms}};
+    if (m.sequence) rows.emplace_back("sequence", &sequenced, &sequence_ms);
+    for (const auto& [mode, poses, ms] : rows) {
       const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
       WriteSubmission(merged, *poses);
-      const std::string label = m.label + (std::string(mode) == "refine" ? " + refine" : ", copy");
+      const std::string label = m.label + (mode == "refine" ? " + refine" : mode == "copy" ? ", copy" : " + refine, sequence");
       eval_args->insert(eval_args->end(), {"--poses", Str(merged), "--label", label});
       std::string per_slice;
       for (double t : *ms) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(t, 0);
@@ -439,7 +456,9 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                             " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) + " iterations" +
                             (o_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) : "") +
                             ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
-                            "the pose of the best reference image of the query's camera (the paper's protocol).";
+                            "the pose of the best reference image of the query's camera (the paper's protocol); sequence: "
+                            "refine with each query's candidates near where the traversal's earlier queries put "
+                            "the vehicle (localize --sequence).";
   WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections_,
                   figures.figures);
   WriteStageLog();

@@ -1,12 +1,17 @@
 // proca localize: queries against a reference map, coarse to fine. The
 // candidates come from a retrieval index (`proca index`), from an oracle
-// (ground truth, for diagnosis) or are every reference image (small maps). Each query is one JSONL line, so an interrupted run
-// resumes where it stopped; the submission file is written at the end.
+// (ground truth, for diagnosis) or are every reference image (small maps);
+// with --sequence, a traversal's queries go in time order and each one's
+// candidates are narrowed to where the earlier ones put the vehicle. Each
+// query is one JSONL line, so an interrupted run resumes where it stopped;
+// the submission file is written at the end.
 #include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -15,13 +20,16 @@
 #include "core/output_lock.h"
 #include "core/statistics.h"
 #include "core/text_io.h"
+#include "dataset/cmu_dataset.h"
 #include "dataset/image_header.h"
 #include "dataset/pose_list_io.h"
 #include "eval/accuracy_table.h"
 #include "geometry/pose_error.h"
 #include "localization/map_candidates.h"
 #include "localization/query_localizer.h"
+#include "localization/sequence_prior.h"
 #include "mapping/map_builder.h"
+#include "mapping/point_cloud.h"
 #include "pipeline/commands.h"
 #include "pipeline/localize_log.h"
 #include "pipeline/option_checks.h"
@@ -46,6 +54,8 @@ struct LocalizeOptions {
   double oracle_max_angle_deg = 60;
   std::size_t limit = 0;
   int query_stride = 1;
+  bool sequence = false;
+  SequencePriorOptions prior;
   SiftOptions sift;
   LocalizerOptions localizer;
 };
@@ -83,6 +93,12 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map) {
             {"mode", options.mode},
             {"top_k", options.top_k},
             {"same_camera", options.same_camera}};
+  if (options.sequence) {
+    s["sequence"] = {{"radius_m", options.prior.radius_m},
+                     {"growth_m_per_s", options.prior.growth_m_per_s},
+                     {"max_speed_m_per_s", options.prior.max_speed_m_per_s},
+                     {"max_gap_s", options.prior.max_gap_s}};
+  }
   if (options.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(options.index));
   if (options.retrieval == "oracle") s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
   if (options.mode == "refine") {
@@ -143,28 +159,29 @@ class CandidateSource {
     for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name_.emplace(map.images[i].name, i);
   }
 
-  // Ranked candidates (map image indices); the index's scores go into
-  // `line`, its time into `seconds`. A query the index cannot encode gets
-  // none, and its message.
-  std::vector<std::uint32_t> For(const QueryItem& q, json* line, json* seconds) {
+  // Ranked candidates (map image indices), the top k or, with `all`, every
+  // image the retrieval ranks (a position prior then picks among them);
+  // the index's scores go into `scores`, its time into `seconds`. A query
+  // the index cannot encode gets none, and its message.
+  std::vector<std::uint32_t> For(const QueryItem& q, bool all, std::vector<float>* scores, json* line,
+                                 json* seconds) {
     std::vector<std::uint32_t> candidates;
+    const int k = all ? static_cast<int>(map_.images.size()) : options_.top_k;
     if (options_.retrieval == "index") {
       const auto tr = std::chrono::steady_clock::now();
       try {
         const std::vector<float> d = index_->descriptor().Encode(q.image);
-        json scores = json::array();
-        for (const RetrievalHit& h : index_->Search(d, options_.top_k, options_.same_camera ? q.camera_key : "")) {
+        for (const RetrievalHit& h : index_->Search(d, k, options_.same_camera ? q.camera_key : "")) {
           candidates.push_back(image_of_name_.at(h.name));
-          scores.push_back(h.score);
+          scores->push_back(h.score);
         }
-        (*line)["scores"] = scores;
       } catch (const InputError& e) {
         (*line)["message"] = e.what();  // the query fails later, with no candidates
       }
       (*seconds)["retrieval"] = Seconds(tr);
     } else if (options_.retrieval == "oracle") {
       OracleOptions oracle;
-      oracle.k = options_.top_k;
+      oracle.k = k;
       oracle.max_view_angle_deg = options_.oracle_max_angle_deg;
       if (options_.same_camera) {
         for (std::uint32_t c = 0; c < map_.cameras.size(); ++c) {
@@ -189,6 +206,62 @@ struct QueryPose {
   std::optional<Pose> pose;
   std::string status;
 };
+
+// The order the queries are localized in: as selected or, with --sequence,
+// by the time in their CMU names (the cameras of one frame together), so
+// that every query's prior comes from the ones before it. `times` gets each
+// query's time in seconds.
+std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries, bool sequence,
+                                           std::vector<double>* times) {
+  std::vector<std::size_t> order(queries.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  times->assign(queries.size(), 0.0);
+  if (!sequence) return order;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    try {
+      (*times)[i] = 1e-6 * static_cast<double>(ParseCmuImageName(queries[i].name).timestamp_us);
+    } catch (const InputError&) {
+      throw InputError("--sequence orders the queries by the time in CMU names (img_N_cK_<microseconds>us.jpg); " +
+                       queries[i].name + " has none");
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::tie((*times)[a], queries[a].camera_key) < std::tie((*times)[b], queries[b].camera_key);
+  });
+  return order;
+}
+
+// A query's candidates: the first top-k of the ranking, or with a prior
+// the first top-k of those whose camera centre lies in the prior's circle
+// (all of them, nearest first, for an unranked exhaustive list).
+struct CandidateChoice {
+  std::vector<std::uint32_t> images;
+  json scores = json::array();
+};
+CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const std::vector<float>& scores,
+                                 const PositionPrior* prior, const MapSpatialIndex* spatial,
+                                 const LocalizeOptions& options) {
+  CandidateChoice c;
+  if (prior == nullptr) {
+    for (std::size_t i = 0; i < ranked.size() && c.images.size() < static_cast<std::size_t>(options.top_k); ++i) {
+      c.images.push_back(ranked[i]);
+      if (i < scores.size()) c.scores.push_back(scores[i]);
+    }
+    return c;
+  }
+  const std::vector<std::size_t> near = spatial->ImagesWithin(prior->centre, prior->radius_m);
+  if (options.retrieval == "exhaustive") {
+    for (std::size_t n : near) c.images.push_back(static_cast<std::uint32_t>(n));
+    return c;
+  }
+  const std::set<std::size_t> inside(near.begin(), near.end());
+  for (std::size_t i = 0; i < ranked.size() && c.images.size() < static_cast<std::size_t>(options.top_k); ++i) {
+    if (!inside.count(ranked[i])) continue;
+    c.images.push_back(ranked[i]);
+    if (i < scores.size()) c.scores.push_back(scores[i]);
+  }
+  return c;
+}
 
 // The fine stage for one query: its SIFT features matched to the
 // candidates' 3D points, RANSAC PnP and refinement (or the top-1 pose in
@@ -234,6 +307,71 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
     spdlog::warn("localize: {}", e.what());
   }
   return out;
+}
+
+// One query, as its log line: candidates (narrowed to the prior's circle
+// when `sequence` has one), the fine stage, a retry with the query's own
+// top-k when the prior's candidates do not localize it, and the motion's
+// pose for a frame that localizes neither way.
+json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequence, const MapSpatialIndex* spatial,
+                  const ReferenceMap& map, const LocalizeOptions& options, CandidateSource* source) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json line = {{"name", q.name}, {"retrieval", options.retrieval}, {"mode", options.mode}, {"top_k", options.top_k}};
+  json seconds;
+  std::vector<float> scores;
+  const std::vector<std::uint32_t> ranked = source->For(q, sequence != nullptr, &scores, &line, &seconds);
+  std::optional<PositionPrior> prior = sequence ? sequence->Predict(time_s) : std::nullopt;
+  CandidateChoice choice = ChooseCandidates(ranked, scores, prior ? &*prior : nullptr, spatial, options);
+  json used = "global";
+  if (prior) {
+    line["prior"] = {{"centre", {prior->centre.x(), prior->centre.y(), prior->centre.z()}},
+                     {"radius_m", prior->radius_m},
+                     {"from", prior->last_fix},
+                     {"constant_velocity", prior->constant_velocity}};
+    if (choice.images.empty()) {
+      choice = ChooseCandidates(ranked, scores, nullptr, spatial, options);  // nothing mapped there
+    } else {
+      used = "prior";
+    }
+  }
+  QueryPose result = LocalizeOne(q, choice.images, map, options, &line, &seconds);
+  if (used == "prior" && result.status != "refined" && options.mode == "refine") {
+    // Off the prior (a wrong fix, a gap): the query's own top-k, kept if it localizes.
+    CandidateChoice global = ChooseCandidates(ranked, scores, nullptr, spatial, options);
+    json retry_line = line, retry_seconds;
+    retry_line.erase("message");
+    const QueryPose retried = LocalizeOne(q, global.images, map, options, &retry_line, &retry_seconds);
+    for (const auto& [stage, t] : retry_seconds.items()) seconds[stage] = seconds.value(stage, 0.0) + t.get<double>();
+    if (retried.status == "refined") {
+      result = retried;
+      choice = std::move(global);
+      line = retry_line;
+      used = "global after the prior";
+    }
+  }
+  if (sequence && result.status != "refined" && result.status != "copied") {
+    // A frame that localizes neither way (blank, blurred): where the
+    // vehicle's motion puts this camera.
+    if (const std::optional<Pose> predicted = sequence->PredictPose(q.camera_key, time_s)) {
+      result = {*predicted, "predicted"};
+      used = "motion";
+    }
+  }
+  if (sequence) line["candidates_from"] = used;
+  json names = json::array();
+  for (std::uint32_t c : choice.images) names.push_back(map.images[c].name);
+  line["candidates"] = names;
+  if (options.retrieval == "index") line["scores"] = choice.scores;
+  line["status"] = result.status;
+  if (result.pose) line["pose"] = PoseJson(*result.pose);
+  if (result.pose && q.truth) {
+    const PoseError e = ComputePoseError(*result.pose, *q.truth);
+    line["position_error_m"] = e.position_m;
+    line["rotation_error_deg"] = e.rotation_deg;
+  }
+  seconds["total"] = Seconds(t0);
+  line["seconds"] = seconds;
+  return line;
 }
 
 // The submission (in query order; queries without a pose are left out, the
@@ -305,6 +443,8 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
     throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
   }
   const std::vector<QueryItem> queries = SelectQueries(options);
+  std::vector<double> times;
+  const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence, &times);
   const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
   const ReferenceMap map = LoadReferenceMap(store);
   CandidateSource candidate_source(options, map);
@@ -323,30 +463,26 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
+  SequencePrior sequence(options.prior);
+  std::optional<MapSpatialIndex> spatial;
+  if (options.sequence) spatial.emplace(map);
   ProgressBar bar(io.err, "localize", "queries", io.interactive);
   std::size_t finished = 0;
-  for (const QueryItem& q : queries) {
-    if (done.count(q.name)) {
+  for (const std::size_t i : order) {
+    const QueryItem& q = queries[i];
+    if (const auto it = done.find(q.name); it != done.end()) {
+      // A resumed query's fix still feeds the prior of the ones after it.
+      const std::optional<Pose> pose = PoseFromJson(it->second);
+      if (options.sequence && pose && it->second.value("status", "") == "refined") {
+        sequence.AddFix(q.name, q.camera_key, times[i], *pose);
+      }
       bar.Update(++finished, queries.size());
       continue;
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    json line = {{"name", q.name}, {"retrieval", options.retrieval}, {"mode", options.mode}, {"top_k", options.top_k}};
-    json seconds;
-    const std::vector<std::uint32_t> candidates = candidate_source.For(q, &line, &seconds);
-    json names = json::array();
-    for (std::uint32_t c : candidates) names.push_back(map.images[c].name);
-    line["candidates"] = names;
-    const QueryPose result = LocalizeOne(q, candidates, map, options, &line, &seconds);
-    line["status"] = result.status;
-    if (result.pose) line["pose"] = PoseJson(*result.pose);
-    if (result.pose && q.truth) {
-      const PoseError e = ComputePoseError(*result.pose, *q.truth);
-      line["position_error_m"] = e.position_m;
-      line["rotation_error_deg"] = e.rotation_deg;
-    }
-    seconds["total"] = Seconds(t0);
-    line["seconds"] = seconds;
+    const json line = LocalizeLine(q, times[i], options.sequence ? &sequence : nullptr, spatial ? &*spatial : nullptr,
+                                   map, options, &candidate_source);
+    const std::optional<Pose> pose = PoseFromJson(line);
+    if (options.sequence && pose && line["status"] == "refined") sequence.AddFix(q.name, q.camera_key, times[i], *pose);
     log << line.dump() << '\n' << std::flush;
     if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
     done[q.name] = line;
@@ -378,6 +514,21 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
   cmd->add_flag("--same-camera", o->same_camera, "Index and oracle: only reference images of the query's camera");
+  cmd->add_flag("--sequence", o->sequence,
+                "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
+  cmd->add_option("--prior-radius", o->prior.radius_m, "Sequence: prior radius right after a fix (m)")
+      ->capture_default_str()
+      ->check(Above(0));
+  cmd->add_option("--prior-growth", o->prior.growth_m_per_s, "Sequence: radius growth per second since the fix (m/s)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
+  cmd->add_option("--prior-max-speed", o->prior.max_speed_m_per_s,
+                  "Sequence: speed bound when one fix gives no velocity (m/s)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
+  cmd->add_option("--prior-max-gap", o->prior.max_gap_s, "Sequence: fixes older than this are not used (s)")
+      ->capture_default_str()
+      ->check(Above(0));
   cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
       ->capture_default_str()
       ->check(Within(0, 180));

@@ -7,7 +7,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "core/output_lock.h"
+#include "dataset/synth/image_files.h"
 #include "pipeline/version.h"
 #include "support/temp_dir.h"
 
@@ -236,6 +239,51 @@ void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, co
   EXPECT_THAT(copy.err, HasSubstr("6 copied"));
 }
 
+// --sequence: queries in time order, each one's candidates near where the
+// ones before it put the vehicle. A blank frame in the middle of a
+// traversal, which no retrieval or matching can place, gets the pose the
+// motion predicts; a re-run resumes with the same poses.
+void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  // The sixth c1 frame of the earliest traversal (names carry the time).
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::string blank;
+  for (std::string name; std::getline(list, name);) {
+    if (name.rfind("img_00005_c1_", 0) == 0 && (blank.empty() || name < blank)) blank = name;
+  }
+  ASSERT_FALSE(blank.empty());
+  synth::WriteGrayImage(dir / "d/slice3/query" / blank, 256, 192, std::vector<std::uint8_t>(256 * 192, 128));
+  const std::string out = (dir / "sequence.txt").string();
+  const std::vector<std::string> sequence = {"localize", "--map",      map,          "--dataset", data, "--slice", "3",
+                                             "--retrieval", "exhaustive", "--sequence", "--out",     out};
+  const CliRun run = Proca(sequence);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  std::ifstream log(out + ".jsonl");
+  int with_prior = 0, lines = 0;
+  nlohmann::json blank_line;
+  for (std::string text; std::getline(log, text);) {
+    const nlohmann::json line = nlohmann::json::parse(text);
+    ++lines;
+    with_prior += line.contains("prior");
+    if (line["name"] == blank) blank_line = line;
+  }
+  EXPECT_EQ(lines, 60);
+  EXPECT_GT(with_prior, 40);  // all but each traversal's first frame, give or take a failure
+  ASSERT_TRUE(blank_line.is_object());
+  EXPECT_EQ(blank_line["status"], "predicted") << blank_line.dump();
+  EXPECT_EQ(blank_line["candidates_from"], "motion");
+  EXPECT_LT(blank_line["position_error_m"].get<double>(), 2.0);
+  EXPECT_LT(blank_line["rotation_error_deg"].get<double>(), 5.0);
+  const CliRun again = Proca(sequence);
+  EXPECT_THAT(again.err, HasSubstr("resuming, 60 queries done earlier"));
+  // Names without a time cannot be put in order.
+  dir.Write("list.txt", "frame1.jpg PINHOLE 256 192 200 200 128 96\n");
+  const CliRun untimed = Proca({"localize", "--map", map, "--queries", (dir / "list.txt").string(), "--query-images",
+                                (dir / "d/slice3/query").string(), "--retrieval", "exhaustive", "--sequence", "--out",
+                                (dir / "untimed.txt").string()});
+  EXPECT_EQ(untimed.code, kExitError);
+  EXPECT_THAT(untimed.err, HasSubstr("frame1.jpg has none"));
+}
+
 // The COLMAP peer on the same queries, then every pose file in one table.
 void CheckPeerAndEvalOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,
                            const std::string& poses) {
@@ -287,6 +335,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   ASSERT_NO_FATAL_FAILURE(CheckIndexAndRecallOnMap(dir, data, map));
   std::string poses;
   ASSERT_NO_FATAL_FAILURE(CheckLocalizeOnMap(dir, data, map, &poses));
+  ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
 }
 

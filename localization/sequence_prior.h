@@ -1,0 +1,68 @@
+// A position prior for the next query of a traversal from the ones already
+// localized: the vehicle keeps its velocity between frames, so the next
+// camera is near the last fix moved by that velocity, within a radius that
+// grows with the time since the fix. Causal: only fixes added before a
+// prediction are used, so it runs online.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geometry/pose.h"
+
+namespace proca {
+
+struct SequencePriorOptions {
+  double radius_m = 10;          // at no time since the last fix
+  double growth_m_per_s = 5;     // radius growth per second since it, with a velocity
+  double max_speed_m_per_s = 20; // without a velocity (one fix): how far the vehicle may have gone
+  double max_gap_s = 10;         // older fixes say nothing about now
+};
+
+struct PositionPrior {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius_m = 0;
+  bool constant_velocity = false;  // from two fixes; else the last fix alone
+  std::string last_fix;            // the query it extrapolates from
+};
+
+class SequencePrior {
+ public:
+  explicit SequencePrior(const SequencePriorOptions& options = {}) : options_(options) {}
+
+  // A localized query: `camera` groups the fixes of one camera of the rig
+  // (their centres differ by the rig's baseline, so velocities are taken
+  // within one camera when it has two fixes). Times need not be increasing,
+  // but a prediction uses only fixes not later than its time.
+  void AddFix(const std::string& name, const std::string& camera, double time_s, const Pose& pose);
+
+  // Where a camera is at `time_s`; nullopt without a fix within max_gap_s.
+  std::optional<PositionPrior> Predict(double time_s) const;
+
+  // The pose of `camera` at `time_s`: its last fix's rotation at the
+  // constant-velocity position. For a query that cannot be localized
+  // itself (a blank frame); nullopt without a recent fix of that camera.
+  std::optional<Pose> PredictPose(const std::string& camera, double time_s) const;
+
+  std::size_t size() const { return fixes_.size(); }
+
+ private:
+  struct Fix {
+    std::string name, camera;
+    double time_s;
+    Pose pose;
+  };
+  // The latest fix at or before time_s (of `camera` if not empty) within max_gap_s.
+  const Fix* Latest(double time_s, const std::string& camera) const;
+  // The velocity at `last`: from its camera's earlier fix, else from another
+  // camera's latest two fixes, else from any earlier fix.
+  std::optional<Eigen::Vector3d> Velocity(const Fix& last) const;
+
+  SequencePriorOptions options_;
+  std::vector<Fix> fixes_;
+};
+
+}  // namespace proca
