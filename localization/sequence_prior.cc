@@ -1,5 +1,7 @@
 #include "localization/sequence_prior.h"
 
+#include <cmath>
+
 namespace proca {
 namespace {
 
@@ -7,6 +9,16 @@ namespace {
 constexpr double kMinVelocityBaseS = 0.05;
 
 }  // namespace
+
+bool PoseAgreesWithPrior(const PositionPrior& prior, const std::optional<Pose>& predicted, const Pose& pose,
+                         int inliers, int min_inliers, const SequencePriorOptions& options) {
+  if (inliers >= 2 * min_inliers) return true;
+  if ((pose.Center() - prior.centre).norm() > prior.radius_m) return false;
+  if (inliers >= min_inliers) return true;
+  if (inliers < options.weak_min_inliers || !predicted) return false;
+  const double turned_deg = pose.Quaternion().angularDistance(predicted->Quaternion()) * 180 / M_PI;
+  return turned_deg <= options.max_rotation_deg;
+}
 
 void SequencePrior::AddFix(const std::string& name, const std::string& camera, double time_s, const Pose& pose) {
   fixes_.push_back({name, camera, time_s, pose});

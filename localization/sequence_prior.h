@@ -20,6 +20,12 @@ struct SequencePriorOptions {
   double growth_m_per_s = 5;     // radius growth per second since it, with a velocity
   double max_speed_m_per_s = 20; // without a velocity (one fix): how far the vehicle may have gone
   double max_gap_s = 10;         // older fixes say nothing about now
+  // A pose found among the prior's candidates with fewer inliers than the
+  // localizer asks for, but at least these, stands if it agrees with the
+  // motion: inside the circle and turned at most max_rotation_deg from the
+  // camera's predicted pose.
+  int weak_min_inliers = 6;
+  double max_rotation_deg = 10;
 };
 
 struct PositionPrior {
@@ -28,6 +34,14 @@ struct PositionPrior {
   bool constant_velocity = false;  // from two fixes; else the last fix alone
   std::string last_fix;            // the query it extrapolates from
 };
+
+// Whether a pose from `inliers` correspondences stands beside the prior
+// (`predicted`: the camera's motion pose, if any). Twice the localizer's
+// `min_inliers` outweigh the prior (it may be the prior that is wrong);
+// `min_inliers` stand inside the circle; weak_min_inliers only inside it
+// and turned like the predicted pose.
+bool PoseAgreesWithPrior(const PositionPrior& prior, const std::optional<Pose>& predicted, const Pose& pose,
+                         int inliers, int min_inliers, const SequencePriorOptions& options);
 
 class SequencePrior {
  public:
@@ -48,6 +62,7 @@ class SequencePrior {
   std::optional<Pose> PredictPose(const std::string& camera, double time_s) const;
 
   std::size_t size() const { return fixes_.size(); }
+  const SequencePriorOptions& options() const { return options_; }
 
  private:
   struct Fix {

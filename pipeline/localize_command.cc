@@ -97,7 +97,9 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map) {
     s["sequence"] = {{"radius_m", options.prior.radius_m},
                      {"growth_m_per_s", options.prior.growth_m_per_s},
                      {"max_speed_m_per_s", options.prior.max_speed_m_per_s},
-                     {"max_gap_s", options.prior.max_gap_s}};
+                     {"max_gap_s", options.prior.max_gap_s},
+                     {"weak_min_inliers", options.prior.weak_min_inliers},
+                     {"max_rotation_deg", options.prior.max_rotation_deg}};
   }
   if (options.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(options.index));
   if (options.retrieval == "oracle") s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
@@ -334,28 +336,50 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
       used = "prior";
     }
   }
-  QueryPose result = LocalizeOne(q, choice.images, map, options, &line, &seconds);
-  if (used == "prior" && result.status != "refined" && options.mode == "refine") {
+  // With the prior's candidates fewer inliers may do, if the pose agrees
+  // with the motion (PoseAgreesWithPrior); any pose must agree with it.
+  const std::optional<Pose> motion = sequence ? sequence->PredictPose(q.camera_key, time_s) : std::nullopt;
+  const int min_inliers = options.localizer.pose.min_inliers;
+  const auto stands = [&](const QueryPose& r, const json& l) {
+    if (r.status == "copied") return true;
+    if (r.status != "refined") return false;
+    return !prior || PoseAgreesWithPrior(*prior, motion, *r.pose, l.value("inliers", 0), min_inliers,
+                                         sequence->options());
+  };
+  LocalizeOptions with_prior = options;
+  if (used == "prior") {
+    with_prior.localizer.pose.min_inliers = std::min(min_inliers, sequence->options().weak_min_inliers);
+  }
+  QueryPose result = LocalizeOne(q, choice.images, map, with_prior, &line, &seconds);
+  bool accepted = stands(result, line);
+  if (!accepted && result.status == "refined") {
+    line["rejected"] = "a pose from " + std::to_string(line.value("inliers", 0)) + " inliers off the prior";
+    result = {std::nullopt, "failed"};
+    if (options.retrieval != "exhaustive" && !choice.images.empty()) {
+      result = {map.images[choice.images.front()].pose, "fallback"};
+    }
+  }
+  if (!accepted && used == "prior" && options.mode == "refine") {
     // Off the prior (a wrong fix, a gap): the query's own top-k, kept if it localizes.
     CandidateChoice global = ChooseCandidates(ranked, scores, nullptr, spatial, options);
     json retry_line = line, retry_seconds;
     retry_line.erase("message");
+    retry_line.erase("rejected");
     const QueryPose retried = LocalizeOne(q, global.images, map, options, &retry_line, &retry_seconds);
     for (const auto& [stage, t] : retry_seconds.items()) seconds[stage] = seconds.value(stage, 0.0) + t.get<double>();
-    if (retried.status == "refined") {
+    if (stands(retried, retry_line)) {
+      accepted = true;
       result = retried;
       choice = std::move(global);
       line = retry_line;
       used = "global after the prior";
     }
   }
-  if (sequence && result.status != "refined" && result.status != "copied") {
+  if (!accepted && motion) {
     // A frame that localizes neither way (blank, blurred): where the
     // vehicle's motion puts this camera.
-    if (const std::optional<Pose> predicted = sequence->PredictPose(q.camera_key, time_s)) {
-      result = {*predicted, "predicted"};
-      used = "motion";
-    }
+    result = {*motion, "predicted"};
+    used = "motion";
   }
   if (sequence) line["candidates_from"] = used;
   json names = json::array();
@@ -529,6 +553,14 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--prior-max-gap", o->prior.max_gap_s, "Sequence: fixes older than this are not used (s)")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option("--prior-min-inliers", o->prior.weak_min_inliers,
+                  "Sequence: fewest inliers of a pose that agrees with the motion (up to --min-inliers)")
+      ->capture_default_str()
+      ->check(AtLeast(3));
+  cmd->add_option("--prior-max-turn", o->prior.max_rotation_deg,
+                  "Sequence: such a pose turned at most this far from the motion's (deg)")
+      ->capture_default_str()
+      ->check(Within(0, 180));
   cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
       ->capture_default_str()
       ->check(Within(0, 180));

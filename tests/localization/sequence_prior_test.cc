@@ -74,5 +74,24 @@ TEST(SequencePriorTest, PredictedPoseKeepsTheCamerasRotation) {
   EXPECT_NEAR(pose->Quaternion().angularDistance(At(0, 0, -90).Quaternion()), 0, 1e-9);
 }
 
+TEST(SequencePriorTest, WhichPosesStandBesideThePrior) {
+  const SequencePriorOptions options;  // weak poses: 6 inliers, 10 degrees
+  PositionPrior prior;
+  prior.centre = Eigen::Vector3d(0, 0, 0);
+  prior.radius_m = 10;
+  const Pose predicted = At(0, 0, 30);
+  const int min_inliers = 12;
+  // Strong evidence outweighs the prior, wherever it puts the camera.
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(500, 0), 24, min_inliers, options));
+  // A usual pose must lie in the circle.
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(50, 0), 12, min_inliers, options));
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(5, 5, 90), 12, min_inliers, options));
+  // A weak one also turned like the motion's pose.
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 36), 7, min_inliers, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 50), 7, min_inliers, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, std::nullopt, At(3, 0, 30), 7, min_inliers, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 30), 5, min_inliers, options));
+}
+
 }  // namespace
 }  // namespace proca
