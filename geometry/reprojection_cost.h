@@ -68,4 +68,39 @@ class PoseReprojectionCost {
   Eigen::Vector3d point_;
 };
 
+// The same error for one camera of a rig whose pose is refined: the point
+// goes world -> rig by the parameters, rig -> camera by the camera's fixed
+// place on the rig (q_cam_from_rig: w, x, y, z).
+class RigPoseReprojectionCost {
+ public:
+  RigPoseReprojectionCost(const CameraIntrinsics& camera, const Eigen::Vector2d& observed, const Eigen::Vector3d& point,
+                          const Eigen::Vector4d& q_cam_from_rig, const Eigen::Vector3d& t_cam_from_rig)
+      : cost_(camera, observed), point_(point), q_cam_(q_cam_from_rig), t_cam_(t_cam_from_rig) {}
+
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* residual) const {
+    const T X[3] = {T(point_.x()), T(point_.y()), T(point_.z())};
+    T in_rig[3];
+    ceres::UnitQuaternionRotatePoint(q, X, in_rig);
+    for (int k = 0; k < 3; ++k) in_rig[k] += t[k];
+    // The camera's place on the rig as the "pose" of a fixed point.
+    const T q_cam[4] = {T(q_cam_[0]), T(q_cam_[1]), T(q_cam_[2]), T(q_cam_[3])};
+    const T t_cam[3] = {T(t_cam_.x()), T(t_cam_.y()), T(t_cam_.z())};
+    return cost_(q_cam, t_cam, in_rig, residual);
+  }
+
+  static ceres::CostFunction* Create(const CameraIntrinsics& camera, const Eigen::Vector2d& observed,
+                                     const Eigen::Vector3d& point, const Eigen::Vector4d& q_cam_from_rig,
+                                     const Eigen::Vector3d& t_cam_from_rig) {
+    return new ceres::AutoDiffCostFunction<RigPoseReprojectionCost, 2, 4, 3>(
+        new RigPoseReprojectionCost(camera, observed, point, q_cam_from_rig, t_cam_from_rig));
+  }
+
+ private:
+  ReprojectionCost cost_;
+  Eigen::Vector3d point_;
+  Eigen::Vector4d q_cam_;
+  Eigen::Vector3d t_cam_;
+};
+
 }  // namespace proca

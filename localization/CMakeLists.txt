@@ -1,7 +1,8 @@
 # proca_localization: the fine stage — SIFT query features, descriptor
 # matching, OpenGV RANSAC PnP, Ceres pose refinement, the map's 2D-3D
 # candidates and the query localizer that runs them per retrieved image;
-# the sequence prior that narrows a traversal's next query to where it can be.
+# the query rig and its pose from all its cameras (GP3P); the sequence prior that
+# narrows a traversal's next query to where it can be.
 # OpenCV, OpenGV and Ceres are private.
 add_library(proca_localization
   absolute_pose.cc
@@ -9,6 +10,8 @@ add_library(proca_localization
   map_candidates.cc
   pose_refinement.cc
   query_localizer.cc
+  query_rig.cc
+  rig_absolute_pose.cc
   sequence_prior.cc
   sift_features.cc
 )

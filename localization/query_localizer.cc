@@ -57,6 +57,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
   r.matching_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const AbsolutePoseResult p = EstimateAbsolutePose(camera, corr, options.pose);
+  r.matches = corr;
   r.ransac_seconds = p.ransac_seconds;
   r.refine_seconds = p.refine_seconds;
   if (p.success) {

@@ -46,6 +46,7 @@ struct LocalizationResult {
   double mean_inlier_error_px = 0;
   std::vector<std::uint32_t> contributing;  // candidates with at least one inlier, in input order
   std::string message;                      // why there is no refined pose
+  std::vector<Correspondence2d3d> matches;  // the pooled 2D-3D correspondences (for a rig solver)
   double matching_seconds = 0, ransac_seconds = 0, refine_seconds = 0;
 };
 

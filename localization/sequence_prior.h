@@ -16,10 +16,10 @@
 namespace proca {
 
 struct SequencePriorOptions {
-  double radius_m = 10;          // at no time since the last fix
-  double growth_m_per_s = 5;     // radius growth per second since it, with a velocity
-  double max_speed_m_per_s = 20; // without a velocity (one fix): how far the vehicle may have gone
-  double max_gap_s = 10;         // older fixes say nothing about now
+  double radius_m = 10;           // at no time since the last fix
+  double growth_m_per_s = 5;      // radius growth per second since it, with a velocity
+  double max_speed_m_per_s = 20;  // without a velocity (one fix): how far the vehicle may have gone
+  double max_gap_s = 10;          // older fixes say nothing about now
   // A pose found among the prior's candidates with fewer inliers than the
   // localizer asks for, but at least these, stands if it agrees with the
   // motion: inside the circle and turned at most max_rotation_deg from the

@@ -114,7 +114,7 @@ class Demo {
   struct Method {
     std::string id, label;
     std::vector<std::string> index_args;  // proca index's retrieval options
-    bool sequence = false;                // also localized with --sequence
+    bool sequence = false;                // also localized with --sequence --rig
   };
   void Synthesize();
   void BuildMaps();
@@ -339,8 +339,8 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
 // the best same-camera candidate of the same retrieval (what `localize
 // --mode copy --same-camera` computes whenever one is in the top 10), so
 // the queries are not encoded twice. PROCA and DenseVLAD also run with
-// --sequence. Then one submission per method and mode over all slices,
-// added to `eval_args`.
+// --sequence --rig. Then one submission per method and mode over all
+// slices, added to `eval_args`.
 void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args) {
   std::map<int, ReferenceMap> maps;
   for (int s : slices_) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
@@ -357,7 +357,7 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
                                          Str(Dir("indexes") / (m.id + "-slice" + sn)), "--mode", "refine",
                                          "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses),
                                          "--report", Str(report)};
-        if (sequence) args.push_back("--sequence");
+        if (sequence) args.insert(args.end(), {"--sequence", "--rig"});
         Stage("localize", "localize " + m.label + label + " slice " + sn, report, args);
         return std::pair{poses, ReadJson(report)["median_seconds"]};
       };
@@ -370,7 +370,7 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
       WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
       copied.insert(copied.end(), c.begin(), c.end());
       if (m.sequence) {
-        const auto [seq_poses, seq_medians] = localize("sequence", ", sequence", true);
+        const auto [seq_poses, seq_medians] = localize("rig-sequence", ", rig + sequence", true);
         const std::vector<NamedPose> q = ReadSubmission(seq_poses);
         sequenced.insert(sequenced.end(), q.begin(), q.end());
         sequence_ms.push_back(1000 * seq_medians.value("total", 0.0));
@@ -378,11 +378,12 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
     }
     std::vector<std::tuple<std::string, std::vector<NamedPose>*, std::vector<double>*>> rows = {
         {"refine", &refined, &refine_ms}, {"copy", &copied, &retrieval_ms}};
-    if (m.sequence) rows.emplace_back("sequence", &sequenced, &sequence_ms);
+    if (m.sequence) rows.emplace_back("rig-sequence", &sequenced, &sequence_ms);
     for (const auto& [mode, poses, ms] : rows) {
       const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
       WriteSubmission(merged, *poses);
-      const std::string label = m.label + (mode == "refine" ? " + refine" : mode == "copy" ? ", copy" : " + refine, sequence");
+      const std::string label =
+          m.label + (mode == "refine" ? " + refine" : mode == "copy" ? ", copy" : " + refine, rig + sequence");
       eval_args->insert(eval_args->end(), {"--poses", Str(merged), "--label", label});
       std::string per_slice;
       for (double t : *ms) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(t, 0);
@@ -456,9 +457,10 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                             " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) + " iterations" +
                             (o_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) : "") +
                             ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
-                            "the pose of the best reference image of the query's camera (the paper's protocol); sequence: "
-                            "refine with each query's candidates near where the traversal's earlier queries put "
-                            "the vehicle (localize --sequence).";
+                            "the pose of the best reference image of the query's camera (the paper's protocol); "
+                            "rig + sequence: refine with each query's candidates near where the traversal's earlier "
+                            "queries put the vehicle, and a frame's two cameras together where one fails alone "
+                            "(localize --sequence --rig).";
   WriteHtmlReport(report_dir / "index.html", "proca demo", intro, report_dir / "tables.json", sections_,
                   figures.figures);
   WriteStageLog();

@@ -27,6 +27,8 @@
 #include "geometry/pose_error.h"
 #include "localization/map_candidates.h"
 #include "localization/query_localizer.h"
+#include "localization/query_rig.h"
+#include "localization/rig_absolute_pose.h"
 #include "localization/sequence_prior.h"
 #include "mapping/map_builder.h"
 #include "mapping/point_cloud.h"
@@ -56,6 +58,8 @@ struct LocalizeOptions {
   int query_stride = 1;
   bool sequence = false;
   SequencePriorOptions prior;
+  bool rig = false;
+  fs::path rig_file;
   SiftOptions sift;
   LocalizerOptions localizer;
 };
@@ -209,8 +213,8 @@ struct QueryPose {
   std::string status;
 };
 
-// The order the queries are localized in: as selected or, with --sequence,
-// by the time in their CMU names (the cameras of one frame together), so
+// The order the queries are localized in: as selected or, with --sequence
+// or --rig, by the time in their CMU names (the cameras of one frame together), so
 // that every query's prior comes from the ones before it. `times` gets each
 // query's time in seconds.
 std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries, bool sequence,
@@ -223,8 +227,8 @@ std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries
     try {
       (*times)[i] = 1e-6 * static_cast<double>(ParseCmuImageName(queries[i].name).timestamp_us);
     } catch (const InputError&) {
-      throw InputError("--sequence orders the queries by the time in CMU names (img_N_cK_<microseconds>us.jpg); " +
-                       queries[i].name + " has none");
+      throw InputError("--sequence and --rig order the queries by the time in CMU names "
+                       "(img_N_cK_<microseconds>us.jpg); " + queries[i].name + " has none");
     }
   }
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -233,9 +237,25 @@ std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries
   return order;
 }
 
+// The units the queries are localized in, in `order`: with a rig, the
+// queries that share a time (one frame of the rig's cameras); else each
+// query alone.
+std::vector<std::vector<std::size_t>> Frames(const std::vector<std::size_t>& order, const std::vector<double>& times,
+                                             bool rig) {
+  std::vector<std::vector<std::size_t>> frames;
+  for (const std::size_t i : order) {
+    if (rig && !frames.empty() && times[frames.back().front()] == times[i]) {
+      frames.back().push_back(i);
+    } else {
+      frames.push_back({i});
+    }
+  }
+  return frames;
+}
+
 // A query's candidates: the first top-k of the ranking, or with a prior
 // the first top-k of those whose camera centre lies in the prior's circle
-// (all of them, nearest first, for an unranked exhaustive list).
+// (for an unranked exhaustive list: all, or all in the circle nearest first).
 struct CandidateChoice {
   std::vector<std::uint32_t> images;
   json scores = json::array();
@@ -245,7 +265,9 @@ CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const
                                  const LocalizeOptions& options) {
   CandidateChoice c;
   if (prior == nullptr) {
-    for (std::size_t i = 0; i < ranked.size() && c.images.size() < static_cast<std::size_t>(options.top_k); ++i) {
+    // An exhaustive list is every reference image, not its first k.
+    const std::size_t k = options.retrieval == "exhaustive" ? ranked.size() : static_cast<std::size_t>(options.top_k);
+    for (std::size_t i = 0; i < ranked.size() && c.images.size() < k; ++i) {
       c.images.push_back(ranked[i]);
       if (i < scores.size()) c.scores.push_back(scores[i]);
     }
@@ -270,7 +292,8 @@ CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const
 // copy mode). Counts and times go into `line` / `seconds`; an unreadable
 // query fails alone.
 QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& candidates, const ReferenceMap& map,
-                      const LocalizeOptions& options, json* line, json* seconds) {
+                      const LocalizeOptions& options, json* line, json* seconds,
+                      std::vector<Correspondence2d3d>* matches = nullptr) {
   QueryPose out;
   if (options.mode == "copy") {
     if (!candidates.empty()) out.pose = map.images[candidates.front()].pose;
@@ -288,7 +311,8 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
     // An exhaustive list has no order, so no top-1 to fall back to.
     std::optional<Pose> fallback;
     if (options.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
-    const LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, options.localizer);
+    LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, options.localizer);
+    if (matches != nullptr) matches->insert(matches->end(), r.matches.begin(), r.matches.end());
     out.status = std::string(LocalizationStatusName(r.status));
     if (r.status != LocalizationStatus::kFailed) out.pose = r.pose;
     (*line)["features"] = features.size();
@@ -311,12 +335,24 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
   return out;
 }
 
+// A query's pose in its log line, with its errors where the truth is known.
+void SetPose(const QueryItem& q, const Pose& pose, json* line) {
+  (*line)["pose"] = PoseJson(pose);
+  if (q.truth) {
+    const PoseError e = ComputePoseError(pose, *q.truth);
+    (*line)["position_error_m"] = e.position_m;
+    (*line)["rotation_error_deg"] = e.rotation_deg;
+  }
+}
+
 // One query, as its log line: candidates (narrowed to the prior's circle
 // when `sequence` has one), the fine stage, a retry with the query's own
 // top-k when the prior's candidates do not localize it, and the motion's
 // pose for a frame that localizes neither way.
+// `matches` gets the 2D-3D correspondences of every attempt (for the rig).
 json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequence, const MapSpatialIndex* spatial,
-                  const ReferenceMap& map, const LocalizeOptions& options, CandidateSource* source) {
+                  const ReferenceMap& map, const LocalizeOptions& options, CandidateSource* source,
+                  std::vector<Correspondence2d3d>* matches) {
   const auto t0 = std::chrono::steady_clock::now();
   json line = {{"name", q.name}, {"retrieval", options.retrieval}, {"mode", options.mode}, {"top_k", options.top_k}};
   json seconds;
@@ -350,7 +386,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   if (used == "prior") {
     with_prior.localizer.pose.min_inliers = std::min(min_inliers, sequence->options().weak_min_inliers);
   }
-  QueryPose result = LocalizeOne(q, choice.images, map, with_prior, &line, &seconds);
+  QueryPose result = LocalizeOne(q, choice.images, map, with_prior, &line, &seconds, matches);
   bool accepted = stands(result, line);
   if (!accepted && result.status == "refined") {
     line["rejected"] = "a pose from " + std::to_string(line.value("inliers", 0)) + " inliers off the prior";
@@ -365,7 +401,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
     json retry_line = line, retry_seconds;
     retry_line.erase("message");
     retry_line.erase("rejected");
-    const QueryPose retried = LocalizeOne(q, global.images, map, options, &retry_line, &retry_seconds);
+    const QueryPose retried = LocalizeOne(q, global.images, map, options, &retry_line, &retry_seconds, matches);
     for (const auto& [stage, t] : retry_seconds.items()) seconds[stage] = seconds.value(stage, 0.0) + t.get<double>();
     if (stands(retried, retry_line)) {
       accepted = true;
@@ -387,15 +423,74 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   line["candidates"] = names;
   if (options.retrieval == "index") line["scores"] = choice.scores;
   line["status"] = result.status;
-  if (result.pose) line["pose"] = PoseJson(*result.pose);
-  if (result.pose && q.truth) {
-    const PoseError e = ComputePoseError(*result.pose, *q.truth);
-    line["position_error_m"] = e.position_m;
-    line["rotation_error_deg"] = e.rotation_deg;
-  }
+  if (result.pose) SetPose(q, *result.pose, &line);
   seconds["total"] = Seconds(t0);
   line["seconds"] = seconds;
   return line;
+}
+
+// With --rig: the cameras of a frame that did not localize alone,
+// localized with the whole frame — GP3P over every camera's
+// correspondences, the rig pose refined with all of them, each such
+// camera's pose from the rig's (status "rig"). With one camera's matches
+// alone this puts the other camera where the rig says it is. Only the
+// `scored` members' lines change (the others are the frame's cameras
+// brought in to help, and `extra_seconds` their cost); a rig pose that
+// disagrees with the sequence prior is not used.
+void LocalizeFrameAsRig(const std::vector<const QueryItem*>& frame, const std::vector<bool>& scored,
+                        const QueryRig& rig, double time_s, const SequencePrior* sequence,
+                        const LocalizeOptions& options, const std::vector<std::vector<Correspondence2d3d>>& matches,
+                        double extra_seconds, std::vector<json>* lines) {
+  if (frame.size() < 2) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<RigCamera> cameras;
+  std::vector<int> camera_of(frame.size(), -1);
+  std::vector<RigCorrespondence> corr;
+  for (std::size_t k = 0; k < frame.size(); ++k) {
+    const auto it = rig.cam_from_rig.find(frame[k]->camera_key);
+    if (it == rig.cam_from_rig.end()) continue;
+    Camera camera = frame[k]->camera;
+    try {
+      camera = CameraForImage(*frame[k]);
+    } catch (const InputError&) {
+      // Unreadable: no matches of its own, but the rig can still place it.
+    }
+    camera_of[k] = static_cast<int>(cameras.size());
+    cameras.push_back({camera, it->second});
+    for (const Correspondence2d3d& m : matches[k]) corr.push_back({camera_of[k], m});
+  }
+  if (cameras.size() < 2) return;
+  const RigPoseResult r = EstimateRigPose(cameras, corr, options.localizer.pose);
+  const double seconds = Seconds(t0) + extra_seconds;
+  json rig_line = {{"correspondences", corr.size()}};
+  if (r.success) {
+    rig_line["inliers"] = r.inliers.size();
+    json per_camera = json::object();
+    for (std::size_t k = 0; k < frame.size(); ++k) {
+      if (camera_of[k] >= 0) per_camera[frame[k]->name] = r.inliers_per_camera[camera_of[k]];
+    }
+    rig_line["inliers_per_camera"] = per_camera;
+  } else {
+    rig_line["message"] = r.failure;
+  }
+  const std::optional<PositionPrior> prior = sequence ? sequence->Predict(time_s) : std::nullopt;
+  for (std::size_t k = 0; k < frame.size(); ++k) {
+    json& line = (*lines)[k];
+    if (!scored[k] || line["status"] == "refined" || camera_of[k] < 0) continue;
+    line["rig"] = rig_line;
+    line["seconds"]["rig"] = seconds;
+    line["seconds"]["total"] = line["seconds"].value("total", 0.0) + seconds;
+    if (!r.success) continue;
+    const Pose pose = r.CameraPose(cameras, camera_of[k]);
+    if (prior && !PoseAgreesWithPrior(*prior, sequence->PredictPose(frame[k]->camera_key, time_s), pose,
+                                      static_cast<int>(r.inliers.size()), options.localizer.pose.min_inliers,
+                                      sequence->options())) {
+      line["rig"]["rejected"] = "off the prior";
+      continue;
+    }
+    line["status"] = "rig";
+    SetPose(*frame[k], pose, &line);
+  }
 }
 
 // The submission (in query order; queries without a pose are left out, the
@@ -468,10 +563,20 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   }
   const std::vector<QueryItem> queries = SelectQueries(options);
   std::vector<double> times;
-  const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence, &times);
+  const bool use_rig = options.rig || !options.rig_file.empty();  // a rig file implies --rig
+  const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence || use_rig, &times);
   const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
   const ReferenceMap map = LoadReferenceMap(store);
   CandidateSource candidate_source(options, map);
+  std::optional<QueryRig> rig;
+  if (use_rig) {
+    rig = options.rig_file.empty() ? MeasureRig(map) : ReadRigFile(options.rig_file);
+    std::string cameras;
+    for (const auto& [key, pose] : rig->cam_from_rig) cameras += (cameras.empty() ? "" : ", ") + key;
+    spdlog::info("localize: rig of {} ({})", cameras,
+                 rig->frames_measured > 0 ? "measured on " + std::to_string(rig->frames_measured) + " map frames"
+                                          : options.rig_file.string());
+  }
   spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
                store.string(), map.images.size(), map.points.size(), options.retrieval, options.mode);
 
@@ -482,7 +587,31 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   for (const fs::path& f : {log_path, options.out}) {
     if (f.has_parent_path()) fs::create_directories(f.parent_path());
   }
-  CheckResumeSettings(log_path, !done.empty(), ResultSettings(options, map));
+  // With a rig, every query of the slice or list by time (whatever
+  // --query-stride and --limit select), for the cameras a frame lends.
+  std::vector<QueryItem> all_queries;
+  std::multimap<double, const QueryItem*> frame_partners;
+  if (rig) {
+    LocalizeOptions every = options;
+    every.query_stride = 1;
+    every.limit = 0;
+    all_queries = SelectQueries(every);
+    for (const QueryItem& q : all_queries) {
+      if (!rig->cam_from_rig.count(q.camera_key)) continue;
+      try {
+        frame_partners.emplace(1e-6 * static_cast<double>(ParseCmuImageName(q.name).timestamp_us), &q);
+      } catch (const InputError&) {
+        // Without a time it belongs to no frame.
+      }
+    }
+  }
+  json settings = ResultSettings(options, map);
+  if (rig) {
+    json cameras = json::object();
+    for (const auto& [key, pose] : rig->cam_from_rig) cameras[key] = PoseJson(pose);
+    settings["rig"] = cameras;
+  }
+  CheckResumeSettings(log_path, !done.empty(), settings);
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
@@ -490,27 +619,68 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   SequencePrior sequence(options.prior);
   std::optional<MapSpatialIndex> spatial;
   if (options.sequence) spatial.emplace(map);
+  const auto add_fix = [&](const QueryItem& q, double time_s, const json& line) {
+    const std::optional<Pose> pose = PoseFromJson(line);
+    const std::string status = line.value("status", "");
+    if (options.sequence && pose && (status == "refined" || status == "rig")) {
+      sequence.AddFix(q.name, q.camera_key, time_s, *pose);
+    }
+  };
   ProgressBar bar(io.err, "localize", "queries", io.interactive);
   std::size_t finished = 0;
-  for (const std::size_t i : order) {
-    const QueryItem& q = queries[i];
-    if (const auto it = done.find(q.name); it != done.end()) {
-      // A resumed query's fix still feeds the prior of the ones after it.
-      const std::optional<Pose> pose = PoseFromJson(it->second);
-      if (options.sequence && pose && it->second.value("status", "") == "refined") {
-        sequence.AddFix(q.name, q.camera_key, times[i], *pose);
+  for (const std::vector<std::size_t>& frame : Frames(order, times, rig.has_value())) {
+    std::vector<const QueryItem*> fresh;
+    std::vector<json> lines;
+    std::vector<std::vector<Correspondence2d3d>> matches;
+    for (const std::size_t i : frame) {
+      const QueryItem& q = queries[i];
+      if (const auto it = done.find(q.name); it != done.end()) {
+        add_fix(q, times[i], it->second);  // a resumed query still feeds the prior of the ones after it
+        bar.Update(++finished, queries.size());
+        continue;
       }
-      bar.Update(++finished, queries.size());
-      continue;
+      matches.emplace_back();
+      lines.push_back(LocalizeLine(q, times[i], options.sequence ? &sequence : nullptr, spatial ? &*spatial : nullptr,
+                                   map, options, &candidate_source, &matches.back()));
+      fresh.push_back(&q);
+      add_fix(q, times[i], lines.back());
     }
-    const json line = LocalizeLine(q, times[i], options.sequence ? &sequence : nullptr, spatial ? &*spatial : nullptr,
-                                   map, options, &candidate_source);
-    const std::optional<Pose> pose = PoseFromJson(line);
-    if (options.sequence && pose && line["status"] == "refined") sequence.AddFix(q.name, q.camera_key, times[i], *pose);
-    log << line.dump() << '\n' << std::flush;
+    bool alone_failed = false;
+    for (const json& l : lines) alone_failed |= l["status"] != "refined";
+    if (rig && alone_failed) {
+      // The frame's other cameras — resumed, or not among the selected
+      // queries (--query-stride) — are localized to lend their matches.
+      const double t = times[frame.front()];
+      std::vector<const QueryItem*> members = fresh;
+      std::vector<bool> scored(fresh.size(), true);
+      double extra_seconds = 0;
+      const auto [from, to] = frame_partners.equal_range(t);
+      for (auto it = from; it != to; ++it) {
+        const QueryItem& partner = *it->second;
+        if (std::any_of(fresh.begin(), fresh.end(), [&](const QueryItem* f) { return f->name == partner.name; })) {
+          continue;
+        }
+        matches.emplace_back();
+        lines.push_back(LocalizeLine(partner, t, options.sequence ? &sequence : nullptr,
+                                     spatial ? &*spatial : nullptr, map, options, &candidate_source, &matches.back()));
+        extra_seconds += lines.back()["seconds"].value("total", 0.0);
+        members.push_back(&partner);
+        scored.push_back(false);
+      }
+      LocalizeFrameAsRig(members, scored, *rig, t, options.sequence ? &sequence : nullptr, options, matches,
+                         extra_seconds, &lines);
+      for (std::size_t k = 0; k < fresh.size(); ++k) {
+        if (lines[k]["status"] == "rig") add_fix(*fresh[k], t, lines[k]);
+      }
+    }
+    // A frame's lines together, once the rig has had its say.
+    for (std::size_t k = 0; k < fresh.size(); ++k) {
+      log << lines[k].dump() << '\n';
+      done[fresh[k]->name] = lines[k];
+    }
+    log << std::flush;
     if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
-    done[q.name] = line;
-    bar.Update(++finished, queries.size());
+    for (std::size_t k = 0; k < fresh.size(); ++k) bar.Update(++finished, queries.size());
   }
   bar.Finish();
   Summarize(options, queries, done, store, io);
@@ -540,6 +710,10 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("--same-camera", o->same_camera, "Index and oracle: only reference images of the query's camera");
   cmd->add_flag("--sequence", o->sequence,
                 "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
+  cmd->add_flag("--rig", o->rig,
+                "A frame's cameras (CMU names sharing a time) localized together where one fails alone (GP3P)");
+  cmd->add_option("--rig-file", o->rig_file,
+                  "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)");
   cmd->add_option("--prior-radius", o->prior.radius_m, "Sequence: prior radius right after a fix (m)")
       ->capture_default_str()
       ->check(Above(0));

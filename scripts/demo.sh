@@ -2,7 +2,7 @@
 # The README's main command: installs what is missing, builds proca and runs
 # `proca demo` (the whole pipeline on the synthetic `small` preset) into
 # DEMO_DIR. Extra arguments go to `proca demo` (e.g. `--preset tiny --iters 40
-# --ablation-iters 20 --query-stride 1`, two minutes). A re-run reuses the
+# --query-stride 1`, two minutes). A re-run reuses the
 # stages that finished.
 #   BUILD_DIR  build folder (default: build/ in the checkout)
 #   DEMO_DIR   demo folder (default: proca-demo/ in the checkout)

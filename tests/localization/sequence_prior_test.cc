@@ -14,7 +14,7 @@ TEST(SequencePriorTest, NothingToSayWithoutARecentFix) {
   SequencePrior prior;
   EXPECT_FALSE(prior.Predict(0).has_value());
   prior.AddFix("a", "c0", 0, At(0, 0));
-  EXPECT_FALSE(prior.Predict(10.5).has_value());  // past max_gap_s
+  EXPECT_FALSE(prior.Predict(10.5).has_value());           // past max_gap_s
   EXPECT_FALSE(prior.PredictPose("c1", 0.5).has_value());  // no fix of that camera
 }
 

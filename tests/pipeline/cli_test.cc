@@ -243,13 +243,32 @@ void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, co
 // ones before it put the vehicle. A blank frame in the middle of a
 // traversal, which no retrieval or matching can place, gets the pose the
 // motion predicts; a re-run resumes with the same poses.
-void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
-  // The sixth c1 frame of the earliest traversal (names carry the time).
+// The sixth c1 frame of the earliest traversal (names carry the time).
+std::string BlankFrame(const testing::TempDir& dir) {
   std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
   std::string blank;
   for (std::string name; std::getline(list, name);) {
     if (name.rfind("img_00005_c1_", 0) == 0 && (blank.empty() || name < blank)) blank = name;
   }
+  return blank;
+}
+
+// The log line of `name` in a localize log; null when it has none.
+nlohmann::json LogLine(const std::string& log, const std::string& name, int* lines = nullptr, int* with = nullptr,
+                       const std::string& field = "") {
+  std::ifstream in(log);
+  nlohmann::json found;
+  for (std::string text; std::getline(in, text);) {
+    const nlohmann::json line = nlohmann::json::parse(text);
+    if (lines != nullptr) ++*lines;
+    if (with != nullptr) *with += line.contains(field);
+    if (line["name"] == name) found = line;
+  }
+  return found;
+}
+
+void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  const std::string blank = BlankFrame(dir);
   ASSERT_FALSE(blank.empty());
   synth::WriteGrayImage(dir / "d/slice3/query" / blank, 256, 192, std::vector<std::uint8_t>(256 * 192, 128));
   const std::string out = (dir / "sequence.txt").string();
@@ -257,15 +276,8 @@ void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, co
                                              "--retrieval", "exhaustive", "--sequence", "--out",     out};
   const CliRun run = Proca(sequence);
   ASSERT_EQ(run.code, kExitOk) << run.err;
-  std::ifstream log(out + ".jsonl");
   int with_prior = 0, lines = 0;
-  nlohmann::json blank_line;
-  for (std::string text; std::getline(log, text);) {
-    const nlohmann::json line = nlohmann::json::parse(text);
-    ++lines;
-    with_prior += line.contains("prior");
-    if (line["name"] == blank) blank_line = line;
-  }
+  const nlohmann::json blank_line = LogLine(out + ".jsonl", blank, &lines, &with_prior, "prior");
   EXPECT_EQ(lines, 60);
   EXPECT_GT(with_prior, 40);  // all but each traversal's first frame, give or take a failure
   ASSERT_TRUE(blank_line.is_object());
@@ -282,6 +294,31 @@ void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, co
                                 (dir / "untimed.txt").string()});
   EXPECT_EQ(untimed.code, kExitError);
   EXPECT_THAT(untimed.err, HasSubstr("frame1.jpg has none"));
+}
+
+// --rig: the cameras of a frame together. The blank c1 frame above takes
+// its pose from its c0 partner's matches through the rig measured on the
+// map; a rig file with a broken line is refused with the line.
+void CheckRigOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  const std::string blank = BlankFrame(dir);
+  const std::string out = (dir / "rig.txt").string();
+  const CliRun run = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--sequence", "--rig", "--out", out});
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("localize: rig of c0, c1 (measured on 8 map frames)"));
+  int lines = 0, with_rig = 0;
+  const nlohmann::json blank_line = LogLine(out + ".jsonl", blank, &lines, &with_rig, "rig");
+  EXPECT_EQ(lines, 60);
+  EXPECT_GE(with_rig, 1);
+  EXPECT_EQ(blank_line["status"], "rig") << blank_line.dump();
+  EXPECT_LT(blank_line["position_error_m"].get<double>(), 0.5);
+  EXPECT_LT(blank_line["rotation_error_deg"].get<double>(), 2.0);
+  EXPECT_EQ(blank_line["rig"]["inliers_per_camera"][blank], 0);
+  const std::string rig_file = dir.Write("rig-file.txt", "c0 1 0 0 0 0 0 0\nc1 1 0 0 0 0.7 0\n").string();
+  const CliRun bad = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--rig-file", rig_file, "--out", (dir / "bad-rig.txt").string()});
+  EXPECT_EQ(bad.code, kExitError);
+  EXPECT_THAT(bad.err, HasSubstr(rig_file + ":2: expected 8 fields"));
 }
 
 // The COLMAP peer on the same queries, then every pose file in one table.
@@ -336,6 +373,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   std::string poses;
   ASSERT_NO_FATAL_FAILURE(CheckLocalizeOnMap(dir, data, map, &poses));
   ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
+  ASSERT_NO_FATAL_FAILURE(CheckRigOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
 }
 

@@ -57,7 +57,7 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
 
   std::ifstream in(demo / "report" / "tables.json");
   const json tables = json::parse(in);
-  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA and DenseVLAD with --sequence.
+  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA and DenseVLAD with --sequence --rig.
   ASSERT_EQ(tables["methods"].size(), 12u);
   EXPECT_EQ(tables["queries"], 120);
   // The fine stage must earn its keep where appearance matches the map.
