@@ -9,6 +9,7 @@ add_library(proca_localization
   descriptor_matching.cc
   map_candidates.cc
   pose_refinement.cc
+  pose_solver_steps.cc
   query_localizer.cc
   query_rig.cc
   rig_absolute_pose.cc

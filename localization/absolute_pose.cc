@@ -7,8 +7,9 @@
 #include <memory>
 
 #include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
-#include <opengv/sac/Ransac.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
+
+#include "localization/pose_solver_steps.h"
 
 namespace proca {
 namespace {
@@ -60,23 +61,15 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
   Pose pose;
   try {
     opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings, points);
-    auto problem = std::make_shared<SacProblem>(adapter, SacProblem::KNEIP);
-    // OpenGV seeds from the clock; reseed for reproducible runs. The
-    // generator is bound by value, so bind again after seeding.
-    problem->rng_alg_.seed(static_cast<std::mt19937::result_type>(options.seed));
-    problem->rng_gen_ = std::make_shared<std::function<int()>>(std::bind(*problem->rng_dist_, problem->rng_alg_));
-    opengv::sac::Ransac<SacProblem> ransac;
-    ransac.sac_model_ = problem;
-    const double focal = 0.5 * (camera.FocalX() + camera.FocalY());
-    ransac.threshold_ = 1.0 - std::cos(std::atan(options.max_error_px / focal));
-    ransac.max_iterations_ = options.max_iterations;
-    ransac.probability_ = options.confidence;
-    if (!ransac.computeModel() || !ransac.model_coefficients_.allFinite()) {
+    const auto problem = std::make_shared<SacProblem>(adapter, SacProblem::KNEIP);
+    const std::optional<Eigen::Matrix<double, 3, 4>> model =
+        RunSeededRansac(problem, 0.5 * (camera.FocalX() + camera.FocalY()), options);
+    if (!model) {
       AbsolutePoseResult r = Failure("RANSAC found no pose");
       r.ransac_seconds = SecondsSince(t0);
       return r;
     }
-    pose = Pose::FromCameraToWorld(ransac.model_coefficients_);
+    pose = Pose::FromCameraToWorld(*model);
   } catch (const std::exception& e) {
     return Failure(std::string("RANSAC failed: ") + e.what());
   }
@@ -93,21 +86,12 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
   r.pose = pose;
   if (options.refine) {
     const auto t1 = std::chrono::steady_clock::now();
-    // The refined pose replaces the RANSAC pose unless it lost many inliers
-    // (a wrong basin); a few borderline ones may come and go. Up to three
-    // rounds, since the refined pose may gain inliers the RANSAC pose missed.
-    for (int round = 0; round < 3; ++round) {
-      const std::optional<Pose> refined = RefinePose(camera, corr, r.inliers, r.pose, options.refinement);
-      if (!refined) break;
-      double mean = 0;
-      std::vector<int> in = Inliers(camera, *refined, corr, options.max_error_px, &mean);
-      if (static_cast<int>(in.size()) < options.min_inliers || 10 * in.size() < 9 * r.inliers.size()) break;
-      const bool same = in == r.inliers;
-      r.pose = *refined;
-      r.inliers = std::move(in);
-      r.mean_inlier_error_px = mean;
-      if (same) break;
-    }
+    RefineAndRecount(
+        [&](const std::vector<int>& use, const Pose& from) {
+          return RefinePose(camera, corr, use, from, options.refinement);
+        },
+        [&](const Pose& p, double* mean) { return Inliers(camera, p, corr, options.max_error_px, mean); },
+        options.min_inliers, &r.pose, &r.inliers, &r.mean_inlier_error_px);
     r.refine_seconds = SecondsSince(t1);
   }
   r.success = true;

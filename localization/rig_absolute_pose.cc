@@ -7,10 +7,10 @@
 #include <memory>
 
 #include <opengv/absolute_pose/NoncentralAbsoluteAdapter.hpp>
-#include <opengv/sac/Ransac.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
 
 #include "geometry/reprojection_cost.h"
+#include "localization/pose_solver_steps.h"
 
 namespace proca {
 namespace {
@@ -63,42 +63,20 @@ RigPoseResult Failure(std::string why) {
 std::optional<Pose> RefineRigPose(const std::vector<RigCamera>& rig, const std::vector<RigCorrespondence>& corr,
                                   const std::vector<int>& use, const Pose& initial,
                                   const PoseRefinementOptions& options) {
-  const Eigen::Quaterniond& q0 = initial.Quaternion();
-  double q[4] = {q0.w(), q0.x(), q0.y(), q0.z()};
-  double t[3] = {initial.Translation().x(), initial.Translation().y(), initial.Translation().z()};
-  ceres::Problem problem;
-  problem.AddParameterBlock(q, 4, new ceres::QuaternionManifold());
-  problem.AddParameterBlock(t, 3);
-  int added = 0;
+  PoseProblem problem(initial);
   for (int i : use) {
     const RigCorrespondence& c = corr.at(static_cast<std::size_t>(i));
     if (!ValidCamera(rig, c.camera)) continue;
     const RigCamera& cam = rig[c.camera];
     // Ceres must start from a valid evaluation: skip points behind their camera.
     if (!((cam.cam_from_rig * initial).Transform(c.observation.point).z() > 1e-9)) continue;
-    ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
-                                    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(options.loss_scale_px))
-                                    : new ceres::CauchyLoss(options.loss_scale_px);
     const Eigen::Quaterniond& qc = cam.cam_from_rig.Quaternion();
-    problem.AddResidualBlock(RigPoseReprojectionCost::Create(
-                                 CameraIntrinsics::Of(cam.camera), c.observation.pixel, c.observation.point,
-                                 Eigen::Vector4d(qc.w(), qc.x(), qc.y(), qc.z()), cam.cam_from_rig.Translation()),
-                             loss, q, t);
-    ++added;
+    problem.Add(RigPoseReprojectionCost::Create(CameraIntrinsics::Of(cam.camera), c.observation.pixel,
+                                                c.observation.point, Eigen::Vector4d(qc.w(), qc.x(), qc.y(), qc.z()),
+                                                cam.cam_from_rig.Translation()),
+                options);
   }
-  if (added < 3) return std::nullopt;
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = options.max_iterations;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return std::nullopt;
-  const Eigen::Quaterniond qr(q[0], q[1], q[2], q[3]);
-  const Eigen::Vector3d tr(t[0], t[1], t[2]);
-  if (!qr.coeffs().allFinite() || !tr.allFinite() || qr.norm() < 0.5) return std::nullopt;
-  return Pose(qr, tr);
+  return problem.Solve(options);
 }
 
 RigPoseResult EstimateRigPose(const std::vector<RigCamera>& rig, const std::vector<RigCorrespondence>& corr,
@@ -133,22 +111,15 @@ RigPoseResult EstimateRigPose(const std::vector<RigCamera>& rig, const std::vect
   Pose pose;
   try {
     opengv::absolute_pose::NoncentralAbsoluteAdapter adapter(bearings, cameras, points, offsets, rotations);
-    auto problem = std::make_shared<SacProblem>(adapter, SacProblem::GP3P);
-    // Seeded as in EstimateAbsolutePose, for reproducible runs.
-    problem->rng_alg_.seed(static_cast<std::mt19937::result_type>(options.seed));
-    problem->rng_gen_ = std::make_shared<std::function<int()>>(std::bind(*problem->rng_dist_, problem->rng_alg_));
-    opengv::sac::Ransac<SacProblem> ransac;
-    ransac.sac_model_ = problem;
-    ransac.threshold_ = 1.0 - std::cos(std::atan(options.max_error_px / focal));
-    ransac.max_iterations_ = options.max_iterations;
-    ransac.probability_ = options.confidence;
-    if (!ransac.computeModel() || !ransac.model_coefficients_.allFinite()) {
+    const auto problem = std::make_shared<SacProblem>(adapter, SacProblem::GP3P);
+    const std::optional<Eigen::Matrix<double, 3, 4>> model = RunSeededRansac(problem, focal, options);
+    if (!model) {
       RigPoseResult r = Failure("RANSAC found no rig pose");
       r.ransac_seconds = SecondsSince(t0);
       return r;
     }
     // The model is rig -> world, as a camera's is camera -> world.
-    pose = Pose::FromCameraToWorld(ransac.model_coefficients_);
+    pose = Pose::FromCameraToWorld(*model);
   } catch (const std::exception& e) {
     return Failure(std::string("RANSAC failed: ") + e.what());
   }
@@ -166,19 +137,12 @@ RigPoseResult EstimateRigPose(const std::vector<RigCamera>& rig, const std::vect
   r.rig_from_world = pose;
   if (options.refine) {
     const auto t1 = std::chrono::steady_clock::now();
-    // As for one camera: keep a refined pose unless it lost many inliers.
-    for (int round = 0; round < 3; ++round) {
-      const std::optional<Pose> refined = RefineRigPose(rig, corr, r.inliers, r.rig_from_world, options.refinement);
-      if (!refined) break;
-      double mean = 0;
-      std::vector<int> in = Inliers(rig, *refined, corr, options.max_error_px, &mean);
-      if (static_cast<int>(in.size()) < options.min_inliers || 10 * in.size() < 9 * r.inliers.size()) break;
-      const bool same = in == r.inliers;
-      r.rig_from_world = *refined;
-      r.inliers = std::move(in);
-      r.mean_inlier_error_px = mean;
-      if (same) break;
-    }
+    RefineAndRecount(
+        [&](const std::vector<int>& use, const Pose& from) {
+          return RefineRigPose(rig, corr, use, from, options.refinement);
+        },
+        [&](const Pose& p, double* mean) { return Inliers(rig, p, corr, options.max_error_px, mean); },
+        options.min_inliers, &r.rig_from_world, &r.inliers, &r.mean_inlier_error_px);
     r.refine_seconds = SecondsSince(t1);
   }
   r.inliers_per_camera = PerCamera(rig, corr, r.inliers);
