@@ -561,6 +561,9 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   if (options.mode == "copy" && options.retrieval == "exhaustive") {
     throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
   }
+  if (options.mode == "copy" && (options.rig || !options.rig_file.empty())) {
+    throw InputError("--rig needs --mode refine: a copied pose has no correspondences to pool");
+  }
   const std::vector<QueryItem> queries = SelectQueries(options);
   std::vector<double> times;
   const bool use_rig = options.rig || !options.rig_file.empty();  // a rig file implies --rig

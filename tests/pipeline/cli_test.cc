@@ -319,6 +319,10 @@ void CheckRigOnMap(const testing::TempDir& dir, const std::string& data, const s
                             "--rig-file", rig_file, "--out", (dir / "bad-rig.txt").string()});
   EXPECT_EQ(bad.code, kExitError);
   EXPECT_THAT(bad.err, HasSubstr(rig_file + ":2: expected 8 fields"));
+  const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                             "--mode", "copy", "--rig", "--out", (dir / "copy-rig.txt").string()});
+  EXPECT_EQ(copy.code, kExitError);
+  EXPECT_THAT(copy.err, HasSubstr("--rig needs --mode refine"));
 }
 
 // The COLMAP peer on the same queries, then every pose file in one table.
