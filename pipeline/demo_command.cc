@@ -1,7 +1,8 @@
 // proca demo: the whole pipeline on the embedded synthetic benchmark, as a
 // sequence of ordinary proca commands run in-process — synth, a map per
-// slice, PROCA and PROCA-all trained (PROCA-A and PROCA-O too with --ablations), indexes, localization in refine and
-// copy modes, the COLMAP peer, the three tables, figures and index.html.
+// slice, PROCA and PROCA-all trained (PROCA-A and PROCA-O too with
+// --ablations), indexes, localization in refine, copy and rig + sequence
+// modes, the COLMAP peer, the three tables, figures and index.html.
 // Every stage has an output that its command writes last and atomically; a
 // re-run skips stages whose output exists, and the commands themselves
 // resume inside a stage (map steps, training checkpoints, localize logs).
