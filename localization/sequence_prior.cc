@@ -1,5 +1,6 @@
 #include "localization/sequence_prior.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace proca {
@@ -21,31 +22,47 @@ bool PoseAgreesWithPrior(const PositionPrior& prior, const std::optional<Pose>& 
 }
 
 void SequencePrior::AddFix(const std::string& name, const std::string& camera, double time_s, const Pose& pose) {
-  fixes_.push_back({name, camera, time_s, pose});
+  // Kept in time order (after fixes of the same time), so that every
+  // search below scans only the max_gap_s before a time, not a traversal.
+  const auto at = std::upper_bound(fixes_.begin(), fixes_.end(), time_s,
+                                   [](double t, const Fix& f) { return t < f.time_s; });
+  fixes_.insert(at, {name, camera, time_s, pose});
 }
 
-const SequencePrior::Fix* SequencePrior::Latest(double time_s, const std::string& camera) const {
+std::pair<std::size_t, std::size_t> SequencePrior::Window(double time_s) const {
+  // A second of slack before the gap: the callers apply the exact test.
+  const auto from = std::lower_bound(fixes_.begin(), fixes_.end(), time_s - options_.max_gap_s - 1.0,
+                                     [](const Fix& f, double t) { return f.time_s < t; });
+  const auto to = std::upper_bound(fixes_.begin(), fixes_.end(), time_s,
+                                   [](double t, const Fix& f) { return t < f.time_s; });
+  return {static_cast<std::size_t>(from - fixes_.begin()), static_cast<std::size_t>(to - fixes_.begin())};
+}
+
+const SequencePrior::Fix* SequencePrior::LatestWhere(double time_s,
+                                                     const std::function<bool(const Fix&)>& wanted) const {
+  const auto [from, to] = Window(time_s);
   const Fix* best = nullptr;
-  for (const Fix& f : fixes_) {
-    if (f.time_s > time_s || time_s - f.time_s > options_.max_gap_s) continue;
-    if (!camera.empty() && f.camera != camera) continue;
-    if (best == nullptr || f.time_s > best->time_s) best = &f;
+  for (std::size_t i = to; i > from; --i) {
+    const Fix& f = fixes_[i - 1];
+    if (best != nullptr && f.time_s < best->time_s) break;
+    if (time_s - f.time_s > options_.max_gap_s) break;
+    // Among fixes of one time the one added first wins (visited last).
+    if (wanted(f)) best = &f;
   }
   return best;
 }
 
+const SequencePrior::Fix* SequencePrior::Latest(double time_s, const std::string& camera) const {
+  return LatestWhere(time_s, [&](const Fix& f) { return camera.empty() || f.camera == camera; });
+}
+
 std::optional<Eigen::Vector3d> SequencePrior::Velocity(const Fix& last) const {
-  // The latest earlier fix of `to`'s camera (or of any camera), far enough
-  // back in time to measure a velocity.
+  // The latest fix of `to`'s camera (or of any camera) far enough back in
+  // time to measure a velocity, within max_gap_s of `last`.
   const auto earlier = [&](const Fix& to, bool same_camera) -> const Fix* {
-    const Fix* best = nullptr;
-    for (const Fix& f : fixes_) {
-      const double dt = to.time_s - f.time_s;
-      if (dt < kMinVelocityBaseS || last.time_s - f.time_s > options_.max_gap_s) continue;
-      if (same_camera && f.camera != to.camera) continue;
-      if (best == nullptr || f.time_s > best->time_s) best = &f;
-    }
-    return best;
+    return LatestWhere(last.time_s, [&](const Fix& f) {
+      return to.time_s - f.time_s >= kMinVelocityBaseS && (!same_camera || f.camera == to.camera);
+    });
   };
   const auto between = [](const Fix& a, const Fix& b) -> Eigen::Vector3d {
     return (b.pose.Center() - a.pose.Center()) / (b.time_s - a.time_s);
@@ -53,17 +70,10 @@ std::optional<Eigen::Vector3d> SequencePrior::Velocity(const Fix& last) const {
   // Within one camera first: its own earlier fix, else the latest pair of
   // another camera (the vehicle's velocity, without the rig's baseline).
   if (const Fix* own = earlier(last, true)) return between(*own, last);
-  const Fix* other_last = nullptr;
-  const Fix* other_first = nullptr;
-  for (const Fix& f : fixes_) {
-    if (f.camera == last.camera || f.time_s > last.time_s || last.time_s - f.time_s > options_.max_gap_s) continue;
-    const Fix* e = earlier(f, true);
-    if (e != nullptr && (other_last == nullptr || f.time_s > other_last->time_s)) {
-      other_last = &f;
-      other_first = e;
-    }
-  }
-  if (other_last != nullptr) return between(*other_first, *other_last);
+  const Fix* other = LatestWhere(last.time_s, [&](const Fix& f) {
+    return f.camera != last.camera && earlier(f, true) != nullptr;
+  });
+  if (other != nullptr) return between(*earlier(*other, true), *other);
   if (const Fix* any = earlier(last, false)) return between(*any, last);
   return std::nullopt;
 }

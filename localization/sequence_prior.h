@@ -5,8 +5,10 @@
 // prediction are used, so it runs online.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -70,6 +72,11 @@ class SequencePrior {
     double time_s;
     Pose pose;
   };
+  // The fixes (indices [first, last)) from a little more than max_gap_s
+  // before time_s to time_s.
+  std::pair<std::size_t, std::size_t> Window(double time_s) const;
+  // The latest fix at or before time_s within max_gap_s that is `wanted`.
+  const Fix* LatestWhere(double time_s, const std::function<bool(const Fix&)>& wanted) const;
   // The latest fix at or before time_s (of `camera` if not empty) within max_gap_s.
   const Fix* Latest(double time_s, const std::string& camera) const;
   // The velocity at `last`: from its camera's earlier fix, else from another
@@ -77,7 +84,7 @@ class SequencePrior {
   std::optional<Eigen::Vector3d> Velocity(const Fix& last) const;
 
   SequencePriorOptions options_;
-  std::vector<Fix> fixes_;
+  std::vector<Fix> fixes_;  // by time
 };
 
 }  // namespace proca

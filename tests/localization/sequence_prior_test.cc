@@ -51,6 +51,17 @@ TEST(SequencePriorTest, IsCausal) {
   EXPECT_NEAR(p->centre.x(), 15, 1e-9);
 }
 
+TEST(SequencePriorTest, FixesMayArriveOutOfOrder) {
+  SequencePrior prior;
+  prior.AddFix("b", "c0", 1, At(10, 0));
+  prior.AddFix("old", "c0", -100, At(-999, 0));  // far outside the gap
+  prior.AddFix("a", "c0", 0, At(0, 0));
+  const auto p = prior.Predict(1.5);
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(p->last_fix, "b");
+  EXPECT_NEAR((p->centre - Eigen::Vector3d(15, 0, 0)).norm(), 0, 1e-9);
+}
+
 TEST(SequencePriorTest, VelocityWithinOneCameraIgnoresTheRigBaseline) {
   // c1 sits 0.7 m to the side of c0 at every frame; mixing the two cameras
   // would bend the velocity sideways.
