@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <unordered_map>
+#include <utility>
 
 #include "core/parallel_for.h"
 
@@ -57,7 +58,6 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
   r.matching_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const AbsolutePoseResult p = EstimateAbsolutePose(camera, corr, options.pose);
-  r.matches = corr;
   r.ransac_seconds = p.ransac_seconds;
   r.refine_seconds = p.refine_seconds;
   if (p.success) {
@@ -65,6 +65,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
     r.pose = p.pose;
     r.inliers = static_cast<int>(p.inliers.size());
     r.inlier_ratio = corr.empty() ? 0 : static_cast<double>(r.inliers) / static_cast<double>(corr.size());
+    r.matches = std::move(corr);
     r.mean_inlier_error_px = p.mean_inlier_error_px;
     std::vector<char> contributed(candidates.size(), 0);
     for (int i : p.inliers) {
@@ -76,6 +77,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
     return r;
   }
   r.message = p.failure;
+  r.matches = std::move(corr);
   if (fallback) {
     r.status = LocalizationStatus::kFallback;
     r.pose = *fallback;

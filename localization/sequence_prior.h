@@ -63,7 +63,6 @@ class SequencePrior {
   // itself (a blank frame); nullopt without a recent fix of that camera.
   std::optional<Pose> PredictPose(const std::string& camera, double time_s) const;
 
-  std::size_t size() const { return fixes_.size(); }
   const SequencePriorOptions& options() const { return options_; }
 
  private:

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <set>
@@ -312,7 +313,10 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
     std::optional<Pose> fallback;
     if (options.retrieval != "exhaustive" && !candidates.empty()) fallback = map.images[candidates.front()].pose;
     LocalizationResult r = LocalizeQuery(camera, features, cf, fallback, options.localizer);
-    if (matches != nullptr) matches->insert(matches->end(), r.matches.begin(), r.matches.end());
+    if (matches != nullptr) {
+      matches->insert(matches->end(), std::make_move_iterator(r.matches.begin()),
+                      std::make_move_iterator(r.matches.end()));
+    }
     out.status = std::string(LocalizationStatusName(r.status));
     if (r.status != LocalizationStatus::kFailed) out.pose = r.pose;
     (*line)["features"] = features.size();
@@ -644,7 +648,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
       }
       matches.emplace_back();
       lines.push_back(LocalizeLine(q, times[i], options.sequence ? &sequence : nullptr, spatial ? &*spatial : nullptr,
-                                   map, options, &candidate_source, &matches.back()));
+                                   map, options, &candidate_source, rig ? &matches.back() : nullptr));
       fresh.push_back(&q);
       add_fix(q, times[i], lines.back());
     }
