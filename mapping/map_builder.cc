@@ -340,7 +340,8 @@ void AlignModelsToGps(const MapBuild& b, const fs::path& log) {
 std::string GpsAdjustmentSettings(const MapBuild& b) {
   const MapBuildOptions& o = b.options;
   if (!o.gps_adjustment) return "gps_adjustment off\n";
-  return "gps_adjustment sigma " + FormatDouble(o.gps_sigma_m) + " path " + FormatDouble(o.path_sigma_m) +
+  return "gps_adjustment sigma " + FormatDouble(o.adjustment.gps_sigma_m) + " path " +
+         FormatDouble(o.adjustment.path_sigma_m) +
          (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "") +
          (o.vehicle_start ? " vehicle" : "") + "\n";
 }
@@ -372,10 +373,8 @@ void AdjustToGps(const MapBuild& b, const fs::path& log) {
     for (const fs::path& d : SubFolders(b.model_dir)) models.push_back(ReadColmapModel(d));
     std::map<std::string, Eigen::Vector3d> gps;
     for (const MapInputImage& im : b.input.images) gps.emplace(im.name, im.gps_enu);
-    GpsAdjustmentOptions adjustment;
-    adjustment.gps_sigma_m = o.gps_sigma_m;
+    GpsAdjustmentOptions adjustment = o.adjustment;
     adjustment.threads = o.threads;
-    adjustment.path_sigma_m = o.path_sigma_m;
     if (o.rig) adjustment.frame_of_image = CmuRigFrames(b.input.images);
     if (o.rig && !o.rig_from.empty()) adjustment.rig_calibration = RigFromMap(o.rig_from, models);
     if (o.vehicle_start) adjustment.two_view = ColmapDatabase::Open(b.db_path, true).TwoViewGeometries();

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "mapping/gps_adjustment.h"
 #include "mapping/map_input.h"
 #include "mapping/map_store.h"
 
@@ -23,10 +24,13 @@ struct MapBuildOptions {
   double spatial_max_distance_m = 25;
   double alignment_max_error_m = 10;  // GPS maps: RANSAC threshold of model_aligner
   // GPS maps: bundle-adjust the aligned models with the GPS positions as
-  // priors of this sigma (gps_adjustment.h); off keeps model_aligner's result.
+  // priors (gps_adjustment.h); off keeps model_aligner's result.
   bool gps_adjustment = true;
-  double gps_sigma_m = 2;
-  double path_sigma_m = 0;  // smooth-path prior of the adjustment (0: off)
+  // The adjustment's settings (GPS sigma, smooth-path prior, ...). BuildMap
+  // fills in what it derives itself: the rig's frames (`rig`), its
+  // calibration (`rig_from`), the two-view geometries (`vehicle_start`) and
+  // the threads.
+  GpsAdjustmentOptions adjustment;
   // GPS maps whose image names are CMU-Seasons' (img_<index>_c<k>_<ts>us):
   // tie the images of one index and timestamp into a rigid rig in the
   // adjustment. Off by default: it helps some slices and hurts others (README).

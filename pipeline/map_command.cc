@@ -172,11 +172,11 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--alignment-max-error", o->build.alignment_max_error_m,
                   "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
       ->capture_default_str();
-  cmd->add_option("--gps-sigma", o->build.gps_sigma_m,
+  cmd->add_option("--gps-sigma", o->build.adjustment.gps_sigma_m,
                   "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--path-sigma", o->build.path_sigma_m,
+  cmd->add_option("--path-sigma", o->build.adjustment.path_sigma_m,
                   "GPS-only mode: smooth-path prior of the adjustment, sigma (m) of a camera's second differences "
                   "of consecutive centres (0: off)")
       ->capture_default_str()

@@ -264,7 +264,7 @@ TEST(GpsMapTest, TinySliceAlignsToNoisyGps) {
   EXPECT_LT(r.stats.mean_reprojection_error_px, 1.0);
 
   // Another GPS sigma re-runs the adjustment and the store only.
-  o.gps_sigma_m = 1.0;
+  o.adjustment.gps_sigma_m = 1.0;
   const MapBuildReport again = BuildMap(input, o);
   ASSERT_TRUE(again.complete);
   for (const MapBuildStep& st : again.steps) {
