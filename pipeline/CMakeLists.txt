@@ -9,6 +9,7 @@ add_library(proca_pipeline
   descriptor_cli.cc
   eval_command.cc
   figures_command.cc
+  frame_localization.cc
   html_report.cc
   index_command.cc
   localize_command.cc
@@ -16,8 +17,9 @@ add_library(proca_pipeline
   map_command.cc
   option_checks.cc
   progress_bar.cc
-  recall_command.cc
+  query_candidates.cc
   query_set.cc
+  recall_command.cc
   synth_command.cc
   train_command.cc
   translate_command.cc

@@ -1,0 +1,35 @@
+// The options of `proca localize`, shared by the command and its steps
+// (query_candidates.h, frame_localization.h).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+#include "localization/query_localizer.h"
+#include "localization/sequence_prior.h"
+
+namespace proca {
+
+struct LocalizeOptions {
+  std::filesystem::path map, dataset, queries, query_images, truth, out, log, report, index;
+  int slice = -1;
+  std::string retrieval = "oracle";  // index, oracle or exhaustive
+  std::string mode = "refine";       // refine or copy
+  int top_k = 10;
+  bool same_camera = false;
+  double oracle_max_angle_deg = 60;
+  std::size_t limit = 0;
+  int query_stride = 1;
+  bool sequence = false;
+  SequencePriorOptions prior;
+  bool rig = false;
+  std::filesystem::path rig_file;
+  SiftOptions sift;
+  LocalizerOptions localizer;
+
+  // A rig file implies --rig.
+  bool UsesRig() const { return rig || !rig_file.empty(); }
+};
+
+}  // namespace proca

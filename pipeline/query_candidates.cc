@@ -1,0 +1,81 @@
+#include "pipeline/query_candidates.h"
+
+#include <chrono>
+#include <set>
+
+#include "core/elapsed_time.h"
+#include "core/input_error.h"
+#include "localization/map_candidates.h"
+
+namespace proca {
+
+using nlohmann::json;
+
+CandidateSource::CandidateSource(const LocalizeOptions& options, const ReferenceMap& map)
+    : options_(options), map_(map) {
+  if (options.retrieval != "index") return;
+  index_ = RetrievalIndex::Load(options.index);
+  index_->CheckBuiltFor(map, "index " + options.index.string());
+  for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name_.emplace(map.images[i].name, i);
+}
+
+std::vector<std::uint32_t> CandidateSource::For(const QueryItem& q, bool all, std::vector<float>* scores, json* line,
+                                                json* seconds) {
+  std::vector<std::uint32_t> candidates;
+  const int k = all ? static_cast<int>(map_.images.size()) : options_.top_k;
+  if (options_.retrieval == "index") {
+    const auto tr = std::chrono::steady_clock::now();
+    try {
+      const std::vector<float> d = index_->descriptor().Encode(q.image);
+      for (const RetrievalHit& h : index_->Search(d, k, options_.same_camera ? q.camera_key : "")) {
+        candidates.push_back(image_of_name_.at(h.name));
+        scores->push_back(h.score);
+      }
+    } catch (const InputError& e) {
+      (*line)["message"] = e.what();  // the query fails later, with no candidates
+    }
+    (*seconds)["retrieval"] = SecondsSince(tr);
+  } else if (options_.retrieval == "oracle") {
+    OracleOptions oracle;
+    oracle.k = k;
+    oracle.max_view_angle_deg = options_.oracle_max_angle_deg;
+    if (options_.same_camera) {
+      for (std::uint32_t c = 0; c < map_.cameras.size(); ++c) {
+        if (map_.cameras[c].key == q.camera_key) oracle.camera = c;
+      }
+    }
+    candidates = OracleCandidates(map_, *q.truth, oracle);
+  } else {
+    for (std::uint32_t i = 0; i < map_.images.size(); ++i) candidates.push_back(i);
+  }
+  return candidates;
+}
+
+CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const std::vector<float>& scores,
+                                 const PositionPrior* prior, const MapSpatialIndex* spatial,
+                                 const LocalizeOptions& options) {
+  CandidateChoice c;
+  if (prior == nullptr) {
+    // An exhaustive list is every reference image, not its first k.
+    const std::size_t k = options.retrieval == "exhaustive" ? ranked.size() : static_cast<std::size_t>(options.top_k);
+    for (std::size_t i = 0; i < ranked.size() && c.images.size() < k; ++i) {
+      c.images.push_back(ranked[i]);
+      if (i < scores.size()) c.scores.push_back(scores[i]);
+    }
+    return c;
+  }
+  const std::vector<std::size_t> near = spatial->ImagesWithin(prior->centre, prior->radius_m);
+  if (options.retrieval == "exhaustive") {
+    for (std::size_t n : near) c.images.push_back(static_cast<std::uint32_t>(n));
+    return c;
+  }
+  const std::set<std::size_t> inside(near.begin(), near.end());
+  for (std::size_t i = 0; i < ranked.size() && c.images.size() < static_cast<std::size_t>(options.top_k); ++i) {
+    if (!inside.count(ranked[i])) continue;
+    c.images.push_back(ranked[i]);
+    if (i < scores.size()) c.scores.push_back(scores[i]);
+  }
+  return c;
+}
+
+}  // namespace proca

@@ -1,0 +1,54 @@
+// Where a query's candidate reference images come from in `proca
+// localize`: the retrieval index's ranking, the oracle's (from the ground
+// truth) or every image of the map; and, with a sequence prior, the
+// ranked images inside the prior's circle.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "localization/sequence_prior.h"
+#include "mapping/map_store.h"
+#include "mapping/point_cloud.h"
+#include "pipeline/localize_options.h"
+#include "pipeline/query_set.h"
+#include "retrieval/retrieval_index.h"
+
+namespace proca {
+
+class CandidateSource {
+ public:
+  // Loads and checks the index for --retrieval index.
+  CandidateSource(const LocalizeOptions& options, const ReferenceMap& map);
+
+  // Ranked candidates (map image indices), the top k or, with `all`, every
+  // image the retrieval ranks (a position prior then picks among them);
+  // the index's scores go into `scores`, its time into `seconds`. A query
+  // the index cannot encode gets none, and its message in `line`.
+  std::vector<std::uint32_t> For(const QueryItem& q, bool all, std::vector<float>* scores, nlohmann::json* line,
+                                 nlohmann::json* seconds);
+
+ private:
+  const LocalizeOptions& options_;
+  const ReferenceMap& map_;
+  std::optional<RetrievalIndex> index_;
+  std::map<std::string, std::uint32_t> image_of_name_;
+};
+
+// A query's candidates: the first top-k of the ranking, or with a prior
+// the first top-k of those whose camera centre lies in the prior's circle
+// (for an unranked exhaustive list: all, or all in the circle nearest first).
+struct CandidateChoice {
+  std::vector<std::uint32_t> images;
+  nlohmann::json scores = nlohmann::json::array();
+};
+CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const std::vector<float>& scores,
+                                 const PositionPrior* prior, const MapSpatialIndex* spatial,
+                                 const LocalizeOptions& options);
+
+}  // namespace proca
