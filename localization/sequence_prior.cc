@@ -12,8 +12,8 @@ constexpr double kMinVelocityBaseS = 0.05;
 }  // namespace
 
 bool PoseAgreesWithPrior(const PositionPrior& prior, const std::optional<Pose>& predicted, const Pose& pose,
-                         int inliers, int min_inliers, const SequencePriorOptions& options) {
-  if (inliers >= 2 * min_inliers) return true;
+                         int inliers, int min_inliers, bool near_reference, const SequencePriorOptions& options) {
+  if (inliers >= 2 * min_inliers && near_reference) return true;
   if ((pose.Center() - prior.centre).norm() > prior.radius_m) return false;
   if (inliers >= min_inliers) return true;
   if (inliers < options.weak_min_inliers || !predicted) return false;

@@ -39,11 +39,14 @@ struct PositionPrior {
 
 // Whether a pose from `inliers` correspondences stands beside the prior
 // (`predicted`: the camera's motion pose, if any). Twice the localizer's
-// `min_inliers` outweigh the prior (it may be the prior that is wrong);
-// `min_inliers` stand inside the circle; weak_min_inliers only inside it
-// and turned like the predicted pose.
+// `min_inliers` outweigh the prior (it may be the prior that is wrong) if
+// the pose is `near_reference` — a reference camera within radius_m of it:
+// a camera far outside the mapped area sees every point in one small blob,
+// where a degenerate pose collects many inliers. `min_inliers` stand
+// inside the circle; weak_min_inliers only inside it and turned like the
+// predicted pose.
 bool PoseAgreesWithPrior(const PositionPrior& prior, const std::optional<Pose>& predicted, const Pose& pose,
-                         int inliers, int min_inliers, const SequencePriorOptions& options);
+                         int inliers, int min_inliers, bool near_reference, const SequencePriorOptions& options);
 
 class SequencePrior {
  public:

@@ -95,6 +95,12 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
   return out;
 }
 
+// Whether a reference camera lies within --prior-radius of the pose's
+// centre (PoseAgreesWithPrior says why).
+bool NearReference(const MapSpatialIndex& spatial, const Pose& pose, const LocalizeOptions& options) {
+  return !spatial.ImagesWithin(pose.Center(), options.prior.radius_m).empty();
+}
+
 // A query's pose in its log line, with its errors where the truth is known.
 void SetPose(const QueryItem& q, const Pose& pose, json* line) {
   (*line)["pose"] = PoseJson(pose);
@@ -140,7 +146,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
     if (r.status == "copied") return true;
     if (r.status != "refined") return false;
     return !prior || PoseAgreesWithPrior(*prior, motion, *r.pose, l.value("inliers", 0), min_inliers,
-                                         sequence->options());
+                                         NearReference(*spatial, *r.pose, options), sequence->options());
   };
   LocalizeOptions with_prior = options;
   if (used == "prior") {
@@ -195,11 +201,11 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
 // camera's pose from the rig's (status "rig"). With one camera's matches
 // alone this puts the other camera where the rig says it is. Only the
 // `scored` members' lines change (the others are the frame's cameras
-// brought in to help, and `extra_seconds` their cost); a rig pose that
-// disagrees with the sequence prior is not used.
+// brought in to help, and `extra_seconds` their cost); a rig pose off the
+// map or, with a sequence, one that disagrees with its prior is not used.
 void LocalizeFrameAsRig(const std::vector<const QueryItem*>& frame, const std::vector<bool>& scored,
                         const QueryRig& rig, double time_s, const SequencePrior* sequence,
-                        const LocalizeOptions& options, const std::vector<std::vector<Correspondence2d3d>>& matches,
+                        const MapSpatialIndex& spatial, const LocalizeOptions& options, const std::vector<std::vector<Correspondence2d3d>>& matches,
                         double extra_seconds, std::vector<json>* lines) {
   if (frame.size() < 2) return;
   const auto t0 = std::chrono::steady_clock::now();
@@ -242,9 +248,14 @@ void LocalizeFrameAsRig(const std::vector<const QueryItem*>& frame, const std::v
     line["seconds"]["total"] = line["seconds"].value("total", 0.0) + seconds;
     if (!r.success) continue;
     const Pose pose = r.CameraPose(cameras, camera_of[k]);
+    const bool near_reference = NearReference(spatial, pose, options);
+    if (!near_reference && !prior) {
+      line["rig"]["rejected"] = "off the map";
+      continue;
+    }
     if (prior && !PoseAgreesWithPrior(*prior, sequence->PredictPose(frame[k]->camera_key, time_s), pose,
                                       static_cast<int>(r.inliers.size()), options.localizer.pose.min_inliers,
-                                      sequence->options())) {
+                                      near_reference, sequence->options())) {
       line["rig"]["rejected"] = "off the prior";
       continue;
     }
@@ -302,7 +313,7 @@ std::vector<std::pair<const QueryItem*, json>> LocalizeFrame(const std::vector<F
       members.push_back(&partner);
       scored.push_back(false);
     }
-    LocalizeFrameAsRig(members, scored, *c.rig, t, c.sequence, c.options, matches, extra_seconds, &lines);
+    LocalizeFrameAsRig(members, scored, *c.rig, t, c.sequence, *c.spatial, c.options, matches, extra_seconds, &lines);
     for (std::size_t k = 0; k < fresh.size(); ++k) {
       if (lines[k]["status"] == "rig") AddFix(c, *fresh[k], t, lines[k]);
     }

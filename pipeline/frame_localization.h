@@ -34,7 +34,7 @@ struct FrameContext {
   const ReferenceMap& map;
   CandidateSource& candidates;
   SequencePrior* sequence = nullptr;         // with --sequence: fed the run's fixes
-  const MapSpatialIndex* spatial = nullptr;  // with --sequence
+  const MapSpatialIndex* spatial = nullptr;  // with --sequence or --rig
   const QueryRig* rig = nullptr;             // with --rig
   // With a rig: every query of the slice or list (whatever --query-stride
   // and --limit select) by its time, for the cameras a frame lends.

@@ -87,6 +87,7 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
     json cameras = json::object();
     for (const auto& [key, pose] : rig->cam_from_rig) cameras[key] = PoseJson(pose);
     s["rig"] = cameras;
+    s["off_map_m"] = options.prior.radius_m;
   }
   return s;
 }
@@ -293,7 +294,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
 
   SequencePrior sequence(options.prior);
   std::optional<MapSpatialIndex> spatial;
-  if (options.sequence) spatial.emplace(map);
+  if (options.sequence || rig) spatial.emplace(map);
   const FrameContext context{options,
                              map,
                              candidate_source,
@@ -351,7 +352,9 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
                 "A frame's cameras (CMU names sharing a time) localized together where one fails alone (GP3P)");
   cmd->add_option("--rig-file", o->rig_file,
                   "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)");
-  cmd->add_option("--prior-radius", o->prior.radius_m, "Sequence: prior radius right after a fix (m)")
+  cmd->add_option("--prior-radius", o->prior.radius_m,
+                  "Sequence: prior radius right after a fix (m); sequence and rig: a pose farther than this from "
+                  "every reference camera is off the map")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_option("--prior-growth", o->prior.growth_m_per_s, "Sequence: radius growth per second since the fix (m/s)")

@@ -92,16 +92,18 @@ TEST(SequencePriorTest, WhichPosesStandBesideThePrior) {
   prior.radius_m = 10;
   const Pose predicted = At(0, 0, 30);
   const int min_inliers = 12;
-  // Strong evidence outweighs the prior, wherever it puts the camera.
-  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(500, 0), 24, min_inliers, options));
+  // Strong evidence outweighs the prior, wherever it puts the camera on
+  // the map, but not off it (a far, degenerate pose).
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(500, 0), 24, min_inliers, true, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(500, 0), 24, min_inliers, false, options));
   // A usual pose must lie in the circle.
-  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(50, 0), 12, min_inliers, options));
-  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(5, 5, 90), 12, min_inliers, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(50, 0), 12, min_inliers, true, options));
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(5, 5, 90), 12, min_inliers, true, options));
   // A weak one also turned like the motion's pose.
-  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 36), 7, min_inliers, options));
-  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 50), 7, min_inliers, options));
-  EXPECT_FALSE(PoseAgreesWithPrior(prior, std::nullopt, At(3, 0, 30), 7, min_inliers, options));
-  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 30), 5, min_inliers, options));
+  EXPECT_TRUE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 36), 7, min_inliers, true, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 50), 7, min_inliers, true, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, std::nullopt, At(3, 0, 30), 7, min_inliers, true, options));
+  EXPECT_FALSE(PoseAgreesWithPrior(prior, predicted, At(3, 0, 30), 5, min_inliers, true, options));
 }
 
 }  // namespace
