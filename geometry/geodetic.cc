@@ -1,5 +1,6 @@
 #include "geometry/geodetic.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -40,6 +41,20 @@ GeodeticPoint LocalEnuFrame::ToGeodetic(const Eigen::Vector3d& enu) const {
   GeodeticPoint p;
   impl_->frame.Reverse(enu.x(), enu.y(), enu.z(), p.latitude_deg, p.longitude_deg, p.altitude_m);
   return p;
+}
+
+GeodeticPose GeodeticPoseOf(const LocalEnuFrame& frame, const Pose& world_to_camera) {
+  // The rows of the world-to-camera rotation are the camera's axes in the world.
+  const Eigen::Matrix3d r = world_to_camera.Rotation();
+  const Eigen::Vector3d right = r.row(0), down = r.row(1), forward = r.row(2);
+  constexpr double kDeg = 180.0 / M_PI;
+  GeodeticPose g;
+  g.position = frame.ToGeodetic(world_to_camera.Center());
+  g.heading_deg = std::atan2(forward.x(), forward.y()) * kDeg;
+  if (g.heading_deg < 0) g.heading_deg += 360;
+  g.pitch_deg = std::asin(std::clamp(forward.z(), -1.0, 1.0)) * kDeg;
+  g.roll_deg = std::atan2(-right.z(), -down.z()) * kDeg;
+  return g;
 }
 
 }  // namespace proca

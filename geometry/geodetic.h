@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "geometry/pose.h"
+
 namespace proca {
 
 struct GeodeticPoint {
@@ -29,5 +31,18 @@ class LocalEnuFrame {
   GeodeticPoint origin_;
   std::unique_ptr<Impl> impl_;
 };
+
+// A camera on the globe: its centre in WGS84 (height above the ellipsoid)
+// and its attitude in the ENU frame of the map's origin, degrees: heading of
+// the viewing direction clockwise from north (0 to 360), pitch of it above
+// the horizon, roll about it (the image's right side down is positive).
+struct GeodeticPose {
+  GeodeticPoint position;
+  double heading_deg = 0, pitch_deg = 0, roll_deg = 0;
+};
+
+// `world_to_camera` in a world frame that is `frame`'s ENU (camera axes x
+// right, y down, z forward, as COLMAP's).
+GeodeticPose GeodeticPoseOf(const LocalEnuFrame& frame, const Pose& world_to_camera);
 
 }  // namespace proca

@@ -65,6 +65,7 @@ LocalizationResult LocalizeQuery(const Camera& camera, const ImageFeatures& quer
     r.pose = p.pose;
     r.inliers = static_cast<int>(p.inliers.size());
     r.inlier_ratio = corr.empty() ? 0 : static_cast<double>(r.inliers) / static_cast<double>(corr.size());
+    r.covariance = EstimatePoseCovariance(camera, corr, p.inliers, p.pose, options.pose.refinement);
     r.matches = std::move(corr);
     r.mean_inlier_error_px = p.mean_inlier_error_px;
     std::vector<char> contributed(candidates.size(), 0);

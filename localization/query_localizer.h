@@ -12,6 +12,7 @@
 
 #include "localization/absolute_pose.h"
 #include "localization/descriptor_matching.h"
+#include "localization/pose_covariance.h"
 #include "localization/sift_features.h"
 
 namespace proca {
@@ -47,6 +48,7 @@ struct LocalizationResult {
   std::vector<std::uint32_t> contributing;  // candidates with at least one inlier, in input order
   std::string message;                      // why there is no refined pose
   std::vector<Correspondence2d3d> matches;  // the pooled 2D-3D correspondences (for a rig solver)
+  std::optional<PoseCovariance> covariance; // of a refined pose, from its inliers (pose_covariance.h)
   double matching_seconds = 0, ransac_seconds = 0, refine_seconds = 0;
 };
 

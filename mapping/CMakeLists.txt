@@ -8,6 +8,7 @@ add_library(proca_mapping
   colmap_runner.cc
   gps_adjustment.cc
   map_builder.cc
+  map_export.cc
   map_input.cc
   map_store.cc
   model_orientation.cc

@@ -15,6 +15,7 @@
 #include "dataset/camera_list_io.h"
 #include "dataset/cmu_dataset.h"
 #include "dataset/image_header.h"
+#include "geometry/geodetic.h"
 #include "mapping/colmap_database.h"
 #include "mapping/colmap_model.h"
 #include "mapping/colmap_runner.h"
@@ -402,8 +403,17 @@ void StoreMap(const MapBuild& b, const fs::path& /*log*/) {
     models = SubFolders(b.model_dir);
   }
   ReferenceMap map = MapFromModels(models, ColmapDatabase::Open(b.db_path, true), b.camera_ids);
-  map.enu_origin = b.input.gps_origin;
+  map.enu_origin = b.input.HasPoses() ? b.options.enu_origin : b.input.gps_origin;
   SaveReferenceMap(MapStorePath(b.options.out), map);
+}
+
+// A given ENU origin goes into the store's marker: giving one later
+// re-stores the map with it.
+std::string StoreSettings(const MapBuild& b) {
+  const std::optional<GeodeticPoint>& o = b.options.enu_origin;
+  if (!o) return "store\n";
+  return "store\norigin " + FormatDouble(o->latitude_deg) + " " + FormatDouble(o->longitude_deg) + " " +
+         FormatDouble(o->altitude_m) + "\n";
 }
 
 // One step of a build: its name (of its marker logs/NAME.done and its log
@@ -418,7 +428,7 @@ struct StepSpec {
 const std::vector<StepSpec> kPosedSteps = {
     {"database", CreateDatabase},          {"features", ExtractFeatures},
     {"sequential_matching", MatchSequential}, {"spatial_matching", MatchSpatial},
-    {"triangulation", TriangulateAtKnownPoses}, {"store", StoreMap},
+    {"triangulation", TriangulateAtKnownPoses}, {"store", StoreMap, StoreSettings},
 };
 const std::vector<StepSpec> kGpsSteps = {
     {"database", CreateDatabase},
@@ -471,6 +481,10 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,
                         const std::function<void(int, int, const std::string&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   CheckMapInputImages(input);
+  if (options.enu_origin && !input.HasPoses()) {
+    throw InputError("--origin is for maps from known poses; a GPS map's ENU origin comes from its GPS file");
+  }
+  if (options.enu_origin) LocalEnuFrame check(*options.enu_origin);  // throws for an invalid point
   const MapBuild build = PlanBuild(input, options);
   std::error_code ec;
   fs::create_directories(build.logs, ec);

@@ -31,6 +31,11 @@ struct MapBuildOptions {
   // calibration (`rig_from`), the two-view geometries (`vehicle_start`) and
   // the threads.
   GpsAdjustmentOptions adjustment;
+  // Maps from known poses: the geodetic point their world frame's origin is
+  // at, as an ENU frame (x east, y north, z up), recorded in the store so
+  // that localized poses can be placed on the globe. GPS maps take theirs
+  // from the GPS.
+  std::optional<GeodeticPoint> enu_origin;
   // GPS maps whose image names are CMU-Seasons' (img_<index>_c<k>_<ts>us):
   // tie the images of one index and timestamp into a rigid rig in the
   // adjustment. Off by default: it helps some slices and hurts others (README).

@@ -8,6 +8,7 @@ add_library(proca_pipeline
   demo_command.cc
   descriptor_cli.cc
   eval_command.cc
+  export_command.cc
   figures_command.cc
   frame_localization.cc
   html_report.cc

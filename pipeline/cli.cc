@@ -59,6 +59,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddTrainCommand(app, &action);
   AddFiguresCommand(app, &action);
   AddTranslateCommand(app, &action);
+  AddExportCommand(app, &action);
   AddDemoCommand(app, &action);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));

@@ -29,5 +29,6 @@ void AddTrainCommand(CLI::App& app, CommandAction* run);
 void AddFiguresCommand(CLI::App& app, CommandAction* run);
 void AddTranslateCommand(CLI::App& app, CommandAction* run);
 void AddDemoCommand(CLI::App& app, CommandAction* run);
+void AddExportCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

@@ -44,6 +44,21 @@ struct QueryPose {
   std::string status;
 };
 
+// A refined pose's uncertainty in its log line: the 6 x 6 covariance
+// (row-major, over [theta, c] as pose_covariance.h defines them) and the
+// standard deviations a consumer reads.
+void SetCovariance(const PoseCovariance& covariance, json* line) {
+  json matrix = json::array();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) matrix.push_back(covariance.matrix(i, j));
+  }
+  const Eigen::Vector3d position = covariance.PositionStdM();
+  (*line)["covariance"] = matrix;
+  (*line)["position_std_m"] = {position.x(), position.y(), position.z()};
+  (*line)["rotation_std_deg"] = covariance.RotationStdDeg();
+  (*line)["residual_sigma_px"] = covariance.residual_sigma_px;
+}
+
 // The fine stage for one query: its SIFT features matched to the
 // candidates' 3D points, RANSAC PnP and refinement (or the top-1 pose in
 // copy mode). Counts and times go into `line` / `seconds`; an unreadable
@@ -80,6 +95,7 @@ QueryPose LocalizeOne(const QueryItem& q, const std::vector<std::uint32_t>& cand
     (*line)["inliers"] = r.inliers;
     (*line)["inlier_ratio"] = r.inlier_ratio;
     (*line)["mean_inlier_error_px"] = r.mean_inlier_error_px;
+    if (r.status == LocalizationStatus::kRefined && r.covariance) SetCovariance(*r.covariance, line);
     json contributing = json::array();
     for (std::uint32_t c : r.contributing) contributing.push_back(map.images[c].name);
     (*line)["contributing"] = contributing;
@@ -189,6 +205,10 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   line["candidates"] = names;
   if (options.retrieval == "index") line["scores"] = choice.scores;
   line["status"] = result.status;
+  if (result.status != "refined") {
+    // The uncertainty of a pose that was rejected or retried is not this one's.
+    for (const char* key : {"covariance", "position_std_m", "rotation_std_deg", "residual_sigma_px"}) line.erase(key);
+  }
   if (result.pose) SetPose(q, *result.pose, &line);
   seconds["total"] = SecondsSince(t0);
   line["seconds"] = seconds;
@@ -205,8 +225,9 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
 // map or, with a sequence, one that disagrees with its prior is not used.
 void LocalizeFrameAsRig(const std::vector<const QueryItem*>& frame, const std::vector<bool>& scored,
                         const QueryRig& rig, double time_s, const SequencePrior* sequence,
-                        const MapSpatialIndex& spatial, const LocalizeOptions& options, const std::vector<std::vector<Correspondence2d3d>>& matches,
-                        double extra_seconds, std::vector<json>* lines) {
+                        const MapSpatialIndex& spatial, const LocalizeOptions& options,
+                        const std::vector<std::vector<Correspondence2d3d>>& matches, double extra_seconds,
+                        std::vector<json>* lines) {
   if (frame.size() < 2) return;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<RigCamera> cameras;

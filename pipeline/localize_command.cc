@@ -7,9 +7,11 @@
 // the submission file is written at the end.
 #include <algorithm>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -22,7 +24,9 @@
 #include "dataset/cmu_dataset.h"
 #include "dataset/pose_list_io.h"
 #include "eval/accuracy_table.h"
+#include "geometry/geodetic.h"
 #include "geometry/pose_error.h"
+#include "localization/pose_covariance.h"
 #include "localization/query_rig.h"
 #include "localization/sequence_prior.h"
 #include "mapping/map_builder.h"
@@ -158,11 +162,98 @@ std::vector<std::vector<std::size_t>> Frames(const std::vector<std::size_t>& ord
   return frames;
 }
 
+// Whether the refined poses' covariances are calibrated: the shares of the
+// queries with ground truth whose true pose lies within the 1, 2 and 3
+// sigma ellipsoids of the centre (chi^2 with 3 degrees of freedom) and of
+// the whole pose (6), beside the shares a calibrated covariance gives.
+json CovarianceCalibration(const std::vector<QueryItem>& queries, const std::map<std::string, json>& done) {
+  std::vector<double> position, pose;
+  for (const QueryItem& q : queries) {
+    const json& j = done.at(q.name);
+    const std::optional<Pose> estimate = PoseFromJson(j);
+    if (!q.truth || !estimate || !j.contains("covariance") || j["covariance"].size() != 36) continue;
+    PoseCovariance covariance;
+    for (int k = 0; k < 36; ++k) covariance.matrix(k / 6, k % 6) = j["covariance"][k].get<double>();
+    const Eigen::Matrix<double, 6, 1> d = PoseDifference(*estimate, *q.truth);
+    const std::optional<double> p3 = MahalanobisSquared(covariance, d, true);
+    const std::optional<double> p6 = MahalanobisSquared(covariance, d, false);
+    if (p3 && p6) {
+      position.push_back(*p3);
+      pose.push_back(*p6);
+    }
+  }
+  const auto shares = [](const std::vector<double>& chi2) {
+    json within = json::array();
+    for (const double k : {1.0, 2.0, 3.0}) {
+      const auto n = std::count_if(chi2.begin(), chi2.end(), [k](double x) { return x <= k * k; });
+      within.push_back(chi2.empty() ? 0.0 : static_cast<double>(n) / static_cast<double>(chi2.size()));
+    }
+    return within;
+  };
+  return {{"queries", position.size()},
+          {"position_within_sigma", shares(position)},
+          {"position_expected", {0.1987, 0.7385, 0.9707}},
+          {"pose_within_sigma", shares(pose)},
+          {"pose_expected", {0.0144, 0.3233, 0.8264}}};
+}
+
+// One row per query for tools that need more than the submission: its
+// status (a fallback is a copied top-1 pose, not a refined one), pose,
+// uncertainty, inliers and, for a geo-tagged map, its place on the globe
+// (geodetic.h). Empty fields where a query has none.
+void WritePoseTable(const fs::path& path, const std::vector<QueryItem>& queries,
+                    const std::map<std::string, json>& done, const std::optional<GeodeticPoint>& enu_origin) {
+  std::optional<LocalEnuFrame> enu;
+  if (enu_origin) enu.emplace(*enu_origin);
+  std::ostringstream csv;
+  csv << std::setprecision(12);
+  csv << "name,status,qw,qx,qy,qz,tx,ty,tz,position_std_x_m,position_std_y_m,position_std_z_m,rotation_std_deg,"
+         "inliers,latitude_deg,longitude_deg,height_m,heading_deg,pitch_deg,roll_deg\n";
+  // A name with a comma or a quote is quoted, its quotes doubled (RFC 4180).
+  const auto field = [](const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string quoted = "\"";
+    for (const char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return quoted + "\"";
+  };
+  for (const QueryItem& q : queries) {
+    const json& j = done.at(q.name);
+    csv << field(q.name) << ',' << j.value("status", "");
+    const std::optional<Pose> pose = PoseFromJson(j);
+    if (pose) {
+      const Eigen::Quaterniond& r = pose->Quaternion();
+      const Eigen::Vector3d& t = pose->Translation();
+      csv << ',' << r.w() << ',' << r.x() << ',' << r.y() << ',' << r.z() << ',' << t.x() << ',' << t.y() << ','
+          << t.z();
+    } else {
+      csv << ",,,,,,,";
+    }
+    if (j.contains("position_std_m")) {
+      for (const json& s : j["position_std_m"]) csv << ',' << s.get<double>();
+      csv << ',' << j["rotation_std_deg"].get<double>();
+    } else {
+      csv << ",,,,";
+    }
+    csv << ',';
+    if (j.contains("inliers")) csv << j["inliers"].get<int>();
+    if (pose && enu) {
+      const GeodeticPose g = GeodeticPoseOf(*enu, *pose);
+      csv << ',' << g.position.latitude_deg << ',' << g.position.longitude_deg << ',' << g.position.altitude_m << ','
+          << g.heading_deg << ',' << g.pitch_deg << ',' << g.roll_deg;
+    } else {
+      csv << ",,,,,,";
+    }
+    csv << '\n';
+  }
+  WriteFileAtomically(path, csv.str());
+}
+
 // The submission (in query order; queries without a pose are left out, the
 // benchmark counts them as failures), the report, and the printed summary
 // with the accuracy where the queries have ground truth.
 void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& queries,
-               const std::map<std::string, json>& done, const fs::path& store, const CommandIo& io) {
+               const std::map<std::string, json>& done, const fs::path& store,
+               const std::optional<GeodeticPoint>& enu_origin, const CommandIo& io) {
   std::vector<NamedPose> poses;
   std::map<std::string, int> status_counts;
   std::map<std::string, std::vector<double>> stage_seconds;
@@ -172,7 +263,7 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
     const json& j = done.at(q.name);
     ++status_counts[j["status"].get<std::string>()];
     const std::optional<Pose> pose = PoseFromJson(j);
-    if (pose) poses.push_back({q.name, *pose});
+    if (pose && !(options.no_fallback && j["status"] == "fallback")) poses.push_back({q.name, *pose});
     if (j.contains("seconds")) {
       for (const auto& [stage, s] : j["seconds"].items()) stage_seconds[stage].push_back(s.get<double>());
     }
@@ -184,6 +275,8 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
     }
   }
   WriteSubmission(options.out, poses);
+  const fs::path table = options.out.string() + ".poses.csv";
+  WritePoseTable(table, queries, done, enu_origin);
 
   json report = {{"queries", queries.size()}, {"map", store.string()},  {"retrieval", options.retrieval},
                  {"mode", options.mode},      {"top_k", options.top_k}, {"status", status_counts}};
@@ -210,9 +303,19 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
              << r.median_rotation_deg << "°\n";
     }
     report["accuracy"] = rows;
+    const json calibration = CovarianceCalibration(queries, done);
+    report["covariance_calibration"] = calibration;
+    if (calibration["queries"].get<std::size_t>() > 0) {
+      const auto pct = [](const json& v, int k) { return static_cast<int>(100 * v[k].get<double>() + 0.5); };
+      const json& p = calibration["position_within_sigma"];
+      io.err << "localize: covariance of " << calibration["queries"].get<std::size_t>()
+             << " refined poses: true centre within 1/2/3 sigma of " << pct(p, 0) << " / " << pct(p, 1) << " / "
+             << pct(p, 2) << " % (calibrated: 20 / 74 / 97 %)\n";
+    }
   }
   if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
-  io.out << "wrote " << poses.size() << " poses to " << options.out.string() << '\n';
+  io.out << "wrote " << poses.size() << " poses to " << options.out.string() << " (per query: " << table.string()
+         << ")\n";
 }
 
 // Option combinations that mean nothing, refused before any work.
@@ -321,7 +424,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
     bar.Update(finished, queries.size());
   }
   bar.Finish();
-  Summarize(options, queries, done, store, io);
+  Summarize(options, queries, done, store, map.enu_origin, io);
   return 0;
 }
 
@@ -379,6 +482,9 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(Within(0, 180));
   cmd->add_option("--out", o->out, "Submission file: name qw qx qy qz tx ty tz")->required();
+  cmd->add_flag("--no-fallback", o->no_fallback,
+                "Leave fallback poses (the top-1 candidate's, copied where no pose was refined) out of the "
+                "submission; OUT.poses.csv marks them either way");
   cmd->add_option("--log", o->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
   cmd->add_option("--report", o->report, "JSON report: status counts, median stage times, accuracy");
   cmd->add_option("--limit", o->limit, "Only the first N queries");

@@ -18,6 +18,7 @@ struct LocalizeOptions {
   std::string mode = "refine";       // refine or copy
   int top_k = 10;
   bool same_camera = false;
+  bool no_fallback = false;  // leave copied top-1 poses out of the submission
   double oracle_max_angle_deg = 60;
   std::size_t limit = 0;
   int query_stride = 1;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -25,6 +26,7 @@ struct MapCommandOptions {
   std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply, truth_gps;
   double voxel_m = 0;
   int slice = -1;
+  std::vector<double> origin;  // --origin LAT LON ALT
   MapBuildOptions build;
 };
 
@@ -116,6 +118,7 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
   }
   MapBuildOptions build = options.build;
   build.out = options.out;
+  if (!options.origin.empty()) build.enu_origin = GeodeticPoint{options.origin[0], options.origin[1], options.origin[2]};
   spdlog::info("map: {} reference images, {} cameras, into {}", input.images.size(), input.cameras.size(),
                options.out.string());
   const MapBuildReport r = BuildMap(input, build, [&](int i, int n, const std::string& step) {
@@ -193,6 +196,11 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
   cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
+  cmd->add_option("--origin", o->origin,
+                  "Known-pose maps: the WGS84 latitude, longitude (deg) and ellipsoidal height (m) of the world "
+                  "frame's origin, whose x, y, z are east, north, up; recorded in the map so localized poses get "
+                  "their place on the globe")
+      ->expected(3);
   cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
   cmd->add_option("--export-ply", o->export_ply, "With --stats: write the coloured 3D points as PLY");
   cmd->add_option("--voxel", o->voxel_m, "With --export-ply: one point per voxel of this size (m)");

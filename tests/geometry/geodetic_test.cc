@@ -27,6 +27,43 @@ TEST(LocalEnuFrameTest, RoundTrip) {
   }
 }
 
+// A camera from its axes in ENU (right, down, forward as the rotation's rows).
+Pose CameraAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& right, const Eigen::Vector3d& forward) {
+  Eigen::Matrix3d r;
+  r.row(0) = right.normalized();
+  r.row(2) = forward.normalized();
+  r.row(1) = r.row(2).cross(r.row(0));
+  return Pose::FromCenter(Eigen::Quaterniond(r), centre);
+}
+
+TEST(GeodeticPoseTest, HeadingPitchAndRollInTheEnuFrame) {
+  const LocalEnuFrame frame({40.4406, -79.9959, 230});
+  const Eigen::Vector3d e = Eigen::Vector3d::UnitX(), n = Eigen::Vector3d::UnitY(), u = Eigen::Vector3d::UnitZ();
+  // Level, looking north, 111 m north of the origin and 10 m up.
+  const GeodeticPose north = GeodeticPoseOf(frame, CameraAt(Eigen::Vector3d(0, 111, 10), e, n));
+  EXPECT_NEAR(north.position.latitude_deg, 40.4416, 2e-5);
+  EXPECT_NEAR(north.position.longitude_deg, -79.9959, 1e-9);
+  EXPECT_NEAR(north.position.altitude_m, 240, 0.01);
+  EXPECT_NEAR(north.heading_deg, 0, 1e-9);
+  EXPECT_NEAR(north.pitch_deg, 0, 1e-9);
+  EXPECT_NEAR(north.roll_deg, 0, 1e-9);
+  // Looking west: heading 270.
+  EXPECT_NEAR(GeodeticPoseOf(frame, CameraAt(Eigen::Vector3d::Zero(), n, -e)).heading_deg, 270, 1e-9);
+  // Looking east, 10 degrees up.
+  const double a = 10 * M_PI / 180;
+  const GeodeticPose up =
+      GeodeticPoseOf(frame, CameraAt(Eigen::Vector3d::Zero(), -n, std::cos(a) * e + std::sin(a) * u));
+  EXPECT_NEAR(up.heading_deg, 90, 1e-9);
+  EXPECT_NEAR(up.pitch_deg, 10, 1e-9);
+  EXPECT_NEAR(up.roll_deg, 0, 1e-9);
+  // Looking north with the image's right side 20 degrees down.
+  const double b = 20 * M_PI / 180;
+  const GeodeticPose rolled =
+      GeodeticPoseOf(frame, CameraAt(Eigen::Vector3d::Zero(), std::cos(b) * e - std::sin(b) * u, n));
+  EXPECT_NEAR(rolled.roll_deg, 20, 1e-9);
+  EXPECT_NEAR(rolled.heading_deg, 0, 1e-9);
+}
+
 TEST(LocalEnuFrameTest, InvalidOriginIsRefused) {
   EXPECT_THROW(LocalEnuFrame({91, 0, 0}), InputError);
   EXPECT_THROW(LocalEnuFrame({0, 0, NAN}), InputError);

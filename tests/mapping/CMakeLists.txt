@@ -1,5 +1,5 @@
 proca_add_test_suite(mapping_tests
-  SOURCES colmap_model_io_test.cc gps_adjustment_test.cc map_store_test.cc point_cloud_test.cc
+  SOURCES colmap_model_io_test.cc gps_adjustment_test.cc map_export_test.cc map_store_test.cc point_cloud_test.cc
           two_view_geometry_test.cc vehicle_rotations_test.cc
   LIBS proca_mapping
 )

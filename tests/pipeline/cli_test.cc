@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -33,7 +34,7 @@ CliRun Proca(std::vector<std::string> args) {
 }
 
 constexpr const char* kCommands[] = {"synth", "map", "train", "index", "recall", "localize",
-                                     "eval",  "baseline", "figures", "demo"};
+                                     "eval",  "baseline", "figures", "export", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
@@ -210,6 +211,61 @@ void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, co
   std::getline(jsonl, first);
   EXPECT_THAT(first, HasSubstr("\"status\":\"failed\""));
   EXPECT_THAT(first, HasSubstr("cannot read the query image"));
+  // Every refined pose carries its uncertainty, in the log and in the
+  // per-query table beside the submission; the failed query's row is marked.
+  int lines = 0, refined = 0, with_std = 0;
+  {
+    std::ifstream log(poses + ".jsonl");
+    for (std::string text; std::getline(log, text);) {
+      const nlohmann::json line = nlohmann::json::parse(text);
+      ++lines;
+      refined += line["status"] == "refined";
+      with_std += line.contains("position_std_m");
+    }
+  }
+  EXPECT_EQ(lines, 6);
+  ASSERT_GE(refined, 1);
+  EXPECT_EQ(with_std, refined);  // fallbacks have none
+  EXPECT_THAT(loc.err, HasSubstr("localize: covariance of " + std::to_string(refined) +
+                                 " refined poses: true centre within 1/2/3 sigma of"));
+  std::ifstream table(poses + ".poses.csv");
+  std::vector<std::string> rows;
+  for (std::string row; std::getline(table, row);) rows.push_back(row);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_THAT(rows[0], HasSubstr("name,status,qw,"));
+  EXPECT_THAT(rows[1], HasSubstr(broken + ",failed" + std::string(18, ',')));
+  // A refined row has every field but the last six (a map from known poses
+  // has no place on the globe); a fallback row has no uncertainty.
+  int refined_rows = 0;
+  for (std::size_t k = 2; k < rows.size(); ++k) {
+    const std::string& row = rows[k];
+    ASSERT_GE(row.size(), 6u);
+    EXPECT_EQ(row.substr(row.size() - 6), ",,,,,,") << row;
+    if (row.find(",refined,") != std::string::npos) {
+      ++refined_rows;
+      EXPECT_THAT(row.substr(0, row.size() - 6), ::testing::Not(HasSubstr(",,"))) << row;
+    } else {
+      EXPECT_THAT(row, HasSubstr(",fallback,")) << row;
+      EXPECT_THAT(row, HasSubstr(",,,,,")) << row;
+    }
+  }
+  EXPECT_EQ(refined_rows, refined);
+  // The map and these poses exported for other tools: kapture (read back
+  // by the command itself) and a pose list filtered by inliers.
+  const CliRun kapture = Proca({"export", "--map", map, "--poses", poses, "--dataset", data, "--slice", "3",
+                                "--format", "kapture", "--out", (dir / "kapture").string()});
+  ASSERT_EQ(kapture.code, kExitOk) << kapture.err;
+  EXPECT_THAT(kapture.out, HasSubstr("exported 16 reference images"));
+  EXPECT_THAT(kapture.out, HasSubstr("and 5 localized queries as kapture"));
+  const std::string exported_query = rows[2].substr(0, rows[2].find(','));  // any query with a pose
+  EXPECT_TRUE(std::filesystem::exists(dir / "kapture/sensors/records_data/query" / exported_query));
+  const CliRun listed = Proca({"export", "--map", map, "--poses", poses, "--dataset", data, "--slice", "3", "--format",
+                               "list", "--min-inliers", "1000000", "--out", (dir / "list").string()});
+  ASSERT_EQ(listed.code, kExitOk) << listed.err;
+  EXPECT_THAT(listed.out, HasSubstr("and 0 localized queries as list"));
+  const CliRun again_export = Proca({"export", "--map", map, "--format", "list", "--out", (dir / "list").string()});
+  EXPECT_EQ(again_export.code, kExitError);
+  EXPECT_THAT(again_export.err, HasSubstr("exists; export into a new folder"));
   // A re-run resumes: nothing is localized again, the same poses come out.
   const CliRun again_loc = Proca(localize);
   EXPECT_THAT(again_loc.err, HasSubstr("resuming, 6 queries done earlier"));
@@ -237,6 +293,18 @@ void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, co
                              "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
   EXPECT_EQ(copy.code, kExitOk) << copy.err;
   EXPECT_THAT(copy.err, HasSubstr("6 copied"));
+  // --no-fallback leaves the copied top-1 poses of unrefined queries out of
+  // the submission; the table still lists them as fallbacks.
+  const std::string strict = (dir / "strict.txt").string();
+  const CliRun no_fallback = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval",
+                                    "oracle", "--min-inliers", "100000", "--no-fallback", "--out", strict, "--limit",
+                                    "3"});
+  EXPECT_EQ(no_fallback.code, kExitOk) << no_fallback.err;
+  EXPECT_THAT(no_fallback.err, HasSubstr("1 failed, 2 fallback"));
+  EXPECT_THAT(no_fallback.out, HasSubstr("wrote 0 poses"));
+  std::ifstream strict_table(strict + ".poses.csv");
+  const std::string strict_rows((std::istreambuf_iterator<char>(strict_table)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(strict_rows, HasSubstr(",fallback,"));
 }
 
 // --sequence: queries in time order, each one's candidates near where the
@@ -379,6 +447,38 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckRigOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
+  // An ENU origin given later re-stores the map with it (only that step
+  // runs again); localized poses then have a place on the globe.
+  const CliRun placed = Proca({"map", "--dataset", data, "--slice", "3", "--out", map, "--origin", "40.44", "-79.99",
+                               "230"});
+  ASSERT_EQ(placed.code, kExitOk) << placed.err;
+  EXPECT_THAT(placed.err, HasSubstr("triangulation (done earlier)"));
+  EXPECT_THAT(placed.err, ::testing::Not(HasSubstr("store (done earlier)")));
+  const std::string geo = (dir / "geo.txt").string();
+  ASSERT_EQ(Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle", "--out", geo,
+                   "--limit", "3"})
+                .code,
+            kExitOk);
+  std::ifstream geo_table(geo + ".poses.csv");
+  std::string header;
+  std::getline(geo_table, header);
+  EXPECT_THAT(header, HasSubstr(",latitude_deg,longitude_deg,height_m,heading_deg,pitch_deg,roll_deg"));
+  int placed_rows = 0;
+  for (std::string row; std::getline(geo_table, row);) {
+    std::vector<std::string> fields;
+    std::stringstream split(row);
+    for (std::string f; std::getline(split, f, ',');) fields.push_back(f);
+    if (fields.size() < 20 || fields[2].empty()) continue;  // no pose (the broken query)
+    ++placed_rows;
+    EXPECT_NEAR(std::stod(fields[14]), 40.44, 0.05) << row;  // the tiny world spans a few hundred metres
+    EXPECT_NEAR(std::stod(fields[15]), -79.99, 0.05) << row;
+    EXPECT_GE(std::stod(fields[17]), 0) << row;  // heading
+    EXPECT_LT(std::stod(fields[17]), 360) << row;
+  }
+  EXPECT_GE(placed_rows, 1);
+  const CliRun bad_origin = Proca({"map", "--dataset", data, "--slice", "3", "--out", map, "--origin", "95", "0", "0"});
+  EXPECT_EQ(bad_origin.code, kExitError);
+  EXPECT_THAT(bad_origin.err, HasSubstr("ENU origin must be a valid latitude"));
 }
 
 TEST(CliTest, MapBadInputIsOneLine) {

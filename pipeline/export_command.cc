@@ -1,0 +1,149 @@
+// proca export: a map, and optionally the queries localized against it,
+// for other tools — kapture, or a pose list for pose-regression trainers
+// (mapping/map_export.h). Queries come from a submission with the images
+// and cameras of their slice or list, filtered by the localize log's
+// inliers and position uncertainty.
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/input_error.h"
+#include "dataset/pose_list_io.h"
+#include "mapping/map_builder.h"
+#include "mapping/map_export.h"
+#include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
+#include "pipeline/query_set.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ExportOptions {
+  fs::path map, out, poses, log, dataset, queries, query_images;
+  int slice = -1;
+  std::string format = "kapture";
+  int min_inliers = 0;
+  double max_position_std_m = 0;  // 0: no limit
+  bool copy_images = false;
+};
+
+// Whether a localized query passes the filters, by its log line.
+bool Passes(const ExportOptions& options, const nlohmann::json* line) {
+  if (options.min_inliers <= 0 && options.max_position_std_m <= 0) return true;
+  if (line == nullptr) return false;
+  if (options.min_inliers > 0 && line->value("inliers", 0) < options.min_inliers) return false;
+  if (options.max_position_std_m > 0) {
+    if (!line->contains("position_std_m")) return false;  // no covariance: a fallback, a prediction
+    for (const auto& s : (*line)["position_std_m"]) {
+      if (s.get<double>() > options.max_position_std_m) return false;
+    }
+  }
+  return true;
+}
+
+// The submission's queries, with the image and camera of each from the
+// slice or list it was localized from.
+std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
+  std::vector<ExportQuery> out;
+  if (options.poses.empty()) return out;
+  std::vector<QueryItem> items;
+  if (!options.dataset.empty()) {
+    if (options.slice < 0) throw InputError("--dataset needs --slice N");
+    items = QueriesFromCmuSlice(options.dataset, options.slice);
+  } else if (!options.queries.empty() && !options.query_images.empty()) {
+    items = QueriesFromList(options.queries, options.query_images, "");
+  } else {
+    throw InputError(
+        "--poses needs the queries' images and cameras: --dataset DIR --slice N, or --queries LIST "
+        "--query-images DIR");
+  }
+  std::map<std::string, const QueryItem*> by_name;
+  for (const QueryItem& q : items) by_name.emplace(q.name, &q);
+  const fs::path log = options.log.empty() ? fs::path(options.poses.string() + ".jsonl") : options.log;
+  const bool filtered = options.min_inliers > 0 || options.max_position_std_m > 0;
+  std::map<std::string, nlohmann::json> lines;
+  if (filtered) {
+    std::ifstream in(log);
+    if (!in) throw InputError::InFile(log.string(), "--min-inliers and --max-position-std read this localize log");
+    // Read only (never rewritten here); a line cut by an interrupted run is skipped.
+    for (std::string text; std::getline(in, text);) {
+      const nlohmann::json line = nlohmann::json::parse(text, nullptr, false);
+      if (line.is_object() && line.contains("name") && line["name"].is_string()) {
+        lines[line["name"].get<std::string>()] = line;
+      }
+    }
+  }
+  std::size_t left_out = 0;
+  for (const NamedPose& p : ReadSubmission(options.poses)) {
+    const auto it = by_name.find(p.name);
+    if (it == by_name.end()) {
+      throw InputError::InFile(options.poses.string(), "query " + p.name + " is not in the slice or list given");
+    }
+    const auto line = lines.find(p.name);
+    if (!Passes(options, line == lines.end() ? nullptr : &line->second)) {
+      ++left_out;
+      continue;
+    }
+    const QueryItem& q = *it->second;
+    out.push_back({q.name, q.image, q.camera_key, q.camera, p.pose});
+  }
+  if (filtered) spdlog::info("export: {} localized queries kept, {} left out by the filters", out.size(), left_out);
+  return out;
+}
+
+int Run(const ExportOptions& options, const CommandIo& io) {
+  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
+  const ReferenceMap map = LoadReferenceMap(store);
+  const fs::path images = MapImageDir(fs::is_directory(options.map) ? options.map : options.map.parent_path());
+  const std::vector<ExportQuery> queries = SelectQueries(options);
+  if (options.format == "kapture") {
+    MapExportOptions o;
+    o.copy_images = options.copy_images;
+    WriteKapture(map, images, queries, options.out, o);
+    // Read back: every image's pose must come out as it went in.
+    const std::map<std::string, Pose> back = ReadKaptureImagePoses(options.out);
+    if (back.size() != map.images.size() + queries.size()) {
+      throw InputError::InFile(options.out.string(), "the export reads back with " + std::to_string(back.size()) +
+                                                         " images, not " +
+                                                         std::to_string(map.images.size() + queries.size()));
+    }
+  } else {
+    WritePoseList(map, images, queries, options.out);
+  }
+  io.out << "exported " << map.images.size() << " reference images, " << map.points.size() << " points and "
+         << queries.size() << " localized queries as " << options.format << " to " << options.out.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void AddExportCommand(CLI::App& app, CommandAction* run) {
+  auto o = std::make_shared<ExportOptions>();
+  CLI::App* cmd = app.add_subcommand("export", "Write a map and localized queries as kapture or a pose list");
+  cmd->add_option("--map", o->map, "Map folder (or its map.proca)")->required();
+  cmd->add_option("--format", o->format, "kapture (naver's format, v1.1) or list (image_path qw qx qy qz x y z)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"kapture", "list"}));
+  cmd->add_option("--out", o->out, "Export folder (must not exist)")->required();
+  cmd->add_option("--poses", o->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)");
+  cmd->add_option("--log", o->log, "The localize log of --poses (default: POSES.jsonl), for the filters");
+  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout the queries come from (with --slice)");
+  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
+  cmd->add_option("--queries", o->queries, "Query list the queries come from, 'name MODEL W H params' per line");
+  cmd->add_option("--query-images", o->query_images, "Folder the query list's names are relative to");
+  cmd->add_option("--min-inliers", o->min_inliers, "Only queries refined with at least this many inliers")
+      ->check(AtLeast(0));
+  cmd->add_option("--max-position-std", o->max_position_std_m,
+                  "Only queries whose position standard deviations (m) are all at most this (0: no limit)")
+      ->check(AtLeast(0));
+  cmd->add_flag("--copy-images", o->copy_images, "kapture: copy the images instead of linking them");
+  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+}
+
+}  // namespace proca
