@@ -12,6 +12,7 @@
 #include <ceres/rotation.h>
 
 #include "geometry/camera_projection.h"
+#include "geometry/reprojection_cost.h"
 
 namespace proca {
 namespace {
@@ -22,7 +23,7 @@ class CentreReprojectionCost {
  public:
   CentreReprojectionCost(const CameraIntrinsics& camera, const Eigen::Vector2d& observed, const Eigen::Vector3d& point,
                          const Eigen::Matrix3d& rotation)
-      : camera_(camera), observed_(observed), point_(point), rotation_(rotation) {}
+      : cost_(camera, observed), point_(point), rotation_(rotation) {}
 
   template <typename T>
   bool operator()(const T* theta, const T* c, T* residual) const {
@@ -33,17 +34,14 @@ class CentreReprojectionCost {
     }
     T p[3];
     ceres::AngleAxisRotatePoint(theta, rotated, p);
-    if (!(p[2] > T(1e-9))) return false;
-    T u, v;
-    NormalizedToPixel(camera_, T(p[0] / p[2]), T(p[1] / p[2]), &u, &v);
-    residual[0] = u - observed_.x();
-    residual[1] = v - observed_.y();
-    return true;
+    // p is in the camera frame: the shared cost with the identity pose projects it.
+    const T identity[4] = {T(1), T(0), T(0), T(0)};
+    const T zero[3] = {T(0), T(0), T(0)};
+    return cost_(identity, zero, p, residual);
   }
 
  private:
-  CameraIntrinsics camera_;
-  Eigen::Vector2d observed_;
+  ReprojectionCost cost_;
   Eigen::Vector3d point_;
   Eigen::Matrix3d rotation_;
 };
