@@ -9,16 +9,13 @@
 #include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
 
+#include "core/elapsed_time.h"
 #include "localization/pose_solver_steps.h"
 
 namespace proca {
 namespace {
 
 using SacProblem = opengv::sac_problems::absolute_pose::AbsolutePoseSacProblem;
-
-double SecondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // Inliers of a pose: in front of the camera and within the pixel threshold.
 std::vector<int> Inliers(const Camera& camera, const Pose& pose, const std::vector<Correspondence2d3d>& corr,

@@ -9,6 +9,7 @@
 #include <opengv/absolute_pose/NoncentralAbsoluteAdapter.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
 
+#include "core/elapsed_time.h"
 #include "geometry/reprojection_cost.h"
 #include "localization/pose_solver_steps.h"
 
@@ -16,10 +17,6 @@ namespace proca {
 namespace {
 
 using SacProblem = opengv::sac_problems::absolute_pose::AbsolutePoseSacProblem;
-
-double SecondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 bool ValidCamera(const std::vector<RigCamera>& rig, int camera) {
   return camera >= 0 && static_cast<std::size_t>(camera) < rig.size();

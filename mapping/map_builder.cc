@@ -465,6 +465,10 @@ void SummarizeMap(const MapBuild& b, MapBuildReport* report) {
 
 fs::path MapStorePath(const fs::path& map_dir) { return map_dir / "map.proca"; }
 
+fs::path MapStoreOf(const fs::path& map_dir_or_store) {
+  return fs::is_directory(map_dir_or_store) ? MapStorePath(map_dir_or_store) : map_dir_or_store;
+}
+
 fs::path MapImageDir(const fs::path& map_dir) {
   // The last line of the input fingerprint (see BuildMap).
   const fs::path input = map_dir / "logs" / "input.txt";

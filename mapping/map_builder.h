@@ -75,6 +75,8 @@ struct MapBuildReport {
 
 // The path of the map store inside a map folder.
 std::filesystem::path MapStorePath(const std::filesystem::path& map_dir);
+// What a command's --map names: a map folder (its store) or the store itself.
+std::filesystem::path MapStoreOf(const std::filesystem::path& map_dir_or_store);
 // The folder the map's reference images were read from, as recorded by
 // BuildMap. Throws InputError if the map folder does not record it.
 std::filesystem::path MapImageDir(const std::filesystem::path& map_dir);

@@ -98,9 +98,9 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
 }
 
 int Run(const ExportOptions& options, const CommandIo& io) {
-  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
+  const fs::path store = MapStoreOf(options.map);
   const ReferenceMap map = LoadReferenceMap(store);
-  const fs::path images = MapImageDir(fs::is_directory(options.map) ? options.map : options.map.parent_path());
+  const fs::path images = MapImageDir(store.parent_path());
   const std::vector<ExportQuery> queries = SelectQueries(options);
   if (options.format == "kapture") {
     MapExportOptions o;

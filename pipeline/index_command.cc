@@ -21,8 +21,7 @@ struct IndexOptions {
 };
 
 int Run(const IndexOptions& options, const CommandIo& io) {
-  const std::filesystem::path store =
-      std::filesystem::is_directory(options.map) ? MapStorePath(options.map) : options.map;
+  const std::filesystem::path store = MapStoreOf(options.map);
   const ReferenceMap map = LoadReferenceMap(store);
   // One run per output: two would share OUT.partial.
   const OutputLock lock(LockFileBeside(options.out), "the index " + options.out.string());

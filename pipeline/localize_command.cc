@@ -372,7 +372,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   const std::vector<QueryItem> queries = SelectQueries(options);
   std::vector<double> times;
   const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence || options.UsesRig(), &times);
-  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
+  const fs::path store = MapStoreOf(options.map);
   const ReferenceMap map = LoadReferenceMap(store);
   CandidateSource candidate_source(options, map);
   std::optional<QueryRig> rig;

@@ -171,7 +171,7 @@ std::vector<QueryRanking> RankSliceQueries(
 }
 
 int RunMapped(const RecallOptions& options, const CommandIo& io) {
-  const fs::path store = fs::is_directory(options.map) ? MapStorePath(options.map) : options.map;
+  const fs::path store = MapStoreOf(options.map);
   const ReferenceMap map = LoadReferenceMap(store);
   const RetrievalIndex index = RetrievalIndex::Load(options.index);
   index.CheckBuiltFor(map, "index " + options.index.string());
