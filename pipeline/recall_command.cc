@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -17,6 +18,7 @@
 #include "core/statistics.h"
 #include "core/text_io.h"
 #include "dataset/cmu_dataset.h"
+#include "geometry/pose_error.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
@@ -47,6 +49,9 @@ struct QueryRanking {
   std::string group;
   std::vector<std::size_t> ranked;  // reference positions, best first
   std::vector<char> positive;       // per reference position
+  // Posed modes: the top-ranked reference's pose against the query's (the
+  // paper's "copy" protocol, without a map).
+  std::optional<PoseError> top_error;
 };
 
 std::vector<fs::path> ImagesIn(const fs::path& dir) {
@@ -113,6 +118,16 @@ int Report(const RecallOptions& options, const std::vector<QueryRanking>& rankin
   }
   nlohmann::json report = extra;
   report["rows"] = rows;
+  std::vector<std::optional<PoseError>> top_errors;
+  for (const QueryRanking& q : rankings) {
+    if (q.top_error) top_errors.push_back(q.top_error);
+  }
+  if (!top_errors.empty()) {
+    const Accuracy copy = ComputeAccuracy(top_errors);
+    io.out << "top-1 reference's pose within (0.25 m, 2 deg) / (0.5 m, 5 deg) / (5 m, 10 deg), " << top_errors.size()
+           << " queries: " << copy.ToString() << '\n';
+    report["top1_pose_within"] = {100 * copy.Fraction(0), 100 * copy.Fraction(1), 100 * copy.Fraction(2)};
+  }
   if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
   return 0;
 }
@@ -160,6 +175,7 @@ std::vector<QueryRanking> RankSliceQueries(
     for (const RetrievalHit& h : search(d, kmax, options.same_camera ? q.camera_key : "")) {
       r.ranked.push_back(h.reference);
     }
+    if (!r.ranked.empty()) r.top_error = ComputePoseError(ref_poses[r.ranked.front()], *q.truth);
     times->search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
     times->encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
     rankings.push_back(std::move(r));
