@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #if defined(__x86_64__)
+#include <cpuid.h>
 #include <immintrin.h>
 #define PROCA_X86 1
 #endif
@@ -71,7 +72,11 @@ __attribute__((target("avx2,fma,f16c"))) float DotHalfAvx2(const std::uint16_t* 
 }
 
 bool HasAvx2() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
-bool HasF16c() { return HasAvx2() && __builtin_cpu_supports("f16c"); }
+// Clang's __builtin_cpu_supports knows no "f16c": read CPUID leaf 1 directly.
+bool HasF16c() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  return HasAvx2() && __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & bit_F16C) != 0;
+}
 #else
 float DotPortable(const float* a, const float* b, int d) {
   float s = 0;
