@@ -17,3 +17,10 @@ proca_add_test_suite(demo_tests
   SOURCES demo_test.cc
   LIBS proca_pipeline nlohmann_json::nlohmann_json
 )
+
+# SIGKILL at random points of train, map, index and localize (tiny
+# preset), then re-run: the results equal an uninterrupted run's and no
+# child process outlives a killed command (about 2 minutes).
+add_test(NAME kill_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
+set_tests_properties(kill_resume PROPERTIES TIMEOUT 1200)
