@@ -1,5 +1,6 @@
 #include "pipeline/localize_log.h"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 
@@ -59,12 +60,34 @@ json PoseJson(const Pose& p) {
   return {{"q", {q.w(), q.x(), q.y(), q.z()}}, {"t", {p.Translation().x(), p.Translation().y(), p.Translation().z()}}};
 }
 
+namespace {
+
+// The n finite numbers of `j[key]`, or false. (A const json's operator[]
+// does not check an array's bounds: a short array read blindly is a heap
+// overflow, as fuzzing the resumed log found.)
+bool FiniteNumbers(const json& j, const char* key, std::size_t n, double* out) {
+  if (!j.is_object() || !j.contains(key)) return false;
+  const json& a = j.at(key);
+  if (!a.is_array() || a.size() != n) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!a.at(i).is_number()) return false;
+    out[i] = a.at(i).get<double>();
+    if (!std::isfinite(out[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::optional<Pose> PoseFromJson(const json& j) {
-  if (!j.contains("pose")) return std::nullopt;
-  const json& p = j["pose"];
-  const Eigen::Quaterniond q(p["q"][0].get<double>(), p["q"][1].get<double>(), p["q"][2].get<double>(),
-                             p["q"][3].get<double>());
-  return Pose(q, Eigen::Vector3d(p["t"][0].get<double>(), p["t"][1].get<double>(), p["t"][2].get<double>()));
+  if (!j.is_object() || !j.contains("pose")) return std::nullopt;
+  const json& p = j.at("pose");
+  double q[4], t[3];
+  if (!FiniteNumbers(p, "q", 4, q) || !FiniteNumbers(p, "t", 3, t) ||
+      !(std::abs(q[0]) + std::abs(q[1]) + std::abs(q[2]) + std::abs(q[3]) > 0)) {
+    throw InputError("a localize log line's pose is not {\"q\": [w, x, y, z], \"t\": [x, y, z]}: " + p.dump());
+  }
+  return Pose(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
 void CheckResumeSettings(const fs::path& log, bool resuming, const json& settings) {
@@ -97,7 +120,18 @@ std::map<std::string, json> ResumeLog(const fs::path& log) {
   bool dropped = false;
   for (std::string line; std::getline(in, line);) {
     json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("name") || !j.contains("status")) {
+    // A line cut by an interruption, or one that is not a whole record, is
+    // localized again rather than trusted.
+    bool whole = !j.is_discarded() && j.is_object() && j.contains("name") && j.at("name").is_string() &&
+                 j.contains("status") && j.at("status").is_string();
+    if (whole) {
+      try {
+        PoseFromJson(j);
+      } catch (const InputError&) {
+        whole = false;
+      }
+    }
+    if (!whole) {
       dropped = true;
       continue;
     }
