@@ -48,7 +48,7 @@ FloatMatrix ReadFloatMatrix(const std::filesystem::path& path) {
   std::memcpy(&sum, bytes.data() + header + payload, sizeof sum);
   if (sum != Fnv1a64(bytes.data(), header + payload)) throw InputError::InFile(path.string(), "checksum mismatch (corrupted)");
   m.data.resize(m.rows * m.cols);
-  std::memcpy(m.data.data(), bytes.data() + header, payload);
+  if (payload > 0) std::memcpy(m.data.data(), bytes.data() + header, payload);  // an empty vector's data() may be null
   return m;
 }
 

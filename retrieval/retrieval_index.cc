@@ -73,12 +73,13 @@ void RetrievalIndex::CheckOutput(const fs::path& dir, const std::string& map_fin
   const fs::path manifest = dir / "manifest.json";
   std::ifstream in(manifest);
   const nlohmann::json j = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-  if (!j.is_object() || j.value("format", "") != "proca-index") {
+  // Compared as JSON values: value() would throw on a field of another type.
+  if (!j.is_object() || !j.contains("format") || j["format"] != "proca-index") {
     throw InputError::InFile(dir.string(),
                              "exists and is not a proca index (no index manifest.json); proca will not replace "
                              "it — choose another --out or remove it yourself");
   }
-  if (j.value("map_fingerprint", "") != map_fingerprint) {
+  if (!j.contains("map_fingerprint") || j["map_fingerprint"] != map_fingerprint) {
     throw InputError::InFile(dir.string(), "is the index of another map; choose another --out or remove it yourself");
   }
 }
@@ -118,6 +119,16 @@ void RetrievalIndex::SaveInto(const fs::path& partial) const {
 }
 
 RetrievalIndex RetrievalIndex::Load(const fs::path& dir) {
+  // A field of the wrong type (a number for a name, say) throws from
+  // nlohmann's accessors anywhere below: named here as bad input.
+  try {
+    return LoadFolder(dir);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError::InFile((dir / "manifest.json").string(), std::string("bad field: ") + e.what());
+  }
+}
+
+RetrievalIndex RetrievalIndex::LoadFolder(const fs::path& dir) {
   const fs::path file = dir / "manifest.json";
   std::ifstream in(file);
   if (!in) throw InputError::InFile(file.string(), "cannot open (not a proca index?)");

@@ -54,6 +54,7 @@ class RetrievalIndex {
   std::vector<RetrievalHit> Search(const std::vector<float>& query, int k, const std::string& camera = "") const;
 
  private:
+  static RetrievalIndex LoadFolder(const std::filesystem::path& dir);
   void BuildSearch(const PlaceIndexOptions& options);
   void SaveInto(const std::filesystem::path& partial) const;
 
