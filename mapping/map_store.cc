@@ -51,6 +51,7 @@ class Reader {
   }
   void GetBytes(void* out, std::size_t n) {
     Need(n);
+    if (n == 0) return;  // `out` may be an empty vector's null data()
     std::memcpy(out, p_, n);
     p_ += n;
   }
