@@ -16,6 +16,21 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(PROCA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PROCA_BUILD_BENCH "Build the benchmarks (target bench runs them)" ON)
+option(PROCA_BUILD_FUZZ "Build the libFuzzer targets (Clang; scripts/fuzz.sh)" OFF)
+# Sanitizers for every target, e.g. address,undefined (scripts/sanitize.sh).
+# Errors abort: a sanitizer finding fails the test that hit it.
+set(PROCA_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target")
+if(PROCA_SANITIZE)
+  add_compile_options(-fsanitize=${PROCA_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PROCA_SANITIZE})
+endif()
+if(PROCA_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PROCA_BUILD_FUZZ needs Clang (libFuzzer): configure with CXX=clang++-14 CC=clang-14")
+  endif()
+  # Coverage feedback in every library the parsers live in.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ProcaDependencies)
@@ -42,3 +57,4 @@ endif()
 if(PROCA_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)

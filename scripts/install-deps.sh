@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package proca builds, tests or runs with.
 # Idempotent and non-interactive: when everything is present it does nothing.
+#   install-deps.sh [--sanitizers]   also Clang, its sanitizer and libFuzzer
+#                                    runtimes (scripts/sanitize.sh, fuzz.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -16,6 +18,11 @@ PACKAGES=(
   # external programs driven as subprocesses
   colmap
 )
+if [ "${1:-}" = "--sanitizers" ]; then
+  # clang-14 and its runtimes (ASan, UBSan, libFuzzer), LLVM's OpenMP for
+  # Clang's -fopenmp, llvm-symbolizer for readable reports.
+  PACKAGES+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
