@@ -1,6 +1,7 @@
 # proca_core: what every stage shares — the input-error type, line-oriented
 # text files and atomic writes, output locks, summary statistics, a
-# parallel-for and deterministic randomness. Standard library only.
+# parallel-for and deterministic randomness. Standard library only (json_fields.h,
+# header-only, reads integers with nlohmann for the stages that have it).
 add_library(proca_core
   output_lock.cc
   statistics.cc

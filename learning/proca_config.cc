@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/input_error.h"
+#include "core/json_fields.h"
 
 namespace proca {
 
@@ -123,14 +124,14 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
     ProcaModelSpec s;
     const json& p = j.at("profile");
     s.profile.name = p.at("name").get<std::string>();
-    s.profile.load_size = p.at("load_size").get<int>();
-    s.profile.crop_size = p.at("crop_size").get<int>();
-    s.profile.base_channels = p.at("base_channels").get<int>();
-    s.profile.residual_blocks = p.at("residual_blocks").get<int>();
-    s.profile.appearance_dim = p.at("appearance_dim").get<int>();
-    s.profile.discriminator_layers = p.at("discriminator_layers").get<int>();
-    s.profile.discriminator_scales = p.at("discriminator_scales").get<int>();
-    s.profile.batch_pairs = p.at("batch_pairs").get<int>();
+    s.profile.load_size = JsonInt(p.at("load_size"));
+    s.profile.crop_size = JsonInt(p.at("crop_size"));
+    s.profile.base_channels = JsonInt(p.at("base_channels"));
+    s.profile.residual_blocks = JsonInt(p.at("residual_blocks"));
+    s.profile.appearance_dim = JsonInt(p.at("appearance_dim"));
+    s.profile.discriminator_layers = JsonInt(p.at("discriminator_layers"));
+    s.profile.discriminator_scales = JsonInt(p.at("discriminator_scales"));
+    s.profile.batch_pairs = JsonInt(p.at("batch_pairs"));
     s.profile.flip = p.at("flip").get<bool>();
     s.variant = j.at("variant").get<std::string>();
     const json& parts = j.at("parts");
@@ -140,8 +141,8 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
     s.parts.translation = parts.at("translation").get<bool>();
     s.appearances = j.at("appearances").get<std::vector<std::string>>();
     s.occlusion_labels = j.at("occlusion_labels").get<bool>();
-    s.place_head_channels = j.value("place_head_channels", 0);  // runs from before the head have none
-    s.place_input_size = j.value("place_input_size", 0);        // and from before this, the crop size
+    s.place_head_channels = JsonIntOr(j, "place_head_channels", 0);  // runs from before the head have none
+    s.place_input_size = JsonIntOr(j, "place_input_size", 0);        // and from before this, the crop size
     if (s.place_input_size != 0 && (s.place_input_size < 16 || s.place_input_size % 4 != 0)) {
       throw InputError::InFile(origin, "place_input_size must be 0 or a multiple of 4 of at least 16");
     }

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/json_fields.h"
 #include "core/text_io.h"
 #include "dataset/image_header.h"
 #include "learning/checkpoint_archive.h"
@@ -127,7 +128,7 @@ void TruncateLossLog(const fs::path& log, int iteration) {
   while (std::getline(in, line)) {
     try {
       const json j = json::parse(line);
-      if (j.at("iteration").get<int>() > iteration) break;
+      if (JsonInt(j.at("iteration")) > iteration) break;
     } catch (const json::exception&) {
       break;  // a line cut by an interruption
     }

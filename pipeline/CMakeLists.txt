@@ -16,10 +16,12 @@ add_library(proca_pipeline
   localize_command.cc
   localize_log.cc
   map_command.cc
+  merge_command.cc
   option_checks.cc
   progress_bar.cc
   query_candidates.cc
   query_set.cc
+  query_shard.cc
   recall_command.cc
   synth_command.cc
   train_command.cc

@@ -11,6 +11,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_set.h"
+#include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 
 namespace proca {
@@ -23,6 +24,7 @@ struct BaselineOptions {
   int slice = -1;
   std::size_t limit = 0;
   int query_stride = 1;
+  QueryShard shard;
   ColmapRegistrationOptions colmap;
 };
 
@@ -43,13 +45,42 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
   if (options.limit > 0 && items.size() > options.limit) {
     items.erase(items.begin() + static_cast<std::ptrdiff_t>(options.limit), items.end());
   }
+  // --shard: single queries dealt out by name (query_shard.h); each part
+  // builds its own vocabulary tree.
+  std::vector<std::string> names;
+  for (const QueryItem& q : items) names.push_back(q.name);
+  std::vector<std::size_t> positions;
+  if (!options.shard.IsWhole()) {
+    positions = ShardPositions(names, {}, ShardUnit::kQuery, 0, options.shard);
+    std::vector<QueryItem> kept;
+    for (std::size_t p : positions) kept.push_back(items[p]);
+    io.err << "baseline colmap: shard " << options.shard.ToString() << ": " << kept.size() << " of the "
+           << items.size() << " selected queries\n";
+    items = std::move(kept);
+  }
   std::vector<ColmapQuery> queries;
   for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
   ColmapRegistrationOptions co = options.colmap;
+  const auto record_part = [&] {
+    if (options.shard.IsWhole()) return;
+    const nlohmann::json settings = {{"map", std::to_string(FolderFingerprint(options.map))},
+                                     {"visual_words", co.visual_words},
+                                     {"vocabulary_images", co.vocabulary_images},
+                                     {"retrieved_images", co.retrieved_images}};
+    WriteShardRecord(options.out, MakeShardRecord("baseline colmap", options.shard, ShardUnit::kQuery, names,
+                                                  positions, settings));
+  };
+  if (queries.empty()) {  // a part with no queries (more parts than queries)
+    WriteSubmission(options.out, {});
+    record_part();
+    io.out << "wrote 0 poses to " << options.out.string() << '\n';
+    return 0;
+  }
   co.work = options.work.empty() ? fs::path(options.out.string() + ".colmap") : options.work;
   const ColmapRegistrationResult r = RegisterWithColmap(
       options.map, image_dir, queries, co, [&](const std::string& s) { io.err << "baseline colmap: " << s << "\n"; });
   WriteSubmission(options.out, r.poses);
+  record_part();
   nlohmann::json steps;
   for (const auto& [name, s] : r.step_seconds) steps[name] = s;
   const double per_query = r.query_seconds / static_cast<double>(queries.size());
@@ -88,6 +119,10 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option_function<std::string>(
+         "--shard", [o](const std::string& text) { o->shard = ParseQueryShard(text); },
+         "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; by name); proca merge joins them")
+      ->check(ShardSpec());
   cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
   cmd->add_option("--vocabulary-images", o->colmap.vocabulary_images,
                   "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")

@@ -60,6 +60,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
   AddFiguresCommand(app, &action);
   AddTranslateCommand(app, &action);
   AddExportCommand(app, &action);
+  AddMergeCommand(app, &action);
   AddDemoCommand(app, &action);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));

@@ -30,5 +30,6 @@ void AddFiguresCommand(CLI::App& app, CommandAction* run);
 void AddTranslateCommand(CLI::App& app, CommandAction* run);
 void AddDemoCommand(CLI::App& app, CommandAction* run);
 void AddExportCommand(CLI::App& app, CommandAction* run);
+void AddMergeCommand(CLI::App& app, CommandAction* run);
 
 }  // namespace proca

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/input_error.h"
+#include "core/json_fields.h"
 #include "dataset/pose_list_io.h"
 #include "mapping/map_builder.h"
 #include "mapping/map_export.h"
@@ -37,7 +38,7 @@ struct ExportOptions {
 bool Passes(const ExportOptions& options, const nlohmann::json* line) {
   if (options.min_inliers <= 0 && options.max_position_std_m <= 0) return true;
   if (line == nullptr) return false;
-  if (options.min_inliers > 0 && line->value("inliers", 0) < options.min_inliers) return false;
+  if (options.min_inliers > 0 && JsonIntOr(*line, "inliers", 0) < options.min_inliers) return false;
   if (options.max_position_std_m > 0) {
     if (!line->contains("position_std_m")) return false;  // no covariance: a fallback, a prediction
     for (const auto& s : (*line)["position_std_m"]) {

@@ -10,6 +10,7 @@
 
 #include "core/elapsed_time.h"
 #include "core/input_error.h"
+#include "core/json_fields.h"
 #include "dataset/image_header.h"
 #include "geometry/pose_error.h"
 #include "localization/map_candidates.h"
@@ -161,7 +162,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   const auto stands = [&](const QueryPose& r, const json& l) {
     if (r.status == "copied") return true;
     if (r.status != "refined") return false;
-    return !prior || PoseAgreesWithPrior(*prior, motion, *r.pose, l.value("inliers", 0), min_inliers,
+    return !prior || PoseAgreesWithPrior(*prior, motion, *r.pose, JsonIntOr(l, "inliers", 0), min_inliers,
                                          NearReference(*spatial, *r.pose, options), sequence->options());
   };
   LocalizeOptions with_prior = options;
@@ -171,7 +172,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   QueryPose result = LocalizeOne(q, choice.images, map, with_prior, &line, &seconds, matches);
   bool accepted = stands(result, line);
   if (!accepted && result.status == "refined") {
-    line["rejected"] = "a pose from " + std::to_string(line.value("inliers", 0)) + " inliers off the prior";
+    line["rejected"] = "a pose from " + std::to_string(JsonIntOr(line, "inliers", 0)) + " inliers off the prior";
     result = {std::nullopt, "failed"};
     if (options.retrieval != "exhaustive" && !choice.images.empty()) {
       result = {map.images[choice.images.front()].pose, "fallback"};

@@ -39,6 +39,7 @@
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_candidates.h"
 #include "pipeline/query_set.h"
+#include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 #include "retrieval/retrieval_index.h"
 
@@ -122,28 +123,59 @@ std::vector<QueryItem> SelectQueries(const LocalizeOptions& options) {
   return queries;
 }
 
+// Each query's time in seconds, from its CMU name (img_N_cK_<us>us.jpg):
+// what --sequence and --rig order and group the queries by.
+std::vector<double> QueryTimes(const std::vector<QueryItem>& queries) {
+  std::vector<double> times(queries.size(), 0.0);
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    try {
+      times[i] = 1e-6 * static_cast<double>(ParseCmuImageName(queries[i].name).timestamp_us);
+    } catch (const InputError&) {
+      throw InputError("--sequence and --rig order the queries by the time in CMU names "
+                       "(img_N_cK_<microseconds>us.jpg); " + queries[i].name + " has none");
+    }
+  }
+  return times;
+}
+
 // The order the queries are localized in: as selected or, with --sequence
-// or --rig, by the time in their CMU names (the cameras of one frame together), so
-// that every query's prior comes from the ones before it. `times` gets each
-// query's time in seconds.
+// or --rig, by time (the cameras of one frame together), so that every
+// query's prior comes from the ones before it. `times` gets each query's
+// time in seconds.
 std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries, bool sequence,
                                            std::vector<double>* times) {
   std::vector<std::size_t> order(queries.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   times->assign(queries.size(), 0.0);
   if (!sequence) return order;
-  for (std::size_t i = 0; i < queries.size(); ++i) {
-    try {
-      (*times)[i] = 1e-6 * static_cast<double>(ParseCmuImageName(queries[i].name).timestamp_us);
-    } catch (const InputError&) {
-      throw InputError("--sequence and --rig order the queries by the time in CMU names "
-                       "(img_N_cK_<microseconds>us.jpg); " + queries[i].name + " has none");
-    }
-  }
+  *times = QueryTimes(queries);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return std::tie((*times)[a], queries[a].camera_key) < std::tie((*times)[b], queries[b].camera_key);
   });
   return order;
+}
+
+// What --shard keeps whole: a rig's frames, a sequence's stretches (a
+// query's prior comes only from its own stretch), else single queries.
+ShardUnit ShardUnitOf(const LocalizeOptions& options) {
+  if (options.sequence) return ShardUnit::kStretch;
+  return options.UsesRig() ? ShardUnit::kFrame : ShardUnit::kQuery;
+}
+
+// The part of `selection` that --shard gives this run (query_shard.h); the
+// places of its queries in the selection in `positions`.
+std::vector<QueryItem> KeepShard(const LocalizeOptions& options, const std::vector<QueryItem>& selection,
+                                 std::vector<std::size_t>* positions) {
+  std::vector<std::string> names;
+  for (const QueryItem& q : selection) names.push_back(q.name);
+  const ShardUnit unit = ShardUnitOf(options);
+  *positions = ShardPositions(names, unit == ShardUnit::kQuery ? std::vector<double>() : QueryTimes(selection), unit,
+                              options.prior.max_gap_s, options.shard);
+  std::vector<QueryItem> kept;
+  for (std::size_t p : *positions) kept.push_back(selection[p]);
+  spdlog::info("localize: shard {}: {} of the {} selected queries (whole {}s)", options.shard.ToString(), kept.size(),
+               selection.size(), ShardUnitName(unit));
+  return kept;
 }
 
 // The units the queries are localized in, in `order`: with a rig, the
@@ -369,7 +401,10 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   CheckOptionCombinations(options);
   // One run per output: two would append the same queries to one log.
   const OutputLock lock(LockFileBeside(options.out), "the localization " + options.out.string());
-  const std::vector<QueryItem> queries = SelectQueries(options);
+  const std::vector<QueryItem> selection = SelectQueries(options);
+  std::vector<std::size_t> shard_positions;
+  const std::vector<QueryItem> queries =
+      options.shard.IsWhole() ? selection : KeepShard(options, selection, &shard_positions);
   std::vector<double> times;
   const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence || options.UsesRig(), &times);
   const fs::path store = MapStoreOf(options.map);
@@ -390,7 +425,10 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   std::vector<QueryItem> all_queries;
   std::multimap<double, const QueryItem*> frame_partners;
   if (rig) frame_partners = FramePartners(options, *rig, &all_queries);
-  CheckResumeSettings(log_path, !done.empty(), ResultSettings(options, map, rig ? &*rig : nullptr));
+  const json settings = ResultSettings(options, map, rig ? &*rig : nullptr);
+  json logged_settings = settings;
+  if (!options.shard.IsWhole()) logged_settings["shard"] = options.shard.ToString();
+  CheckResumeSettings(log_path, !done.empty(), logged_settings);
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
@@ -425,6 +463,12 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   }
   bar.Finish();
   Summarize(options, queries, done, store, map.enu_origin, io);
+  if (!options.shard.IsWhole()) {
+    std::vector<std::string> names;
+    for (const QueryItem& q : selection) names.push_back(q.name);
+    WriteShardRecord(options.out, MakeShardRecord("localize", options.shard, ShardUnitOf(options), names,
+                                                  shard_positions, settings));
+  }
   return 0;
 }
 
@@ -491,6 +535,11 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option_function<std::string>(
+         "--shard", [o](const std::string& text) { o->shard = ParseQueryShard(text); },
+         "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; whole frames with --rig, whole "
+         "stretches with --sequence); proca merge joins the parts")
+      ->check(ShardSpec());
   cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")
       ->capture_default_str()
       ->check(AtLeast(1));

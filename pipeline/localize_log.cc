@@ -12,10 +12,7 @@ namespace proca {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-// "key before (now after)" for every leaf that differs, dotted paths.
-void Differences(const json& before, const json& now, const std::string& prefix, std::vector<std::string>* out) {
+void SettingsDifferences(const json& before, const json& now, const std::string& prefix, std::vector<std::string>* out) {
   std::set<std::string> keys;
   for (const auto& [k, v] : before.items()) keys.insert(k);
   for (const auto& [k, v] : now.items()) keys.insert(k);
@@ -23,14 +20,12 @@ void Differences(const json& before, const json& now, const std::string& prefix,
     const json a = before.contains(k) ? before.at(k) : json("none");
     const json b = now.contains(k) ? now.at(k) : json("none");
     if (a.is_object() && b.is_object()) {
-      Differences(a, b, prefix + k + ".", out);
+      SettingsDifferences(a, b, prefix + k + ".", out);
     } else if (a != b) {
       out->push_back(prefix + k + " " + a.dump() + " (now " + b.dump() + ")");
     }
   }
 }
-
-}  // namespace
 
 std::vector<LoggedRetrieval> ReadLoggedRetrievals(const std::filesystem::path& log) {
   std::ifstream in(log);
@@ -101,7 +96,7 @@ void CheckResumeSettings(const fs::path& log, bool resuming, const json& setting
                                                  "delete it)");
     }
     std::vector<std::string> diffs;
-    Differences(before, settings, "", &diffs);
+    SettingsDifferences(before, settings, "", &diffs);
     if (!diffs.empty()) {
       std::string text;
       for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;

@@ -39,6 +39,11 @@ std::map<std::string, nlohmann::json> ResumeLog(const std::filesystem::path& log
 // Refuses (InputError naming every difference) to resume `log` under other
 // settings than those it was written with (LOG.settings.json), then
 // records the current ones.
+// Where two settings records differ: "key.sub BEFORE (now NOW)", one per
+// differing leaf, keys joined by dots; a key one of them lacks is "none".
+void SettingsDifferences(const nlohmann::json& before, const nlohmann::json& now, const std::string& prefix,
+                         std::vector<std::string>* out);
+
 void CheckResumeSettings(const std::filesystem::path& log, bool resuming, const nlohmann::json& settings);
 
 }  // namespace proca

@@ -8,6 +8,7 @@
 
 #include "localization/query_localizer.h"
 #include "localization/sequence_prior.h"
+#include "pipeline/query_shard.h"
 
 namespace proca {
 
@@ -22,6 +23,7 @@ struct LocalizeOptions {
   double oracle_max_angle_deg = 60;
   std::size_t limit = 0;
   int query_stride = 1;
+  QueryShard shard;  // --shard I/N: this run's part of the selection
   bool sequence = false;
   SequencePriorOptions prior;
   bool rig = false;

@@ -5,7 +5,9 @@
 #include <functional>
 #include <string>
 
+#include "core/input_error.h"
 #include "core/text_io.h"
+#include "pipeline/query_shard.h"
 
 namespace proca {
 namespace {
@@ -41,6 +43,19 @@ CLI::Validator Above(double min) {
 CLI::Validator Within(double lo, double hi) {
   return Check([lo, hi](double v) { return v >= lo && v <= hi; },
                "from " + FormatDouble(lo) + " to " + FormatDouble(hi));
+}
+
+CLI::Validator ShardSpec() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          ParseQueryShard(text);
+          return {};
+        } catch (const InputError&) {
+          return "must be I/N with 0 <= I < N (the I-th of N parts, counted from 0), got " + text;
+        }
+      },
+      "I/N");
 }
 
 }  // namespace proca

@@ -10,5 +10,6 @@ namespace proca {
 CLI::Validator AtLeast(double min);             // min <= x
 CLI::Validator Above(double min);               // min < x
 CLI::Validator Within(double lo, double hi);    // lo <= x <= hi
+CLI::Validator ShardSpec();                     // I/N with 0 <= I < N (query_shard.h)
 
 }  // namespace proca

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/input_error.h"
+#include "core/json_fields.h"
 #include "core/text_io.h"
 #include "retrieval/dense_sift.h"
 #include "retrieval/descriptor_methods.h"
@@ -171,11 +172,11 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
 std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "densevlad";
-  o.densevlad.max_side = j.at("max_side").get<int>();
-  o.densevlad.grid_step = j.at("grid_step").get<int>();
+  o.densevlad.max_side = JsonInt(j.at("max_side"));
+  o.densevlad.grid_step = JsonInt(j.at("grid_step"));
   o.densevlad.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
-  o.densevlad.words = j.at("words").get<int>();
-  o.pca_dimension = j.at("pca_dimension").get<int>();
+  o.densevlad.words = JsonInt(j.at("words"));
+  o.pca_dimension = JsonInt(j.at("pca_dimension"));
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
   CheckDescriptorOptions(o, (dir / "descriptor.json").string());
   FloatMatrix vocabulary = ReadFloatMatrix(dir / "vocabulary.f32");

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/input_error.h"
+#include "core/json_fields.h"
 #include "core/text_io.h"
 #include "learning/place_encoder.h"
 #include "retrieval/descriptor_methods.h"
@@ -195,7 +196,7 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   DescriptorOptions o;
   o.method = "proca";
   o.proca.descriptor = j.at("descriptor").get<std::string>();
-  o.proca.grid = j.at("grid").get<int>();
+  o.proca.grid = JsonInt(j.at("grid"));
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
   o.proca.projection = j.value("projection", "whiten");  // indexes from before the option whitened
   o.proca.model = j.at("checkpoint").get<std::string>();

@@ -136,7 +136,7 @@ RetrievalIndex RetrievalIndex::LoadFolder(const fs::path& dir) {
   if (!j.is_object() || j.value("format", "") != "proca-index") {
     throw InputError::InFile(file.string(), "not a proca index manifest");
   }
-  if (j.value("version", 0) != 1) {
+  if (j.value("version", nlohmann::json()) != 1) {
     throw InputError::InFile(file.string(), "index format version " + j.value("version", nlohmann::json()).dump() +
                                                 ", this proca reads version 1; rebuild the index");
   }

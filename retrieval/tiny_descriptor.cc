@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/json_fields.h"
 #include "core/text_io.h"
 #include "retrieval/descriptor_methods.h"
 
@@ -93,9 +94,9 @@ std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& options,
 std::unique_ptr<GlobalDescriptor> LoadTiny(const std::filesystem::path& dir, const nlohmann::json& j) {
   DescriptorOptions o;
   o.method = "tiny";
-  o.tiny.width = j.at("tiny_width").get<int>();
-  o.tiny.height = j.at("tiny_height").get<int>();
-  o.tiny.patch = j.at("tiny_patch").get<int>();
+  o.tiny.width = JsonInt(j.at("tiny_width"));
+  o.tiny.height = JsonInt(j.at("tiny_height"));
+  o.tiny.patch = JsonInt(j.at("tiny_patch"));
   CheckDescriptorOptions(o, (dir / "descriptor.json").string());
   return std::make_unique<TinyDescriptor>(o);
 }

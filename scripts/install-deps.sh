@@ -17,6 +17,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # external programs driven as subprocesses
   colmap
+  # a one-machine Slurm cluster for scripts/slurm/ and its test
+  slurmctld slurmd slurm-client munge
 )
 if [ "${1:-}" = "--sanitizers" ]; then
   # clang-14 and its runtimes (ASan, UBSan, libFuzzer), LLVM's OpenMP for

@@ -1,5 +1,5 @@
 proca_add_test_suite(pipeline_tests
-  SOURCES cli_test.cc
+  SOURCES cli_test.cc query_shard_test.cc
   LIBS proca_pipeline
 )
 
@@ -15,6 +15,12 @@ set_tests_properties(proca_executable_unknown_command PROPERTIES WILL_FAIL TRUE)
 # `proca demo` on the tiny preset, end to end (about 3 minutes).
 proca_add_test_suite(demo_tests
   SOURCES demo_test.cc
+  LIBS proca_pipeline nlohmann_json::nlohmann_json
+)
+
+# localize --shard and proca merge on the tiny preset (about a minute).
+proca_add_test_suite(shard_merge_tests
+  SOURCES shard_merge_test.cc
   LIBS proca_pipeline nlohmann_json::nlohmann_json
 )
 

@@ -1,0 +1,176 @@
+// `localize --shard I/N` and `proca merge` on the tiny preset: the merged
+// parts equal one run byte for byte (single queries, and rig frames with
+// the sequence prior), a resumed whole run finds every query done, and
+// merge refuses gaps, overlaps and parts of other runs.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/cli.h"
+#include "support/temp_dir.h"
+
+namespace proca {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct CliRun {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+CliRun Proca(std::vector<std::string> args) {
+  args.insert(args.begin(), "proca");
+  std::ostringstream out, err;
+  const int code = RunCli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class ShardMergeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir;
+    ASSERT_EQ(Proca({"synth", "--preset", "tiny", "--reference-frames", "8", "--train-frames", "2", "--out",
+                     Data()})
+                  .code,
+              kExitOk);
+    const CliRun built = Proca({"map", "--dataset", Data(), "--slice", "3", "--out", Map()});
+    ASSERT_EQ(built.code, kExitOk) << built.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Data() { return (*dir_ / "d").string(); }
+  static std::string Map() { return (*dir_ / "m").string(); }
+  static std::string Out(const std::string& name) { return (*dir_ / name).string(); }
+
+  // localize on slice 3 with `extra`, into `out`.
+  static CliRun Localize(const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"localize",  "--map", Map(), "--dataset", Data(), "--slice", "3",
+                                     "--retrieval", "oracle", "--threads", "2", "--out", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Proca(args);
+  }
+
+  // The parts of a run with `extra` cut `n` ways, then merged into `merged`.
+  static void RunInParts(const std::string& name, int n, const std::vector<std::string>& extra,
+                         std::vector<std::string>* parts) {
+    for (int i = 0; i < n; ++i) {
+      parts->push_back(Out(name + "-part" + std::to_string(i) + ".txt"));
+      std::vector<std::string> args = extra;
+      args.insert(args.end(), {"--shard", std::to_string(i) + "/" + std::to_string(n)});
+      const CliRun r = Localize(parts->back(), args);
+      ASSERT_EQ(r.code, kExitOk) << r.err;
+      EXPECT_THAT(r.err, HasSubstr("shard " + std::to_string(i) + "/" + std::to_string(n) + ": "));
+    }
+  }
+
+  static testing::TempDir* dir_;
+};
+
+testing::TempDir* ShardMergeTest::dir_ = nullptr;
+
+TEST_F(ShardMergeTest, MergedPartsEqualOneRunByteForByte) {
+  const std::vector<std::string> extra = {"--query-stride", "2"};
+  const std::string whole = Out("whole.txt");
+  const CliRun one = Localize(whole, extra);
+  ASSERT_EQ(one.code, kExitOk) << one.err;
+  std::vector<std::string> parts;
+  ASSERT_NO_FATAL_FAILURE(RunInParts("single", 3, extra, &parts));
+  const std::string merged = Out("merged.txt");
+  std::vector<std::string> args = {"merge", parts[2], parts[0], parts[1], "--out", merged};  // any order
+  const CliRun m = Proca(args);
+  ASSERT_EQ(m.code, kExitOk) << m.err;
+  EXPECT_THAT(m.out, HasSubstr("merged 3 parts of a localize run: 30 queries"));
+  EXPECT_FALSE(Read(whole).empty());
+  EXPECT_EQ(Read(merged), Read(whole));
+  EXPECT_EQ(Read(merged + ".poses.csv"), Read(whole + ".poses.csv"));
+  // The merged log is a whole run's: localize on it finds every query done
+  // and writes the same submission.
+  const CliRun resumed = Localize(merged, extra);
+  ASSERT_EQ(resumed.code, kExitOk) << resumed.err;
+  EXPECT_THAT(resumed.err, HasSubstr("resuming, 30 queries done earlier"));
+  EXPECT_EQ(Read(merged), Read(whole));
+
+  // Refused: a gap, a part twice, parts of another run, an unfinished part.
+  CliRun r = Proca({"merge", parts[0], parts[1], "--out", Out("gap.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("gap: part(s) 2 of 3 missing"));
+  r = Proca({"merge", parts[0], parts[1], parts[1], parts[2], "--out", Out("twice.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("overlap: part 1/3 is given twice"));
+  const std::string other = Out("other-part1.txt");
+  ASSERT_EQ(Localize(other, {"--query-stride", "2", "--top-k", "5", "--shard", "1/3"}).code, kExitOk);
+  r = Proca({"merge", parts[0], other, parts[2], "--out", Out("mixed.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("ran with other settings than"));
+  EXPECT_THAT(r.err, HasSubstr("top_k 10 (now 5)"));
+  const std::string strided = Out("strided-part1.txt");
+  ASSERT_EQ(Localize(strided, {"--query-stride", "3", "--shard", "1/3"}).code, kExitOk);
+  r = Proca({"merge", parts[0], strided, parts[2], "--out", Out("mixed.txt")});
+  EXPECT_THAT(r.err, HasSubstr("was cut from another selection of queries (20, by query) than"));
+  r = Proca({"merge", parts[0], whole, parts[2], "--out", Out("mixed.txt")});
+  EXPECT_THAT(r.err, HasSubstr("whole.txt.shard.json: missing:"));
+  // A record edited to claim another part's query is an overlap.
+  {
+    nlohmann::json j = nlohmann::json::parse(Read(parts[1] + ".shard.json"));
+    const nlohmann::json first = nlohmann::json::parse(Read(parts[0] + ".shard.json"))["queries"][0];
+    j["queries"].push_back(first);
+    std::ofstream(Out("edited.txt.shard.json")) << j.dump();
+    fs::copy_file(parts[1], Out("edited.txt"));
+  }
+  r = Proca({"merge", parts[0], Out("edited.txt"), parts[2], "--out", Out("edited-merge.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("overlap: query"));
+  EXPECT_FALSE(fs::exists(Out("edited-merge.txt")));
+  // A part resumed with another part number is refused (its log is another part's).
+  r = Localize(parts[0], {"--query-stride", "2", "--shard", "1/3"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("shard \"0/3\" (now \"1/3\")"));
+  EXPECT_EQ(Proca({"localize", "--map", Map(), "--dataset", Data(), "--slice", "3", "--out", Out("x.txt"),
+                   "--shard", "3/3"})
+                .code,
+            kExitUsage);
+}
+
+// With --rig and --sequence the parts are whole frames within whole
+// stretches of the traversal, so the prior sees what one run sees.
+TEST_F(ShardMergeTest, RigSequencePartsKeepFramesAndStretchesWhole) {
+  const std::vector<std::string> extra = {"--sequence", "--rig"};
+  const std::string whole = Out("rig-whole.txt");
+  const CliRun one = Localize(whole, extra);
+  ASSERT_EQ(one.code, kExitOk) << one.err;
+  std::vector<std::string> parts;
+  ASSERT_NO_FATAL_FAILURE(RunInParts("rig", 2, extra, &parts));
+  std::set<std::string> seen;
+  for (const std::string& p : parts) {
+    const nlohmann::json record = nlohmann::json::parse(Read(p + ".shard.json"));
+    EXPECT_EQ(record["unit"], "stretch");
+    EXPECT_FALSE(record["queries"].empty()) << "the tiny world has more than one stretch";
+    for (const nlohmann::json& q : record["queries"]) seen.insert(q[1].get<std::string>());
+  }
+  EXPECT_EQ(seen.size(), 60u);
+  const std::string merged = Out("rig-merged.txt");
+  const CliRun m = Proca({"merge", parts[0], parts[1], "--out", merged});
+  ASSERT_EQ(m.code, kExitOk) << m.err;
+  EXPECT_EQ(Read(merged), Read(whole));
+  EXPECT_EQ(Read(merged + ".poses.csv"), Read(whole + ".poses.csv"));
+}
+
+}  // namespace
+}  // namespace proca
