@@ -173,8 +173,8 @@ std::vector<QueryItem> KeepShard(const LocalizeOptions& options, const std::vect
                               options.prior.max_gap_s, options.shard);
   std::vector<QueryItem> kept;
   for (std::size_t p : *positions) kept.push_back(selection[p]);
-  spdlog::info("localize: shard {}: {} of the {} selected queries (whole {}s)", options.shard.ToString(), kept.size(),
-               selection.size(), ShardUnitName(unit));
+  spdlog::info("localize: shard {}: {} of the {} selected queries (dealt out by {})", options.shard.ToString(),
+               kept.size(), selection.size(), ShardUnitName(unit));
   return kept;
 }
 

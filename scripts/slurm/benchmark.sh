@@ -82,10 +82,10 @@ res() {  # res STAGE DEFAULT_CPUS DEFAULT_MEM: sbatch resource options
 }
 submit() {  # submit NAME DEPENDENCY ARRAY RESOURCES STAGE: prints the job id
   local name="$1" dep="$2" array="$3" resources="$4" stage="$5" args=()
-  args=(--parsable --job-name="proca-$name" --output="$out/logs/%x-%A_%a.out" --chdir="$out" $resources)
+  args=(--parsable --job-name="proca-$name" --chdir="$out" $resources)
+  if [ -n "$array" ]; then args+=(--array="$array" --output="$out/logs/%x-%A_%a.out"); else args+=(--output="$out/logs/%x-%j.out"); fi
   [ -n "$partition" ] && args+=(--partition="$partition")
   [ -n "$dep" ] && args+=(--dependency="afterok:$dep" --kill-on-invalid-dep=yes)
-  [ -n "$array" ] && args+=(--array="$array")
   [ "$stage" = eval ] && [ "$wait" -eq 1 ] && args+=(--wait)
   sbatch "${args[@]}" "$here/task.sh" "$stage" "$out/benchmark.env" | cut -d';' -f1
 }

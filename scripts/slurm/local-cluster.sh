@@ -16,10 +16,12 @@ work="${2:-$(mktemp -d /tmp/proca-slurm.XXXXXX)}"
 shards="${SHARDS:-3}"
 seed="${SEED:-5}"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-for tool in munged slurmctld slurmd sbatch squeue scontrol; do
-  command -v "$tool" > /dev/null || fail "$tool not found: scripts/install-deps.sh installs Slurm and munge"
+# Exit 77 (ctest: skipped, and said so) where the cluster cannot start.
+skip() { echo "SKIPPED: $*" >&2; exit 77; }
+for tool in munged slurmctld slurmd sbatch squeue scontrol sinfo; do
+  command -v "$tool" > /dev/null || skip "$tool not found: scripts/install-deps.sh installs Slurm and munge"
 done
-[ "$(id -u)" -eq 0 ] || fail "run as root: slurmd starts each job as the user who submitted it"
+[ "$(id -u)" -eq 0 ] || skip "run as root: slurmd starts each job as the user who submitted it"
 
 rm -rf "$work"
 mkdir -p "$work"

@@ -30,3 +30,11 @@ proca_add_test_suite(shard_merge_tests
 add_test(NAME kill_resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
 set_tests_properties(kill_resume PROPERTIES TIMEOUT 1200)
+
+# scripts/slurm/ on a real one-machine Slurm cluster (munged, slurmctld,
+# slurmd in a temporary folder): the tiny benchmark as job arrays, the
+# merged parts equal to one process's poses (about 2 minutes). Skipped
+# (exit 77) without root or without the Slurm packages.
+add_test(NAME slurm_local_cluster
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/local-cluster.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/slurm_local_cluster)
+set_tests_properties(slurm_local_cluster PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
