@@ -16,6 +16,8 @@ for name in "$@"; do
   work="$build/corpus/$name"; crashes="$build/crashes/$name"
   mkdir -p "$work" "$crashes"
   start=$(date +%s)
+  stamp="$build/.start-$name"
+  touch "$stamp"
   # -rss_limit_mb: a parser that allocates what a length field claims
   # instead of what the file holds is a finding, not a slow run.
   "$build/${name}_fuzzer" -runs="$runs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
@@ -24,7 +26,9 @@ for name in "$@"; do
   rc=$?
   secs=$(( $(date +%s) - start ))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$build/$name.log" | grep -o '[0-9]*$' | tail -1)
-  found=$(find "$crashes" -type f | wc -l)
+  # This run's crash inputs only (earlier ones stay until kept and removed).
+  found=$(find "$crashes" -type f -newer "$stamp" | wc -l)
+  rm -f "$stamp"
   line="$name: ${execs:-0} executions in ${secs} s, exit $rc, $found crash inputs"
   echo "$line" | tee -a "$summary"
   if [ $rc -ne 0 ] || [ "$found" -ne 0 ]; then failed=1; tail -30 "$build/$name.log"; fi

@@ -24,6 +24,9 @@ void AddSynthCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--width", options->width, "Image width (default: the preset's)");
   cmd->add_option("--height", options->height, "Image height (default: the preset's)");
   cmd->add_option("--reference-frames", options->reference_frames, "Reference frames per camera and slice");
+  cmd->add_option("--slices", options->slices,
+                  "Render only these slices (comma-separated; the world is still the whole preset's)")
+      ->delimiter(',');
   cmd->add_option("--query-spacing", options->query_spacing_m, "Metres between query frames");
   cmd->add_option("--train-frames", options->train_frames, "Training frames per domain and camera");
   cmd->add_option("--gps-noise", options->gps_noise_m, "Sigma (m) of the noise added to gps.txt")

@@ -38,11 +38,13 @@ constexpr const char* kManifestName = "synth-manifest.json";
 constexpr const char* kFormatVersion = "proca-synth-1";
 
 json CanonicalOptions(const SynthOptions& options, const Preset& p) {
-  return {{"format", kFormatVersion},     {"preset", options.preset},
-          {"seed", options.seed},         {"width", p.width},
-          {"height", p.height},           {"reference_frames", p.reference_frames},
-          {"query_spacing_m", p.query_spacing_m}, {"train_frames", p.train_frames},
-          {"gps_noise_m", options.gps_noise_m}, {"occluded_share", options.occluded_share}};
+  json j = {{"format", kFormatVersion},     {"preset", options.preset},
+            {"seed", options.seed},         {"width", p.width},
+            {"height", p.height},           {"reference_frames", p.reference_frames},
+            {"query_spacing_m", p.query_spacing_m}, {"train_frames", p.train_frames},
+            {"gps_noise_m", options.gps_noise_m}, {"occluded_share", options.occluded_share}};
+  if (!options.slices.empty()) j["slices"] = options.slices;  // absent: all, as before the option
+  return j;
 }
 
 bool IsEmptyDir(const fs::path& dir) {
@@ -129,7 +131,22 @@ Preset ResolvePreset(const SynthOptions& options) {
     throw InputError("--occluded-share must be in (0, 1)");
   }
   if (options.threads < 1) throw InputError("--threads must be at least 1");
+  for (int wanted : options.slices) {
+    std::string known;
+    bool found = false;
+    for (const Section& s : preset.slices) {
+      found |= s.slice == wanted;
+      known += (known.empty() ? "" : " ") + std::to_string(s.slice);
+    }
+    if (!found) {
+      throw InputError("--slices " + std::to_string(wanted) + ": the " + options.preset + " preset has slices " + known);
+    }
+  }
   return preset;
+}
+
+bool IsSelected(const SynthOptions& options, int slice) {
+  return options.slices.empty() || std::find(options.slices.begin(), options.slices.end(), slice) != options.slices.end();
 }
 
 // Every image to render, grouped in contexts (one drive over one section).
@@ -140,7 +157,9 @@ struct RenderPlan {
 
 // The reference traversal (condition A) of each slice, each query domain's
 // traversal of each slice, and one traversal per domain of the training
-// section; both cameras of the rig at every position.
+// section; both cameras of the rig at every position. A slice that
+// --slices leaves out still counts its frames, so that the names of the
+// rendered ones are those of a whole render.
 RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const synth::World& world,
                       const std::vector<Section>& slices, const synth::CameraRig& rig,
                       const std::map<char, Drive>& drives, const std::map<char, Drive>& train_drives) {
@@ -151,6 +170,10 @@ RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const s
   std::vector<Job>& jobs = plan.jobs;
   std::map<const Drive*, int> frame_counters;
   const auto add_frames = [&](const Context& ctx, Job::Role role, std::vector<double> positions) {
+    if (role != Job::kTrain && !IsSelected(options, ctx.section->slice)) {
+      frame_counters[ctx.drive] += static_cast<int>(positions.size());
+      return;
+    }
     const std::size_t ci = contexts.size();
     contexts.push_back(ctx);
     int& counter = frame_counters[ctx.drive];
@@ -300,7 +323,11 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& options, const SynthPr
   // preset's thousand facades stay within a few GB.
   const float density = std::clamp(50.0f * preset.width / 512.0f, 16.0f, 64.0f);
   const synth::World world = synth::BuildWorld(sections, options.seed, density, options.threads);
-  const std::vector<Section> slices(world.sections.begin() + 1, world.sections.end());
+  const std::vector<Section> all_slices(world.sections.begin() + 1, world.sections.end());
+  std::vector<Section> slices;  // those rendered (--slices)
+  for (const Section& s : all_slices) {
+    if (IsSelected(options, s.slice)) slices.push_back(s);
+  }
   const synth::CameraRig rig = synth::CameraRig::Cmu(preset.width, preset.height);
 
   // One drive per condition over the slices, and one per domain over the
@@ -312,7 +339,7 @@ SynthSummary RenderSyntheticBenchmark(const SynthOptions& options, const SynthPr
     train_drives.emplace(c.domain, Drive::Make(c, options.seed ^ 0x5eed7a1full, false));
   }
 
-  RenderPlan plan = PlanImages(options, preset, world, slices, rig, drives, train_drives);
+  RenderPlan plan = PlanImages(options, preset, world, all_slices, rig, drives, train_drives);
   const std::vector<Context>& contexts = plan.contexts;
   std::vector<Job>& jobs = plan.jobs;
   // Render, one context at a time (its shadow map is shared by its images).

@@ -22,6 +22,9 @@ struct SynthOptions {
   int reference_frames = 0;  // per camera and slice; 0: the preset's
   double query_spacing_m = 0;
   int train_frames = 0;      // per domain and camera
+  // Only these of the preset's slices are rendered (empty: all); the world
+  // is still the whole preset's, so a slice comes out as in a full render.
+  std::vector<int> slices;
   double gps_noise_m = 0;    // sigma of the noise added to gps.txt
   double occluded_share = 0.02;  // an image is "occluded" above this mask share
   int threads = 2;

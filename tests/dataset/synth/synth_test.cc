@@ -250,6 +250,25 @@ TEST_F(SynthTinyTest, InterruptedRunResumesToTheSameBytes) {
   EXPECT_TRUE(Snapshot(copy) == Snapshot(Out()));
 }
 
+// --slices renders one slice of the whole world: its files are the whole
+// render's, byte for byte (names included), and the training set too.
+TEST_F(SynthTinyTest, ASliceRenderedAloneEqualsItsPartOfTheWholeRender) {
+  testing::TempDir other;
+  SynthOptions o = testing::TinyBenchmark(other / "one", 7);
+  o.gps_noise_m = 2.0;
+  o.slices = {20};
+  const SynthSummary s = RenderSyntheticBenchmark(o);
+  EXPECT_EQ(s.slices, (std::vector<int>{20}));
+  EXPECT_FALSE(fs::exists(o.out / "slice3"));
+  for (const char* part : {"slice20", "training"}) {
+    EXPECT_TRUE(Snapshot(o.out / part) == Snapshot(Out() / part)) << part;
+  }
+  o.slices = {7};
+  o.out = other / "none";
+  EXPECT_THAT([&] { RenderSyntheticBenchmark(o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("--slices 7: the tiny preset has slices 3 20")));
+}
+
 TEST(SynthOptionsTest, BadOptionsAreClearErrors) {
   testing::TempDir dir;
   SynthOptions o;
