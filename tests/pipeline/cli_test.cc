@@ -34,7 +34,7 @@ CliRun Proca(std::vector<std::string> args) {
 }
 
 constexpr const char* kCommands[] = {"synth", "map", "train", "index", "recall", "localize",
-                                     "eval",  "baseline", "figures", "export", "demo"};
+                                     "eval",  "baseline", "figures", "export", "merge", "demo"};
 
 TEST(CliTest, HelpListsEveryCommand) {
   const CliRun r = Proca({"--help"});
