@@ -57,18 +57,21 @@ struct Data {
   std::vector<float> base;      // N x kDim
   std::vector<float> queries;   // kQueries x kDim
   std::vector<std::vector<std::size_t>> truth;
+  std::vector<int> centre, query_centre;  // each entry's and query's cluster: its "place"
 };
 
-void NearCentre(std::mt19937& rng, const std::vector<float>& centres, float* out) {
+int NearCentre(std::mt19937& rng, const std::vector<float>& centres, float* out) {
   std::uniform_int_distribution<std::size_t> pick(0, centres.size() / kDim - 1);
   std::normal_distribution<float> g(0, 0.5f / std::sqrt(static_cast<float>(kDim)));
-  const float* c = &centres[pick(rng) * kDim];
+  const std::size_t k = pick(rng);
+  const float* c = &centres[k * kDim];
   double n = 0;
   for (int j = 0; j < kDim; ++j) {
     out[j] = c[j] + g(rng);
     n += static_cast<double>(out[j]) * out[j];
   }
   for (int j = 0; j < kDim; ++j) out[j] = static_cast<float>(out[j] / std::sqrt(n));
+  return static_cast<int>(k);
 }
 
 Data MakeData(std::size_t n) {
@@ -78,9 +81,11 @@ Data MakeData(std::size_t n) {
   for (float& x : centres) x = g(rng);
   Data d;
   d.base.resize(n * kDim);
-  for (std::size_t i = 0; i < n; ++i) NearCentre(rng, centres, &d.base[i * kDim]);
+  for (std::size_t i = 0; i < n; ++i) d.centre.push_back(NearCentre(rng, centres, &d.base[i * kDim]));
   d.queries.resize(kQueries * kDim);
-  for (int q = 0; q < kQueries; ++q) NearCentre(rng, centres, &d.queries[static_cast<std::size_t>(q) * kDim]);
+  for (int q = 0; q < kQueries; ++q) {
+    d.query_centre.push_back(NearCentre(rng, centres, &d.queries[static_cast<std::size_t>(q) * kDim]));
+  }
   // The exact top 10 by a plain scan (no second copy of the descriptors).
   for (int q = 0; q < kQueries; ++q) {
     const float* x = &d.queries[static_cast<std::size_t>(q) * kDim];
@@ -105,25 +110,31 @@ Data MakeData(std::size_t n) {
   return d;
 }
 
+// recall10: the share of the exact top 10 found; same_place1: the share
+// of queries whose first result is of the query's own cluster (what a
+// place index is for: with 1,000 entries per cluster at 1M, the exact top
+// 10 within a cluster are near-ties that any compressed code reorders).
 template <typename Search>
-void Report(const std::string& type, std::size_t n, const char* seconds_label, double build_s, double index_mb, double bytes_per_entry,
-            const std::vector<float>& queries, const std::vector<std::vector<std::size_t>>& truth, Search search) {
+void Report(const std::string& type, std::size_t n, const char* seconds_label, double build_s, double index_mb,
+            double bytes_per_entry, const std::vector<float>& queries, const std::vector<std::vector<std::size_t>>& truth,
+            const std::vector<int>& centre, const std::vector<int>& query_centre, Search search) {
   std::vector<double> ms;
-  double found = 0;
+  double found = 0, same_place = 0;
   for (int q = 0; q < kQueries; ++q) {
     const auto t = std::chrono::steady_clock::now();
     const std::vector<std::size_t> ids = search(&queries[static_cast<std::size_t>(q) * kDim]);
     ms.push_back(1000 * Seconds(t));
     const std::set<std::size_t> want(truth[static_cast<std::size_t>(q)].begin(), truth[static_cast<std::size_t>(q)].end());
     for (std::size_t id : ids) found += want.count(id);
+    same_place += !ids.empty() && centre[ids.front()] == query_centre[static_cast<std::size_t>(q)];
   }
   std::nth_element(ms.begin(), ms.begin() + kQueries / 2, ms.end());
   std::printf(
       "{\"type\": \"%s\", \"entries\": %zu, \"dimension\": %d, \"%s\": %.1f, \"index_mb\": %.0f, "
       "\"bytes_per_entry\": %.1f, \"peak_rss_mb\": %.0f, \"rss_after_search_mb\": %.0f, \"search_ms_median\": %.3f, "
-      "\"recall10\": %.3f}\n",
+      "\"recall10\": %.3f, \"same_place1\": %.3f}\n",
       type.c_str(), n, kDim, seconds_label, build_s, index_mb, bytes_per_entry, StatusMb("VmHWM:"), StatusMb("VmRSS:"),
-      ms[kQueries / 2], found / (kQueries * kTop));
+      ms[kQueries / 2], found / (kQueries * kTop), same_place / kQueries);
 }
 
 int RunPlaceIndex(std::size_t n, const std::string& type) {
@@ -137,7 +148,7 @@ int RunPlaceIndex(std::size_t n, const std::string& type) {
   index.Finish();
   const double build_s = Seconds(t);
   Report(type, n, "build_s", build_s, StatusMb("VmRSS:") - before, index.BytesPerReference(), d.queries, d.truth,
-         [&](const float* q) {
+         d.centre, d.query_centre, [&](const float* q) {
            std::vector<std::size_t> ids;
            for (const proca::RetrievalHit& h : index.Search(q, kTop)) ids.push_back(h.reference);
            return ids;
@@ -146,7 +157,8 @@ int RunPlaceIndex(std::size_t n, const std::string& type) {
 }
 
 // IVF-PQ as PlaceIndex builds it (4 sqrt(N) lists, 64-byte codes, 16
-// probes), its lists then moved into an OnDiskInvertedLists file.
+// probes) but trained on a sample, its lists then moved into an
+// OnDiskInvertedLists file.
 int BuildOnDisk(std::size_t n, const fs::path& dir) {
   fs::create_directories(dir);
   const Data d = MakeData(n);
@@ -155,7 +167,10 @@ int BuildOnDisk(std::size_t n, const fs::path& dir) {
   auto* quantizer = new faiss::IndexFlatIP(kDim);
   faiss::IndexIVFPQ ivf(quantizer, kDim, static_cast<std::size_t>(lists), 64, 8, faiss::METRIC_INNER_PRODUCT);
   ivf.own_fields = true;
-  ivf.train(static_cast<faiss::Index::idx_t>(n), d.base.data());
+  // Trained on a sample, as one would for an index larger than RAM: 50
+  // points per list (FAISS asks for at least 39), the rest only encoded.
+  const std::size_t sample = std::min(n, static_cast<std::size_t>(lists) * 50);
+  ivf.train(static_cast<faiss::Index::idx_t>(sample), d.base.data());
   ivf.add(static_cast<faiss::Index::idx_t>(n), d.base.data());
   auto* on_disk = new faiss::OnDiskInvertedLists(ivf.nlist, ivf.code_size, (dir / "lists.ivfdata").c_str());
   on_disk->merge_from_1(ivf.invlists);
@@ -166,9 +181,11 @@ int BuildOnDisk(std::size_t n, const fs::path& dir) {
   for (const auto& ids : d.truth) {
     out.write(reinterpret_cast<const char*>(ids.data()), static_cast<std::streamsize>(ids.size() * sizeof(std::size_t)));
   }
-  std::printf("{\"type\": \"ondisk-build\", \"entries\": %zu, \"build_s\": %.1f, \"lists_file_mb\": %.0f, "
-              "\"peak_rss_mb\": %.0f}\n",
-              n, Seconds(t), static_cast<double>(fs::file_size(dir / "lists.ivfdata")) / 1048576.0, StatusMb("VmHWM:"));
+  out.write(reinterpret_cast<const char*>(d.query_centre.data()), static_cast<std::streamsize>(kQueries * sizeof(int)));
+  out.write(reinterpret_cast<const char*>(d.centre.data()), static_cast<std::streamsize>(n * sizeof(int)));
+  std::printf("{\"type\": \"ondisk-build\", \"entries\": %zu, \"trained_on\": %zu, \"build_s\": %.1f, "
+              "\"lists_file_mb\": %.0f, \"peak_rss_mb\": %.0f}\n",
+              n, sample, Seconds(t), static_cast<double>(fs::file_size(dir / "lists.ivfdata")) / 1048576.0, StatusMb("VmHWM:"));
   return 0;
 }
 
@@ -178,6 +195,9 @@ int SearchOnDisk(std::size_t n, const fs::path& dir) {
   std::ifstream in(dir / "queries.bin", std::ios::binary);
   in.read(reinterpret_cast<char*>(queries.data()), static_cast<std::streamsize>(queries.size() * 4));
   for (auto& ids : truth) in.read(reinterpret_cast<char*>(ids.data()), static_cast<std::streamsize>(kTop * sizeof(std::size_t)));
+  std::vector<int> query_centre(kQueries), centre(n);
+  in.read(reinterpret_cast<char*>(query_centre.data()), static_cast<std::streamsize>(kQueries * sizeof(int)));
+  in.read(reinterpret_cast<char*>(centre.data()), static_cast<std::streamsize>(n * sizeof(int)));
   if (!in) {
     std::fprintf(stderr, "%s: run ondisk-build first\n", (dir / "queries.bin").c_str());
     return 1;
@@ -195,7 +215,7 @@ int SearchOnDisk(std::size_t n, const fs::path& dir) {
   const double load_s = Seconds(t);
   const double loaded_mb = StatusMb("VmRSS:") - before;
   Report("ondisk-search", n, "load_s", load_s, loaded_mb, 1048576.0 * loaded_mb / static_cast<double>(n), queries, truth,
-         [&](const float* q) {
+         centre, query_centre, [&](const float* q) {
            std::vector<float> scores(kTop);
            std::vector<faiss::Index::idx_t> labels(kTop);
            index->search(1, q, kTop, scores.data(), labels.data());

@@ -20,9 +20,11 @@
 #     --partition P         Slurm partition (default: the cluster's default)
 #     --wait                wait for the tables
 # Resources per task (cores and memory, MB) come from PROCA_SLURM_<STAGE>_CPUS
-# and _MEM (stages MAP, TRAIN, INDEX, LOCALIZE, MERGE); the defaults are
-# what the stages took at 512x384 on the small preset (README, "Past one
-# machine"), with headroom.
+# and _MEM (stages MAP, TRAIN, INDEX, LOCALIZE, MERGE). The defaults (2
+# cores; 4,000 MB for maps and indexes, 6,000 for training, 3,000 for
+# localization, 1,000 for merge and eval) are starting points, not
+# measurements: docs/scale-out.md has what a 1024x768 slice was measured
+# to need so far.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
