@@ -20,6 +20,7 @@ set(fuzzers
   training_labels:proca_learning
   rig_file:proca_localization
   localize_log:proca_pipeline
+  shard_record:proca_pipeline
 )
 
 set(names "")

@@ -154,11 +154,16 @@ ShardRecord ReadShardRecord(const fs::path& out) {
     r.command = j.at("command").get<std::string>();
     r.shard = ParseQueryShard(j.at("shard").get<std::string>());
     r.unit = ShardUnitFromName(j.at("unit").get<std::string>(), file);
-    r.selection_queries = j.at("selection").at("queries").get<std::size_t>();
+    // Counts as unsigned integers only: get<size_t>() would cast a float.
+    const auto count = [](const json& v) {
+      if (!v.is_number_unsigned()) throw std::runtime_error("expected a count, got " + v.dump());
+      return v.get<std::size_t>();
+    };
+    r.selection_queries = count(j.at("selection").at("queries"));
     r.selection_fingerprint = std::stoull(j.at("selection").at("fingerprint").get<std::string>());
     r.settings = j.at("settings");
     for (const json& q : j.at("queries")) {
-      r.positions.push_back(q.at(0).get<std::size_t>());
+      r.positions.push_back(count(q.at(0)));
       r.queries.push_back(q.at(1).get<std::string>());
       if (r.positions.back() >= r.selection_queries) throw std::runtime_error("a query's place is past the selection");
     }
