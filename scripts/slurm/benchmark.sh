@@ -54,13 +54,19 @@ command -v sbatch > /dev/null || { echo "benchmark.sh: sbatch not found (Slurm's
 data="$(cd "$data" && pwd)"
 mkdir -p "$out/logs"
 out="$(cd "$out" && pwd)"
-if [ "$proca" != "proca" ] || ! command -v proca > /dev/null; then proca="$(readlink -f "$(command -v "$proca")")"; fi
+command -v "$proca" > /dev/null || { echo "benchmark.sh: --proca $proca: not found or not executable" >&2; exit 1; }
+proca="$(readlink -f "$(command -v "$proca")")"  # an absolute path for the nodes
 slices=$(cd "$data" && ls -d slice* 2> /dev/null | sed 's/^slice//' | sort -n | tr '\n' ' ')
 [ -n "$slices" ] || { echo "benchmark.sh: $data has no slice folders" >&2; exit 1; }
 set -- $slices
 nslices=$#
-run="$model"
-if [ "$method" = proca ] && [ -z "$run" ]; then run="$out/runs/full"; fi
+run=""
+if [ -n "$model" ]; then
+  [ -e "$model" ] || { echo "benchmark.sh: --model $model: no such run" >&2; exit 1; }
+  run="$(readlink -f "$model")"  # the tasks run in OUT
+elif [ "$method" = proca ]; then
+  run="$out/runs/full"
+fi
 
 # What every task reads (task.sh sources it).
 cat > "$out/benchmark.env" << ENV

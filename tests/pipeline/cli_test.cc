@@ -13,6 +13,7 @@
 #include "core/output_lock.h"
 #include "dataset/synth/image_files.h"
 #include "pipeline/version.h"
+#include "support/proca_cli.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -20,18 +21,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-struct CliRun {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-CliRun Proca(std::vector<std::string> args) {
-  args.insert(args.begin(), "proca");
-  std::ostringstream out, err;
-  const int code = RunCli(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using testing::CliRun;
+using testing::Proca;
 
 constexpr const char* kCommands[] = {"synth", "map", "train", "index", "recall", "localize",
                                      "eval",  "baseline", "figures", "export", "merge", "demo"};

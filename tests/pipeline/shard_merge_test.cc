@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/cli.h"
+#include "support/proca_cli.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -22,18 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-struct CliRun {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-CliRun Proca(std::vector<std::string> args) {
-  args.insert(args.begin(), "proca");
-  std::ostringstream out, err;
-  const int code = RunCli(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using testing::CliRun;
+using testing::Proca;
 
 std::string Read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
