@@ -174,7 +174,7 @@ std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir
   o.method = "densevlad";
   o.densevlad.max_side = JsonInt(j.at("max_side"));
   o.densevlad.grid_step = JsonInt(j.at("grid_step"));
-  o.densevlad.bin_sizes = j.at("bin_sizes").get<std::vector<float>>();
+  o.densevlad.bin_sizes = JsonFloats(j.at("bin_sizes"));
   o.densevlad.words = JsonInt(j.at("words"));
   o.pca_dimension = JsonInt(j.at("pca_dimension"));
   o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
