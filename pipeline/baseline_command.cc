@@ -47,13 +47,11 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
   }
   // --shard: single queries dealt out by name (query_shard.h); each part
   // builds its own vocabulary tree.
-  std::vector<std::string> names;
-  for (const QueryItem& q : items) names.push_back(q.name);
+  const std::vector<std::string> names = NamesOf(items);
   std::vector<std::size_t> positions;
   if (!options.shard.IsWhole()) {
     positions = ShardPositions(names, {}, ShardUnit::kQuery, 0, options.shard);
-    std::vector<QueryItem> kept;
-    for (std::size_t p : positions) kept.push_back(items[p]);
+    std::vector<QueryItem> kept = ItemsAt(items, positions);
     io.err << "baseline colmap: shard " << options.shard.ToString() << ": " << kept.size() << " of the "
            << items.size() << " selected queries\n";
     items = std::move(kept);

@@ -162,17 +162,15 @@ ShardUnit ShardUnitOf(const LocalizeOptions& options) {
   return options.UsesRig() ? ShardUnit::kFrame : ShardUnit::kQuery;
 }
 
-// The part of `selection` that --shard gives this run (query_shard.h); the
-// places of its queries in the selection in `positions`.
+// The part of `selection` (named `names`) that --shard gives this run
+// (query_shard.h); the places of its queries in the selection in
+// `positions`.
 std::vector<QueryItem> KeepShard(const LocalizeOptions& options, const std::vector<QueryItem>& selection,
-                                 std::vector<std::size_t>* positions) {
-  std::vector<std::string> names;
-  for (const QueryItem& q : selection) names.push_back(q.name);
+                                 const std::vector<std::string>& names, std::vector<std::size_t>* positions) {
   const ShardUnit unit = ShardUnitOf(options);
   *positions = ShardPositions(names, unit == ShardUnit::kQuery ? std::vector<double>() : QueryTimes(selection), unit,
                               options.prior.max_gap_s, options.shard);
-  std::vector<QueryItem> kept;
-  for (std::size_t p : *positions) kept.push_back(selection[p]);
+  std::vector<QueryItem> kept = ItemsAt(selection, *positions);
   spdlog::info("localize: shard {}: {} of the {} selected queries (dealt out by {})", options.shard.ToString(),
                kept.size(), selection.size(), ShardUnitName(unit));
   return kept;
@@ -402,9 +400,11 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   // One run per output: two would append the same queries to one log.
   const OutputLock lock(LockFileBeside(options.out), "the localization " + options.out.string());
   const std::vector<QueryItem> selection = SelectQueries(options);
+  const std::vector<std::string> selection_names =
+      options.shard.IsWhole() ? std::vector<std::string>() : NamesOf(selection);
   std::vector<std::size_t> shard_positions;
   const std::vector<QueryItem> queries =
-      options.shard.IsWhole() ? selection : KeepShard(options, selection, &shard_positions);
+      options.shard.IsWhole() ? selection : KeepShard(options, selection, selection_names, &shard_positions);
   std::vector<double> times;
   const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence || options.UsesRig(), &times);
   const fs::path store = MapStoreOf(options.map);
@@ -464,9 +464,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   bar.Finish();
   Summarize(options, queries, done, store, map.enu_origin, io);
   if (!options.shard.IsWhole()) {
-    std::vector<std::string> names;
-    for (const QueryItem& q : selection) names.push_back(q.name);
-    WriteShardRecord(options.out, MakeShardRecord("localize", options.shard, ShardUnitOf(options), names,
+    WriteShardRecord(options.out, MakeShardRecord("localize", options.shard, ShardUnitOf(options), selection_names,
                                                   shard_positions, settings));
   }
   return 0;

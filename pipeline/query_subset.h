@@ -5,6 +5,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <set>
 #include <string>
 #include <vector>
@@ -12,6 +13,22 @@
 #include "core/input_error.h"
 
 namespace proca {
+
+// The names of `items` (anything with a `name`), in order.
+template <typename Item>
+std::vector<std::string> NamesOf(const std::vector<Item>& items) {
+  std::vector<std::string> names;
+  for (const Item& i : items) names.push_back(i.name);
+  return names;
+}
+
+// The items at `positions` (as --shard picks its part of a selection).
+template <typename Item>
+std::vector<Item> ItemsAt(const std::vector<Item>& items, const std::vector<std::size_t>& positions) {
+  std::vector<Item> kept;
+  for (std::size_t p : positions) kept.push_back(items.at(p));
+  return kept;
+}
 
 inline std::set<std::string> EveryNthName(std::vector<std::string> names, int stride) {
   if (stride < 1) throw InputError("--query-stride must be at least 1");
@@ -26,9 +43,7 @@ inline std::set<std::string> EveryNthName(std::vector<std::string> names, int st
 template <typename Item>
 void KeepEveryNth(std::vector<Item>& items, int stride) {
   if (stride == 1) return;
-  std::vector<std::string> names;
-  for (const Item& i : items) names.push_back(i.name);
-  const std::set<std::string> kept = EveryNthName(names, stride);
+  const std::set<std::string> kept = EveryNthName(NamesOf(items), stride);
   items.erase(std::remove_if(items.begin(), items.end(), [&](const Item& i) { return !kept.count(i.name); }),
               items.end());
 }

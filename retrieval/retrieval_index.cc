@@ -141,16 +141,12 @@ RetrievalIndex RetrievalIndex::LoadFolder(const fs::path& dir) {
                                                 ", this proca reads version 1; rebuild the index");
   }
   RetrievalIndex r;
-  try {
-    r.method_ = j.at("method").get<std::string>();
-    r.map_fingerprint_ = j.at("map_fingerprint").get<std::string>();
-    r.encode_seconds_ = j.value("encode_seconds", 0.0);
-    for (const nlohmann::json& im : j.at("images")) {
-      r.names_.push_back(im.at("name").get<std::string>());
-      r.cameras_.push_back(im.at("camera").get<std::string>());
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError::InFile(file.string(), std::string("bad field: ") + e.what());
+  r.method_ = j.at("method").get<std::string>();  // a field of the wrong type: Load() names it
+  r.map_fingerprint_ = j.at("map_fingerprint").get<std::string>();
+  r.encode_seconds_ = j.value("encode_seconds", 0.0);
+  for (const nlohmann::json& im : j.at("images")) {
+    r.names_.push_back(im.at("name").get<std::string>());
+    r.cameras_.push_back(im.at("camera").get<std::string>());
   }
   r.descriptor_ = LoadGlobalDescriptor(dir / "descriptor");
   if (r.descriptor_->Method() != r.method_) {
