@@ -165,4 +165,10 @@ std::string ProcaSpecMismatch(const ProcaModelSpec& want, const ProcaModelSpec& 
   return diff;
 }
 
+double LearningRateScale(const ProcaOptimiser& optimiser, int iteration, int iterations) {
+  const int start = optimiser.lr_decay_start;
+  if (start <= 0 || iteration <= start) return 1.0;
+  return 1.0 - static_cast<double>(iteration - start) / (iterations - start + 1);
+}
+
 }  // namespace proca

@@ -93,7 +93,15 @@ struct ProcaOptimiser {
   double lr = 1e-4, beta1 = 0.5, beta2 = 0.999, weight_decay = 1e-4;
   double place_discriminator_lr = 4e-5;
   int place_discriminator_steps = 3;  // D_p updates per generator update
+  // 0: constant rates. Otherwise every rate decays linearly from this
+  // iteration towards 0 at the run's last one (as DRIT, which PROCA builds on).
+  int lr_decay_start = 0;
 };
+
+// The factor on every learning rate at `iteration` (1-based) of a run of
+// `iterations`: 1 up to optimiser.lr_decay_start, then linearly down to
+// 1 / (iterations - lr_decay_start + 1) at the last iteration.
+double LearningRateScale(const ProcaOptimiser& optimiser, int iteration, int iterations);
 
 // One domain of the training data: an appearance (e.g. "A" or "summer")
 // with or without occlusion.

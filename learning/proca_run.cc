@@ -53,6 +53,8 @@ std::string CheckpointName(int iteration) {
   return buf;
 }
 
+}  // namespace
+
 std::vector<fs::path> Checkpoints(const fs::path& run) {
   std::vector<fs::path> out;
   const fs::path dir = run / "checkpoints";
@@ -66,6 +68,8 @@ std::vector<fs::path> Checkpoints(const fs::path& run) {
   std::sort(out.begin(), out.end());
   return out;
 }
+
+namespace {
 
 void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& trainer, const PairSampler& sampler,
                      const PlaceSampler& place_sampler, int keep) {
@@ -164,7 +168,8 @@ json OptionsJson(const ProcaTrainOptions& options) {
             {"betas", {options.optimiser.beta1, options.optimiser.beta2}},
             {"weight_decay", options.optimiser.weight_decay},
             {"place_discriminator_lr", options.optimiser.place_discriminator_lr},
-            {"place_discriminator_steps", options.optimiser.place_discriminator_steps}}}};
+            {"place_discriminator_steps", options.optimiser.place_discriminator_steps},
+            {"lr_decay_start", options.optimiser.lr_decay_start}}}};
 }
 
 torch::Device DeviceOf(const std::string& name) {
@@ -233,6 +238,10 @@ int ResumeFrom(const fs::path& latest, const ProcaModelSpec& spec, int iteration
 
 ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainCallbacks& callbacks) {
   if (options.iterations < 1) throw InputError("--iters must be at least 1");
+  if (options.optimiser.lr_decay_start < 0) {
+    throw InputError("--lr-decay-start must be 0 (constant rates) or an iteration, got " +
+                     std::to_string(options.optimiser.lr_decay_start));
+  }
   if (options.checkpoint_every < 1 || options.keep_checkpoints < 1) {
     throw InputError("--checkpoint-every and --keep-checkpoints must be at least 1");
   }
@@ -301,6 +310,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
     std::vector<TrainingPair> pairs;
     for (int p = 0; p < spec.profile.batch_pairs; ++p) pairs.push_back(sampler.Next());
     const PlaceBatch places = contrastive ? place_sampler.Next(options.place.places) : PlaceBatch{};
+    trainer.ScaleLearningRates(LearningRateScale(options.optimiser, it, options.iterations));
     const std::map<std::string, double> losses = trainer.Step(
         MakeBatch(spec, set, images, pairs, places, place_images.empty() ? nullptr : &place_images));
     // Wall time since this invocation's first iteration: the rate of any

@@ -70,8 +70,8 @@ Tensor SupervisedContrastiveLoss(const Tensor& embedding, const Tensor& relation
   return per_image.masked_select(has).mean();
 }
 
-torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& o) {
-  return torch::optim::AdamOptions(lr).betas({o.beta1, o.beta2}).weight_decay(o.weight_decay);
+torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& optimiser) {
+  return torch::optim::AdamOptions(lr).betas({optimiser.beta1, optimiser.beta2}).weight_decay(optimiser.weight_decay);
 }
 
 }  // namespace
@@ -151,6 +151,16 @@ ProcaTrainer::ProcaTrainer(const ProcaModelSpec& spec, const ProcaLossWeights& w
     place_opt_ = std::make_unique<torch::optim::Adam>(nets_.place_discriminator->parameters(),
                                                       Adam(optimiser.place_discriminator_lr, optimiser));
   }
+}
+
+void ProcaTrainer::ScaleLearningRates(double scale) {
+  const auto set = [scale](const std::unique_ptr<torch::optim::Adam>& opt, double lr) {
+    if (!opt) return;
+    for (auto& group : opt->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr * scale);
+  };
+  set(generator_opt_, optimiser_.lr);
+  set(discriminator_opt_, optimiser_.lr);
+  set(place_opt_, optimiser_.place_discriminator_lr);
 }
 
 ProcaTrainer::Forward ProcaTrainer::Run(const ProcaBatch& in) {

@@ -51,6 +51,9 @@ class ProcaTrainer {
   // encoders and the generator. Returns every term (unweighted) by name.
   std::map<std::string, double> Step(const ProcaBatch& batch);
 
+  // Sets every optimiser's rate to its configured value times `scale`.
+  void ScaleLearningRates(double scale);
+
   const ProcaTranslations& LastTranslations() const { return last_; }
   nets::ProcaNetworks& Networks() { return nets_; }
   const ProcaModelSpec& Spec() const { return spec_; }

@@ -15,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "learning/place_labels.h"
 #include "learning/proca_config.h"
@@ -72,6 +73,9 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
 
 // The spec a run's options and data give (what TrainProca trains).
 ProcaModelSpec SpecFor(const ProcaTrainOptions& options, const TrainingSet& set);
+
+// A run folder's checkpoints, oldest first (their names sort by iteration).
+std::vector<std::filesystem::path> Checkpoints(const std::filesystem::path& run);
 
 // The newest checkpoint of a run folder; empty if there is none.
 std::filesystem::path LatestCheckpoint(const std::filesystem::path& run);

@@ -32,8 +32,8 @@ struct ColmapImage {
 struct ColmapTrackElement {
   std::uint32_t image_id = 0;
   std::uint32_t point2d_idx = 0;
-  bool operator==(const ColmapTrackElement& o) const {
-    return image_id == o.image_id && point2d_idx == o.point2d_idx;
+  bool operator==(const ColmapTrackElement& other) const {
+    return image_id == other.image_id && point2d_idx == other.point2d_idx;
   }
 };
 

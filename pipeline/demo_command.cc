@@ -107,7 +107,7 @@ std::vector<NamedPose> CopyPoses(const fs::path& log, const ReferenceMap& map) {
 
 class Demo {
  public:
-  Demo(const DemoOptions& o, const CommandIo& io) : o_(o), io_(io) {}
+  Demo(const DemoOptions& options, const CommandIo& io) : options_(options), io_(io) {}
 
   int Run();
 
@@ -136,21 +136,21 @@ class Demo {
   // folder keeps them in demo-options.json and refuses other ones.
   void CheckOptionsOfEarlierRun() const;
 
-  fs::path Dir(const std::string& sub) const { return o_.out / sub; }
+  fs::path Dir(const std::string& sub) const { return options_.out / sub; }
   std::string Str(const fs::path& p) const { return p.string(); }
-  std::string Threads() const { return std::to_string(o_.threads); }
-  std::string Stride() const { return std::to_string(o_.query_stride); }
+  std::string Threads() const { return std::to_string(options_.threads); }
+  std::string Stride() const { return std::to_string(options_.query_stride); }
   // PROCA and PROCA-all always (the figures compare them), PROCA-A and
   // PROCA-O with --ablations.
   std::vector<Variant> Variants() const {
     std::vector<Variant> v;
     for (const Variant& x : kVariants) {
-      if (!x.ablation || o_.ablations) v.push_back(x);
+      if (!x.ablation || options_.ablations) v.push_back(x);
     }
     return v;
   }
 
-  const DemoOptions& o_;
+  const DemoOptions& options_;
   const CommandIo& io_;
   json stages_ = json::array();
   json earlier_stages_ = json::array();             // an earlier run's demo-stages.json
@@ -203,30 +203,30 @@ void Demo::WriteStageLog() const {
   for (const json& st : earlier_stages_) {
     if (!seen.count(st.value("stage", ""))) all.push_back(st);
   }
-  WriteFileAtomically(o_.out / "demo-stages.json", json{{"stages", all}}.dump(1) + "\n");
+  WriteFileAtomically(options_.out / "demo-stages.json", json{{"stages", all}}.dump(1) + "\n");
 }
 
 void Demo::CheckOptionsOfEarlierRun() const {
-  const json now = {{"preset", o_.preset},
-                    {"seed", o_.seed},
-                    {"iters", o_.iters},
-                    {"ablation_iters", o_.ablation_iters},
-                    {"lr", o_.lr},
-                    {"place_lr", o_.place_lr},
-                    {"query_stride", o_.query_stride},
-                    {"colmap_slice", o_.colmap_slice},
-                    {"colmap_retrieved", o_.colmap_retrieved},
-                    {"colmap_words", o_.colmap_words},
-                    {"colmap_vocabulary_images", o_.colmap_vocabulary_images},
-                    {"sequential_overlap", o_.sequential_overlap}};
-  const fs::path file = o_.out / "demo-options.json";
+  const json now = {{"preset", options_.preset},
+                    {"seed", options_.seed},
+                    {"iters", options_.iters},
+                    {"ablation_iters", options_.ablation_iters},
+                    {"lr", options_.lr},
+                    {"place_lr", options_.place_lr},
+                    {"query_stride", options_.query_stride},
+                    {"colmap_slice", options_.colmap_slice},
+                    {"colmap_retrieved", options_.colmap_retrieved},
+                    {"colmap_words", options_.colmap_words},
+                    {"colmap_vocabulary_images", options_.colmap_vocabulary_images},
+                    {"sequential_overlap", options_.sequential_overlap}};
+  const fs::path file = options_.out / "demo-options.json";
   if (fs::exists(file)) {
     const json before = ReadJson(file);
     for (const auto& [key, value] : now.items()) {
       if (before.contains(key) && before[key] != value) {
         std::string option = key;
         std::replace(option.begin(), option.end(), '_', '-');
-        throw InputError::InFile(o_.out.string(), "holds a demo run with --" + option + " " + before[key].dump() +
+        throw InputError::InFile(options_.out.string(), "holds a demo run with --" + option + " " + before[key].dump() +
                                                       " (now " + value.dump() +
                                                       "); give another --out, or delete the folder to start afresh");
       }
@@ -237,16 +237,16 @@ void Demo::CheckOptionsOfEarlierRun() const {
 
 int Demo::Run() {
   const auto t_all = std::chrono::steady_clock::now();
-  fs::create_directories(o_.out);
+  fs::create_directories(options_.out);
   CheckOptionsOfEarlierRun();
-  if (fs::exists(o_.out / "demo-stages.json")) {
-    earlier_stages_ = ReadJson(o_.out / "demo-stages.json").value("stages", json::array());
+  if (fs::exists(options_.out / "demo-stages.json")) {
+    earlier_stages_ = ReadJson(options_.out / "demo-stages.json").value("stages", json::array());
     for (const json& st : earlier_stages_) earlier_seconds_[st.value("stage", "")] = st.value("seconds", 0.0);
   }
-  spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, {}, every {} query", o_.preset, o_.seed,
-               o_.out.string(), o_.iters,
-               o_.ablations ? "PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) + " it" : "no ablations",
-               o_.query_stride);
+  spdlog::info("demo: preset {}, seed {}, into {}; PROCA {} it, {}, every {} query", options_.preset, options_.seed,
+               options_.out.string(), options_.iters,
+               options_.ablations ? "PROCA-A and PROCA-O " + std::to_string(options_.ablation_iters) + " it" : "no ablations",
+               options_.query_stride);
   Synthesize();
   BuildMaps();
   Train();
@@ -269,22 +269,22 @@ int Demo::Run() {
 void Demo::Synthesize() {
   const fs::path data = Dir("data");
   const fs::path manifest = data / "synth-manifest.json";
-  Stage("synth", "synth " + o_.preset, manifest,
+  Stage("synth", "synth " + options_.preset, manifest,
         [&] { return fs::exists(manifest) && ReadJson(manifest).value("complete", false); },
-        {"synth", "--preset", o_.preset, "--seed", std::to_string(o_.seed), "--out", Str(data), "--threads", Threads()});
+        {"synth", "--preset", options_.preset, "--seed", std::to_string(options_.seed), "--out", Str(data), "--threads", Threads()});
   slices_ = CmuDataset::Open(data).SliceNumbers();
-  if (o_.colmap_slice == "first") {
+  if (options_.colmap_slice == "first") {
     colmap_slice_ = slices_.front();
-  } else if (o_.colmap_slice != "none") {
+  } else if (options_.colmap_slice != "none") {
     try {
       std::size_t used = 0;
-      colmap_slice_ = std::stoi(o_.colmap_slice, &used);
-      if (used != o_.colmap_slice.size()) colmap_slice_ = -1;
+      colmap_slice_ = std::stoi(options_.colmap_slice, &used);
+      if (used != options_.colmap_slice.size()) colmap_slice_ = -1;
     } catch (const std::exception&) {
       colmap_slice_ = -1;
     }
     if (std::find(slices_.begin(), slices_.end(), colmap_slice_) == slices_.end()) {
-      throw InputError("--colmap-slice " + o_.colmap_slice + ": the " + o_.preset + " preset has no such slice");
+      throw InputError("--colmap-slice " + options_.colmap_slice + ": the " + options_.preset + " preset has no such slice");
     }
   }
 }
@@ -295,21 +295,21 @@ void Demo::BuildMaps() {
     const fs::path map = Dir("maps") / ("slice" + std::to_string(s));
     Stage("maps", "map slice " + std::to_string(s), map / "report.json",
           {"map", "--dataset", Str(Dir("data")), "--slice", std::to_string(s), "--out", Str(map), "--threads", Threads(),
-           "--sequential-overlap", std::to_string(o_.sequential_overlap)});
+           "--sequential-overlap", std::to_string(options_.sequential_overlap)});
   }
 }
 
 // 3. PROCA and its ablations.
 void Demo::Train() {
   for (const Variant& v : Variants()) {
-    const int iters = v.ablation ? o_.ablation_iters : o_.iters;
+    const int iters = v.ablation ? options_.ablation_iters : options_.iters;
     const fs::path run = Dir("runs") / v.id;
     const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
     std::vector<std::string> args = {"train",   "--data",     Str(Dir("data") / "training"),   "--out",
                                      Str(run),  "--variant",  v.id,                     "--iters",
-                                     std::to_string(iters),   "--lr",                   Fixed(o_.lr, 6),
-                                     "--place-lr", Fixed(o_.place_lr, 6), "--threads", Threads(),
-                                     "--seed",  std::to_string(o_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
+                                     std::to_string(iters),   "--lr",                   Fixed(options_.lr, 6),
+                                     "--place-lr", Fixed(options_.place_lr, 6), "--threads", Threads(),
+                                     "--seed",  std::to_string(options_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
                                      "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
     if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
     Stage("training", std::string("train ") + v.label + " (" + std::to_string(iters) + " it)", report, args);
@@ -403,8 +403,8 @@ void Demo::RunColmapPeer() {
   const fs::path report = Dir("colmap") / ("slice" + sn + ".json");
   Stage("colmap", "COLMAP peer slice " + sn, report,
         {"baseline", "colmap", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset", Str(Dir("data")), "--slice", sn,
-         "--query-stride", Stride(), "--retrieved-images", std::to_string(o_.colmap_retrieved), "--visual-words",
-         std::to_string(o_.colmap_words), "--vocabulary-images", std::to_string(o_.colmap_vocabulary_images),
+         "--query-stride", Stride(), "--retrieved-images", std::to_string(options_.colmap_retrieved), "--visual-words",
+         std::to_string(options_.colmap_words), "--vocabulary-images", std::to_string(options_.colmap_vocabulary_images),
          "--threads", Threads(), "--out", Str(poses), "--report", Str(report)});
   const json colmap_report = ReadJson(report);
   Stage("report", "eval COLMAP peer beside proca, slice " + sn, report_dir / "colmap-tables.json",
@@ -433,7 +433,7 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
   fo.model_all = Dir("runs") / "all";
   fo.log = Dir("poses") / ("proca-full-refine-slice" + std::to_string(slices_.front()) + ".txt.jsonl");
   fo.out = report_dir;
-  fo.threads = o_.threads;
+  fo.threads = options_.threads;
   const FiguresResult figures = WriteFigures(fo);
 
   std::vector<std::vector<std::string>> stage_rows;
@@ -453,10 +453,10 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                                             ").</p>\n" + HtmlTable({"method", "ms per query"}, time_rows_)});
   sections_.push_back({"Stage costs", "<p>Minutes per stage group, as measured when each stage ran (a re-run reuses finished stages and keeps their times).</p>\n" +
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
-  const std::string intro = "The synthetic benchmark's " + o_.preset + " preset (seed " + std::to_string(o_.seed) +
-                            "), every " + std::to_string(o_.query_stride) +
-                            " query; PROCA and PROCA-all trained " + std::to_string(o_.iters) + " iterations" +
-                            (o_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(o_.ablation_iters) : "") +
+  const std::string intro = "The synthetic benchmark's " + options_.preset + " preset (seed " + std::to_string(options_.seed) +
+                            "), every " + std::to_string(options_.query_stride) +
+                            " query; PROCA and PROCA-all trained " + std::to_string(options_.iters) + " iterations" +
+                            (options_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(options_.ablation_iters) : "") +
                             ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
                             "the pose of the best reference image of the query's camera (the paper's protocol); "
                             "rig + sequence: refine with each query's candidates near where the traversal's earlier "
@@ -481,40 +481,40 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
 }  // namespace
 
 void AddDemoCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<DemoOptions>();
+  auto options = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand(
       "demo", "Run the whole pipeline on the synthetic benchmark: tables, timings, figures and index.html");
-  cmd->add_option("--out", o->out, "Demo folder (a re-run reuses its finished stages)")->capture_default_str();
-  cmd->add_option("--preset", o->preset, "Synthetic preset")
+  cmd->add_option("--out", options->out, "Demo folder (a re-run reuses its finished stages)")->capture_default_str();
+  cmd->add_option("--preset", options->preset, "Synthetic preset")
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the world and the training")->capture_default_str();
-  cmd->add_option("--iters", o->iters, "Training iterations of PROCA and PROCA-all")
+  cmd->add_option("--seed", options->seed, "Seed of the world and the training")->capture_default_str();
+  cmd->add_option("--iters", options->iters, "Training iterations of PROCA and PROCA-all")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_flag("--ablations", o->ablations, "Also train, index and localize PROCA-A and PROCA-O");
-  cmd->add_option("--ablation-iters", o->ablation_iters, "Training iterations of PROCA-A and PROCA-O")
+  cmd->add_flag("--ablations", options->ablations, "Also train, index and localize PROCA-A and PROCA-O");
+  cmd->add_option("--ablation-iters", options->ablation_iters, "Training iterations of PROCA-A and PROCA-O")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--lr", o->lr, "Training learning rate")->capture_default_str()->check(Above(0));
-  cmd->add_option("--place-lr", o->place_lr, "Training learning rate of D_p")
+  cmd->add_option("--lr", options->lr, "Training learning rate")->capture_default_str()->check(Above(0));
+  cmd->add_option("--place-lr", options->place_lr, "Training learning rate of D_p")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--query-stride", o->query_stride, "Localize and score every Nth query of each slice")
+  cmd->add_option("--query-stride", options->query_stride, "Localize and score every Nth query of each slice")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--colmap-slice", o->colmap_slice, "Slice for the COLMAP peer: first, a number, or none")
+  cmd->add_option("--colmap-slice", options->colmap_slice, "Slice for the COLMAP peer: first, a number, or none")
       ->capture_default_str();
-  cmd->add_option("--colmap-retrieved", o->colmap_retrieved, "COLMAP peer: reference images matched per query")
+  cmd->add_option("--colmap-retrieved", options->colmap_retrieved, "COLMAP peer: reference images matched per query")
       ->capture_default_str();
-  cmd->add_option("--colmap-words", o->colmap_words, "COLMAP peer: vocabulary tree size")->capture_default_str();
-  cmd->add_option("--colmap-vocabulary-images", o->colmap_vocabulary_images,
+  cmd->add_option("--colmap-words", options->colmap_words, "COLMAP peer: vocabulary tree size")->capture_default_str();
+  cmd->add_option("--colmap-vocabulary-images", options->colmap_vocabulary_images,
                   "COLMAP peer: reference images the tree is trained on (-1: all)")
       ->capture_default_str();
-  cmd->add_option("--sequential-overlap", o->sequential_overlap, "Maps: COLMAP sequential matching overlap")
+  cmd->add_option("--sequential-overlap", options->sequential_overlap, "Maps: COLMAP sequential matching overlap")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads of every stage")->capture_default_str()->check(AtLeast(1));
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Demo(*o, io).Run(); }; });
+  cmd->add_option("--threads", options->threads, "Threads of every stage")->capture_default_str()->check(AtLeast(1));
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Demo(*options, io).Run(); }; });
 }
 
 }  // namespace proca

@@ -17,6 +17,10 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
                   "times the run's place input; a run with a place head: its place input)")
       ->capture_default_str();
+  cmd->add_option("--proca-snapshots", options->proca.snapshots,
+                  "proca: concatenate the codes of this many of the run's newest checkpoints (a snapshot ensemble; "
+                  "each one costs an encoding)")
+      ->capture_default_str();
   cmd->add_option("--proca-projection", options->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")

@@ -30,7 +30,7 @@ struct FiguresResult {
 // Writes similarity.png, pairs.png (with a log), translations.png (when the
 // run has grids), translation-check.png (when the run translates and its
 // training data is at hand) and figures.json into o.out.
-FiguresResult WriteFigures(const FiguresOptions& o);
+FiguresResult WriteFigures(const FiguresOptions& options);
 // The list figures.json in `dir` holds.
 std::vector<HtmlFigure> ReadFigureList(const std::filesystem::path& dir);
 

@@ -72,9 +72,9 @@ std::string LossLine(const std::map<std::string, double>& l) {
   return s;
 }
 
-int Run(TrainCliOptions& o, const CommandIo& io) {
-  ApplyCliOptions(&o);
-  const ProcaTrainOptions& t = o.train;
+int Run(TrainCliOptions& options, const CommandIo& io) {
+  ApplyCliOptions(&options);
+  const ProcaTrainOptions& t = options.train;
   spdlog::info("train: PROCA variant {} with profile {} on {} -> {}", t.variant, t.profile, t.data.string(),
                t.out.string());
   ProgressBar load_bar(io.err, "read images", "images", io.interactive);
@@ -110,7 +110,7 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
                 s.first_losses.count("self_reconstruction") ? s.first_losses.at("self_reconstruction") : 0.0,
                 s.last_losses.count("self_reconstruction") ? s.last_losses.at("self_reconstruction") : 0.0);
   io.err << line;
-  if (!o.report.empty()) {
+  if (!options.report.empty()) {
     const nlohmann::json r = {{"first_iteration", s.first_iteration},
                               {"last_iteration", s.last_iteration},
                               {"seconds", s.seconds},
@@ -123,7 +123,7 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
                               {"profile", t.profile},
                               {"variant", t.variant},
                               {"threads", t.threads}};
-    WriteFileAtomically(o.report, r.dump(1) + "\n");
+    WriteFileAtomically(options.report, r.dump(1) + "\n");
   }
   io.out << "wrote " << s.checkpoint.string() << '\n';
   return 0;
@@ -132,8 +132,8 @@ int Run(TrainCliOptions& o, const CommandIo& io) {
 }  // namespace
 
 void AddTrainCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<TrainCliOptions>();
-  ProcaTrainOptions& t = o->train;
+  auto options = std::make_shared<TrainCliOptions>();
+  ProcaTrainOptions& t = options->train;
   CLI::App* cmd = app.add_subcommand("train", "Train PROCA (place, appearance and occlusion codes) with LibTorch");
   cmd->add_option("--data", t.data,
                   "Training data: the PROCA layout (label .json + train<X>[O] folders, e.g. a synth "
@@ -159,7 +159,7 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--device", t.device, "cpu or cuda")->capture_default_str();
   cmd->add_option("--threads", t.threads, "CPU threads (at::set_num_threads)")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
-  cmd->add_option("--frames", o->frames,
+  cmd->add_option("--frames", options->frames,
                   "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");
   cmd->add_option("--lr", t.optimiser.lr, "Adam learning rate of the encoders, generator and image discriminators")
       ->capture_default_str()
@@ -167,10 +167,14 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--place-lr", t.optimiser.place_discriminator_lr, "Adam learning rate of D_p")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option("--lr-decay-start", t.optimiser.lr_decay_start,
+                  "Iteration from which every learning rate decays linearly towards 0 at --iters (0: constant)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
   cmd->add_option("--weight-decay", t.optimiser.weight_decay, "Adam's (L2) weight decay of every network")
       ->capture_default_str()
       ->check(AtLeast(0));
-  cmd->add_option("--weight", o->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
+  cmd->add_option("--weight", options->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
   cmd->add_option("--place-poses", t.labels.poses,
                   "Pose list (CMU ground-truth format, bare names) of the training images for the contrastive "
                   "place term (default: DATA/ground-truth-training-images.txt when present)");
@@ -178,7 +182,7 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
                   "Domain folders whose k-th images show one place (Nordland): label by frame, same place "
                   "within +-N frames")
       ->check(AtLeast(0));
-  cmd->add_flag("--paper-losses", o->paper_losses,
+  cmd->add_flag("--paper-losses", options->paper_losses,
                 "The paper's losses only: no place labels, no contrastive place term");
   cmd->add_option("--place-distance", t.place_rule.max_distance_m, "Same place: centres within this many metres")
       ->capture_default_str()
@@ -212,8 +216,8 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
                   "Hard negatives lie within this many times --place-distance (or the aligned frames)")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--report", o->report, "Write a JSON summary (it/s, losses) here");
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--report", options->report, "Write a JSON summary (it/s, losses) here");
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

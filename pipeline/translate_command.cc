@@ -23,15 +23,15 @@ struct TranslateCliOptions {
 
 nlohmann::json ScoresJson(const TranslationScores& s) { return {{"weather", s.weather}, {"scene", s.scene}}; }
 
-int Run(TranslateCliOptions& o, const CommandIo& io) {
-  if (!o.frames.empty()) {
-    const FrameRange r = FrameRange::Parse(o.frames, "--frames");
-    o.check.subset.first = r.first;
-    o.check.subset.last = r.last;
+int Run(TranslateCliOptions& options, const CommandIo& io) {
+  if (!options.frames.empty()) {
+    const FrameRange r = FrameRange::Parse(options.frames, "--frames");
+    options.check.subset.first = r.first;
+    options.check.subset.last = r.last;
   }
-  spdlog::info("translate: {} pairs of {} through {}", o.check.pairs, o.check.data.string(), o.check.model.string());
+  spdlog::info("translate: {} pairs of {} through {}", options.check.pairs, options.check.data.string(), options.check.model.string());
   ProgressBar bar(io.err, "read images", "images", io.interactive);
-  const TranslationCheck c = CheckTranslations(o.check, [&](std::size_t d, std::size_t n) {
+  const TranslationCheck c = CheckTranslations(options.check, [&](std::size_t d, std::size_t n) {
     bar.Update(d, n);
     if (d == n) bar.Finish();
   });
@@ -46,19 +46,19 @@ int Run(TranslateCliOptions& o, const CommandIo& io) {
                 100 * c.weather_of_real, 100 * c.reconstructed.weather, 100 * c.translated.scene,
                 100 * c.reconstructed.scene);
   io.out << line;
-  if (!o.check.sheet.empty()) io.out << "wrote " << o.check.sheet.string() << '\n';
-  if (!o.report.empty()) {
+  if (!options.check.sheet.empty()) io.out << "wrote " << options.check.sheet.string() << '\n';
+  if (!options.report.empty()) {
     const nlohmann::json r = {{"checkpoint", c.checkpoint.string()},
-                              {"data", o.check.data.string()},
-                              {"frames", o.frames},
+                              {"data", options.check.data.string()},
+                              {"frames", options.frames},
                               {"pairs", c.pairs},
-                              {"seed", o.check.seed},
+                              {"seed", options.check.seed},
                               {"domains", c.domains},
                               {"weather_of_real", c.weather_of_real},
                               {"weather_of_inputs", c.weather_of_inputs},
                               {"translated", ScoresJson(c.translated)},
                               {"reconstructed", ScoresJson(c.reconstructed)}};
-    WriteFileAtomically(o.report, r.dump(1) + "\n");
+    WriteFileAtomically(options.report, r.dump(1) + "\n");
   }
   return 0;
 }
@@ -66,14 +66,14 @@ int Run(TranslateCliOptions& o, const CommandIo& io) {
 }  // namespace
 
 void AddTranslateCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<TranslateCliOptions>();
-  TranslationCheckOptions& c = o->check;
+  auto options = std::make_shared<TranslateCliOptions>();
+  TranslationCheckOptions& c = options->check;
   CLI::App* cmd = app.add_subcommand(
       "translate", "Score a PROCA run's translations (weather changed, scene kept) and write a sheet of them");
   cmd->add_option("--model", c.model, "Run folder (newest checkpoint) or checkpoint file")->required();
   cmd->add_option("--data", c.data, "Images in the training layout the run was trained on (same domains)")
       ->required();
-  cmd->add_option("--frames", o->frames, "FIRST:LAST: check on these sorted positions of each domain folder "
+  cmd->add_option("--frames", options->frames, "FIRST:LAST: check on these sorted positions of each domain folder "
                                          "(the frames held out of training)");
   cmd->add_option("--pairs", c.pairs, "Pairs (x, y) of different appearance")->capture_default_str()->check(
       Above(0));
@@ -82,8 +82,8 @@ void AddTranslateCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--sheet-rows", c.sheet_rows, "Pairs on the sheet")->capture_default_str()->check(
       Above(0));
   cmd->add_option("--threads", c.threads, "CPU threads")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--report", o->report, "Write the scores as JSON here");
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--report", options->report, "Write the scores as JSON here");
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

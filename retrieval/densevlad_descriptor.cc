@@ -66,24 +66,24 @@ std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix
 
 class DenseVladDescriptor : public GlobalDescriptor {
  public:
-  DenseVladDescriptor(const DescriptorOptions& o, FloatMatrix vocabulary, PcaWhitening pca)
-      : o_(o), vocabulary_(std::move(vocabulary)), pca_(std::move(pca)) {}
+  DenseVladDescriptor(const DescriptorOptions& options, FloatMatrix vocabulary, PcaWhitening pca)
+      : options_(options), vocabulary_(std::move(vocabulary)), pca_(std::move(pca)) {}
   std::string Method() const override { return "densevlad"; }
   int Dimension() const override { return pca_.OutputDimension(); }
 
   std::vector<float> Encode(const GrayImage& image) const override {
-    return pca_.Apply(RawVlad(DenseRootSift(image, o_), vocabulary_));
+    return pca_.Apply(RawVlad(DenseRootSift(image, options_), vocabulary_));
   }
   std::vector<float> Encode(const std::filesystem::path& image) const override {
-    return Encode(ReadGrayImage(image, o_.densevlad.max_side));
+    return Encode(ReadGrayImage(image, options_.densevlad.max_side));
   }
 
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);
-    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", o_.densevlad.max_side},
-                              {"grid_step", o_.densevlad.grid_step},  {"bin_sizes", o_.densevlad.bin_sizes},
-                              {"words", o_.densevlad.words},          {"pca_dimension", Dimension()},
-                              {"whitening_shrinkage", o_.whitening_shrinkage}};
+    const nlohmann::json j = {{"method", "densevlad"},      {"max_side", options_.densevlad.max_side},
+                              {"grid_step", options_.densevlad.grid_step},  {"bin_sizes", options_.densevlad.bin_sizes},
+                              {"words", options_.densevlad.words},          {"pca_dimension", Dimension()},
+                              {"whitening_shrinkage", options_.whitening_shrinkage}};
     WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
     FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
     WriteFloatMatrix(dir / "pca-mean.f32", mean);
@@ -92,7 +92,7 @@ class DenseVladDescriptor : public GlobalDescriptor {
   }
 
  private:
-  DescriptorOptions o_;
+  DescriptorOptions options_;
   FloatMatrix vocabulary_;
   PcaWhitening pca_;
 };
@@ -170,24 +170,24 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
 }
 
 std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir, const nlohmann::json& j) {
-  DescriptorOptions o;
-  o.method = "densevlad";
-  o.densevlad.max_side = JsonInt(j.at("max_side"));
-  o.densevlad.grid_step = JsonInt(j.at("grid_step"));
-  o.densevlad.bin_sizes = JsonFloats(j.at("bin_sizes"));
-  o.densevlad.words = JsonInt(j.at("words"));
-  o.pca_dimension = JsonInt(j.at("pca_dimension"));
-  o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
-  CheckDescriptorOptions(o, (dir / "descriptor.json").string());
+  DescriptorOptions options;
+  options.method = "densevlad";
+  options.densevlad.max_side = JsonInt(j.at("max_side"));
+  options.densevlad.grid_step = JsonInt(j.at("grid_step"));
+  options.densevlad.bin_sizes = JsonFloats(j.at("bin_sizes"));
+  options.densevlad.words = JsonInt(j.at("words"));
+  options.pca_dimension = JsonInt(j.at("pca_dimension"));
+  options.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  CheckDescriptorOptions(options, (dir / "descriptor.json").string());
   FloatMatrix vocabulary = ReadFloatMatrix(dir / "vocabulary.f32");
   PcaWhitening pca;
   pca.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
   pca.projection = ReadFloatMatrix(dir / "pca-projection.f32");
-  if (vocabulary.cols != 128 || vocabulary.rows != static_cast<std::size_t>(o.densevlad.words) ||
+  if (vocabulary.cols != 128 || vocabulary.rows != static_cast<std::size_t>(options.densevlad.words) ||
       pca.projection.cols != vocabulary.rows * 128 || pca.mean.size() != pca.projection.cols) {
     throw InputError::InFile(dir.string(), "DenseVLAD parameter files disagree in size");
   }
-  return std::make_unique<DenseVladDescriptor>(o, std::move(vocabulary), std::move(pca));
+  return std::make_unique<DenseVladDescriptor>(options, std::move(vocabulary), std::move(pca));
 }
 
 }  // namespace

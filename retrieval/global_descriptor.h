@@ -48,6 +48,10 @@ struct ProcaCodeOptions {
   // uncentred principal directions (keeps the full code's ranking when
   // pca_dimension >= references), "whiten" centres and PCA-whitens.
   std::string projection = "span";
+  // Codes of this many of the run's checkpoints (`model` and the ones
+  // before it, every --checkpoint-every iterations), each normalised and
+  // concatenated: a snapshot ensemble. 1: `model` alone.
+  int snapshots = 1;
 };
 
 struct DescriptorOptions {

@@ -9,6 +9,10 @@
 // head it is the head's output as trained (no PCA). Images are resized to
 // an `input` x `input` square first (ProcaCodeOptions::input, by
 // default DefaultPlaceTestInput of the run), recorded with the index.
+// With several snapshots (checkpoints of one run) the descriptor is their
+// normalised codes side by side, scaled so that the whole is a unit vector:
+// the cosine of two images is then the mean of the snapshots' cosines.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -18,6 +22,7 @@
 #include "core/json_fields.h"
 #include "core/text_io.h"
 #include "learning/place_encoder.h"
+#include "learning/proca_training.h"
 #include "retrieval/descriptor_methods.h"
 #include "retrieval/float_matrix_io.h"
 #include "retrieval/pca_whitening.h"
@@ -54,41 +59,76 @@ std::vector<float> GridPool(const std::vector<float>& code, int channels, int si
   return out;
 }
 
+// `model` (a run folder: its newest checkpoint) and the snapshots - 1
+// checkpoints of the same run before it, newest first.
+std::vector<fs::path> SnapshotCheckpoints(const fs::path& model, int snapshots) {
+  if (snapshots < 1) throw InputError("--proca-snapshots must be at least 1, got " + std::to_string(snapshots));
+  if (snapshots == 1) return {model};
+  const bool folder = fs::is_directory(model);
+  const fs::path run = folder ? model : model.parent_path().parent_path();
+  std::vector<fs::path> all = Checkpoints(run);
+  if (!folder) {
+    const auto last = std::find(all.begin(), all.end(), model);
+    if (last == all.end()) {
+      throw InputError(model.string() + ": --proca-snapshots needs a run folder or a checkpoint in its checkpoints/");
+    }
+    all.erase(last + 1, all.end());
+  }
+  if (static_cast<int>(all.size()) < snapshots) {
+    throw InputError(run.string() + ": --proca-snapshots " + std::to_string(snapshots) + " needs that many checkpoints, " +
+                     "the run has " + std::to_string(all.size()) + (folder ? "" : " up to " + model.filename().string()) +
+                     " (proca train --keep-checkpoints)");
+  }
+  return std::vector<fs::path>(all.rbegin(), all.rbegin() + snapshots);
+}
+
 class ProcaDescriptor : public GlobalDescriptor {
  public:
-  ProcaDescriptor(const DescriptorOptions& o, std::shared_ptr<PlaceEncoder> encoder, int input)
-      : o_(o), encoder_(std::move(encoder)), input_(input) {}
+  ProcaDescriptor(const DescriptorOptions& options, std::vector<std::shared_ptr<PlaceEncoder>> encoders, int input)
+      : options_(options), encoders_(std::move(encoders)), encoder_(encoders_.front()), input_(input) {
+    if (encoders_.size() > 1 && UsesHead()) {
+      throw InputError("--proca-snapshots: a run with a place head codes with the head of one checkpoint only");
+    }
+  }
 
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
     const int cells = Cells() * Cells();
-    if (o_.proca.descriptor == "full") return encoder_->Channels() * cells;
+    if (options_.proca.descriptor == "full") return Snapshots() * encoder_->Channels() * cells;
     if (UsesHead()) return encoder_->Spec().place_head_channels * cells;
     return pca_.OutputDimension();
   }
   // compact from a run with a learned place head: its output, as trained
   // (no PCA learned on the references).
-  bool UsesHead() const { return o_.proca.descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
-  bool UsesPca() const { return o_.proca.descriptor != "full" && !UsesHead(); }
+  bool UsesHead() const { return options_.proca.descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
+  bool UsesPca() const { return options_.proca.descriptor != "full" && !UsesHead(); }
   // Pooling cells per side; 0 asks for the trained code's (so a code
   // computed at three times the place input is average-pooled over 3 x 3
   // cells: as many floats as at the place input, and measured no worse than
   // unpooled).
-  int Grid() const { return o_.proca.grid > 0 ? o_.proca.grid : std::min(encoder_->Size(), Cells()); }
+  int Grid() const { return options_.proca.grid > 0 ? options_.proca.grid : std::min(encoder_->Size(), Cells()); }
   // Cells per side of the place code of an input_ x input_ image.
   int Cells() const { return input_ / 4; }
+  int Snapshots() const { return static_cast<int>(encoders_.size()); }
   RgbImage Prepare(const fs::path& image) const { return ReadTrainingImage(image, input_); }
 
   // Before PCA: the head's output, the normalised full code or the
   // normalised pooled code.
   std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images) const {
     if (UsesHead()) return encoder_->EncodeHead(images);
-    std::vector<std::vector<float>> codes = encoder_->Encode(images);
-    for (std::vector<float>& c : codes) {
-      if (o_.proca.descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder_->Channels(), Cells(), Grid());
-      Normalise(&c);
+    std::vector<std::vector<float>> out(images.size());
+    const float share = static_cast<float>(1.0 / std::sqrt(static_cast<double>(Snapshots())));
+    for (const std::shared_ptr<PlaceEncoder>& encoder : encoders_) {
+      std::vector<std::vector<float>> codes = encoder->Encode(images);
+      for (std::size_t i = 0; i < codes.size(); ++i) {
+        std::vector<float>& c = codes[i];
+        if (options_.proca.descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder->Channels(), Cells(), Grid());
+        Normalise(&c);
+        for (float& x : c) x *= share;
+        out[i].insert(out[i].end(), c.begin(), c.end());
+      }
     }
-    return codes;
+    return out;
   }
   std::vector<float> Finish(std::vector<float> raw) const {
     return UsesPca() ? pca_.Apply(raw) : raw;
@@ -110,17 +150,25 @@ class ProcaDescriptor : public GlobalDescriptor {
     fs::create_directories(dir);
     const fs::path ckpt = fs::absolute(encoder_->Checkpoint());
     nlohmann::json j = {{"method", "proca"},
-                        {"descriptor", o_.proca.descriptor},
-                        {"grid", o_.proca.grid},
+                        {"descriptor", options_.proca.descriptor},
+                        {"grid", options_.proca.grid},
                         {"input", input_},
                         {"pca_dimension", UsesPca() ? pca_.OutputDimension() : 0},
                         {"place_head", UsesHead()},
-                        {"projection", o_.proca.projection},
-                        {"whitening_shrinkage", o_.whitening_shrinkage},
+                        {"projection", options_.proca.projection},
+                        {"whitening_shrinkage", options_.whitening_shrinkage},
                         {"checkpoint", ckpt.string()},
                         {"checkpoint_fingerprint", std::to_string(FileFingerprint(ckpt))},
                         {"variant", encoder_->Spec().variant},
                         {"profile", encoder_->Spec().profile.name}};
+    if (Snapshots() > 1) {
+      nlohmann::json older = nlohmann::json::array();
+      for (std::size_t k = 1; k < encoders_.size(); ++k) {
+        const fs::path c = fs::absolute(encoders_[k]->Checkpoint());
+        older.push_back({{"checkpoint", c.string()}, {"checkpoint_fingerprint", std::to_string(FileFingerprint(c))}});
+      }
+      j["older_snapshots"] = older;
+    }
     if (UsesPca()) {
       FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
       WriteFloatMatrix(dir / "pca-mean.f32", mean);
@@ -129,8 +177,9 @@ class ProcaDescriptor : public GlobalDescriptor {
     WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
   }
 
-  DescriptorOptions o_;
-  std::shared_ptr<PlaceEncoder> encoder_;
+  DescriptorOptions options_;
+  std::vector<std::shared_ptr<PlaceEncoder>> encoders_;  // newest first
+  std::shared_ptr<PlaceEncoder> encoder_;                // encoders_.front(): the run's spec
   int input_;
   PcaWhitening pca_;
 };
@@ -148,6 +197,7 @@ void CheckProcaOptions(const DescriptorOptions& options) {
 // The ranges of the proca options (CheckProcaOptions checks their words).
 void CheckProcaRanges(const DescriptorOptions& options, const OptionChecker& checker) {
   checker.Within("--proca-grid", options.proca.grid, 0, 1024);
+  checker.Within("--proca-snapshots", options.proca.snapshots, 1, 64);
   if (options.proca.input != 0) {
     checker.Within("--proca-input", options.proca.input, 16, 4096);
     if (options.proca.input % 4 != 0) {
@@ -164,9 +214,12 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
                                                        const EncodeProgress& progress) {
   CheckProcaOptions(options);
   if (options.proca.model.empty()) throw InputError("--retrieval proca needs --model RUN (a folder from proca train)");
-  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(options.proca.model, options.threads));
-  const int input = options.proca.input > 0 ? options.proca.input : DefaultPlaceTestInput(encoder->Spec());
-  auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoder), input);
+  std::vector<std::shared_ptr<PlaceEncoder>> encoders;
+  for (const fs::path& c : SnapshotCheckpoints(options.proca.model, options.proca.snapshots)) {
+    encoders.emplace_back(PlaceEncoder::Load(c, options.threads));
+  }
+  const int input = options.proca.input > 0 ? options.proca.input : DefaultPlaceTestInput(encoders.front()->Spec());
+  auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoders), input);
   if (options.proca.grid > d->Cells()) {
     throw InputError("--proca-grid " + std::to_string(options.proca.grid) + " exceeds the place code's " +
                      std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
@@ -193,35 +246,52 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
 
 // From a descriptor folder whose descriptor.json is `j`.
 std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const nlohmann::json& j) {
-  DescriptorOptions o;
-  o.method = "proca";
-  o.proca.descriptor = j.at("descriptor").get<std::string>();
-  o.proca.grid = JsonInt(j.at("grid"));
-  o.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
-  o.proca.projection = j.value("projection", "whiten");  // indexes from before the option whitened
-  o.proca.model = j.at("checkpoint").get<std::string>();
-  CheckProcaOptions(o);
+  DescriptorOptions options;
+  options.method = "proca";
+  options.proca.descriptor = j.at("descriptor").get<std::string>();
+  options.proca.grid = JsonInt(j.at("grid"));
+  options.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  options.proca.projection = j.value("projection", "whiten");  // indexes from before the option whitened
+  options.proca.model = j.at("checkpoint").get<std::string>();
+  CheckProcaOptions(options);
   const fs::path file = dir / "descriptor.json";
-  if (!fs::is_regular_file(o.proca.model)) {
-    throw InputError::InFile(file.string(), "the PROCA checkpoint it was built with is gone: " + o.proca.model.string());
+  // The newest checkpoint, then any older snapshots, each as it was when indexed.
+  std::vector<std::pair<fs::path, std::string>> checkpoints = {
+      {options.proca.model, j.at("checkpoint_fingerprint").get<std::string>()}};
+  if (j.contains("older_snapshots")) {
+    for (const nlohmann::json& s : j.at("older_snapshots")) {
+      checkpoints.emplace_back(s.at("checkpoint").get<std::string>(), s.at("checkpoint_fingerprint").get<std::string>());
+    }
   }
-  if (std::to_string(FileFingerprint(o.proca.model)) != j.at("checkpoint_fingerprint").get<std::string>()) {
-    throw InputError::InFile(file.string(), "built with another model: " + o.proca.model.string() +
-                                                " has changed since; rebuild the index");
+  std::vector<std::shared_ptr<PlaceEncoder>> encoders;
+  for (const auto& [checkpoint, fingerprint] : checkpoints) {
+    if (!fs::is_regular_file(checkpoint)) {
+      throw InputError::InFile(file.string(), "the PROCA checkpoint it was built with is gone: " + checkpoint.string());
+    }
+    if (std::to_string(FileFingerprint(checkpoint)) != fingerprint) {
+      throw InputError::InFile(file.string(), "built with another model: " + checkpoint.string() +
+                                                  " has changed since; rebuild the index");
+    }
+    encoders.emplace_back(PlaceEncoder::Load(checkpoint));
+    if (encoders.back()->Spec().variant != encoders.front()->Spec().variant ||
+        encoders.back()->Spec().profile.name != encoders.front()->Spec().profile.name) {
+      throw InputError::InFile(file.string(), "its snapshots are checkpoints of different runs");
+    }
   }
-  std::shared_ptr<PlaceEncoder> encoder(PlaceEncoder::Load(o.proca.model));
+  options.proca.snapshots = static_cast<int>(encoders.size());
   // Indexes from before the option coded at the run's place input.
-  o.proca.input = j.value("input", encoder->Spec().PlaceInput());
-  if (o.proca.input == 0) throw InputError::InFile(file.string(), "input 0 is not a place input size");
-  CheckDescriptorOptions(o, file.string());
-  auto d = std::make_unique<ProcaDescriptor>(o, std::move(encoder), o.proca.input);
+  options.proca.input = j.value("input", encoders.front()->Spec().PlaceInput());
+  if (options.proca.input == 0) throw InputError::InFile(file.string(), "input 0 is not a place input size");
+  CheckDescriptorOptions(options, file.string());
+  auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoders), options.proca.input);
   if (j.value("place_head", false) != d->UsesHead()) {
     throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
   }
   if (d->UsesPca()) {
     d->pca_.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;
     d->pca_.projection = ReadFloatMatrix(dir / "pca-projection.f32");
-    const std::size_t pooled = static_cast<std::size_t>(d->encoder_->Channels()) * d->Grid() * d->Grid();
+    const std::size_t pooled =
+        static_cast<std::size_t>(d->Snapshots()) * d->encoder_->Channels() * d->Grid() * d->Grid();
     if (d->pca_.projection.cols != pooled || d->pca_.mean.size() != pooled) {
       throw InputError::InFile(dir.string(), "PCA parameters do not fit the model's pooled code");
     }

@@ -16,19 +16,19 @@ namespace {
 
 class TinyDescriptor : public GlobalDescriptor {
  public:
-  explicit TinyDescriptor(const DescriptorOptions& o) : o_(o) {}
+  explicit TinyDescriptor(const DescriptorOptions& options) : options_(options) {}
   std::string Method() const override { return "tiny"; }
-  int Dimension() const override { return o_.tiny.width * o_.tiny.height; }
+  int Dimension() const override { return options_.tiny.width * options_.tiny.height; }
 
   std::vector<float> Encode(const GrayImage& image) const override {
     const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
     cv::Mat small;
-    cv::resize(src, small, cv::Size(o_.tiny.width, o_.tiny.height), 0, 0, cv::INTER_AREA);
+    cv::resize(src, small, cv::Size(options_.tiny.width, options_.tiny.height), 0, 0, cv::INTER_AREA);
     std::vector<float> d(static_cast<std::size_t>(Dimension()));
-    const int p = o_.tiny.patch;
-    for (int py = 0; py < o_.tiny.height; py += p) {
-      for (int px = 0; px < o_.tiny.width; px += p) {
-        const int ey = std::min(py + p, o_.tiny.height), ex = std::min(px + p, o_.tiny.width);
+    const int p = options_.tiny.patch;
+    for (int py = 0; py < options_.tiny.height; py += p) {
+      for (int px = 0; px < options_.tiny.width; px += p) {
+        const int ey = std::min(py + p, options_.tiny.height), ex = std::min(px + p, options_.tiny.width);
         double sum = 0, sum2 = 0;
         int n = 0;
         for (int y = py; y < ey; ++y) {
@@ -44,7 +44,7 @@ class TinyDescriptor : public GlobalDescriptor {
         const double sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
         for (int y = py; y < ey; ++y) {
           for (int x = px; x < ex; ++x) {
-            d[static_cast<std::size_t>(y * o_.tiny.width + x)] =
+            d[static_cast<std::size_t>(y * options_.tiny.width + x)] =
                 sd > 1.0 ? static_cast<float>((small.at<std::uint8_t>(y, x) - mean) / sd) : 0.f;
           }
         }
@@ -64,14 +64,14 @@ class TinyDescriptor : public GlobalDescriptor {
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);
     const nlohmann::json j = {{"method", "tiny"},
-                              {"tiny_width", o_.tiny.width},
-                              {"tiny_height", o_.tiny.height},
-                              {"tiny_patch", o_.tiny.patch}};
+                              {"tiny_width", options_.tiny.width},
+                              {"tiny_height", options_.tiny.height},
+                              {"tiny_patch", options_.tiny.patch}};
     WriteFileAtomically(dir / "descriptor.json", j.dump(2) + "\n");
   }
 
  private:
-  DescriptorOptions o_;
+  DescriptorOptions options_;
 };
 
 void CheckTiny(const DescriptorOptions& options, const OptionChecker& checker) {
@@ -92,13 +92,13 @@ std::unique_ptr<GlobalDescriptor> TrainTiny(const DescriptorOptions& options,
 }
 
 std::unique_ptr<GlobalDescriptor> LoadTiny(const std::filesystem::path& dir, const nlohmann::json& j) {
-  DescriptorOptions o;
-  o.method = "tiny";
-  o.tiny.width = JsonInt(j.at("tiny_width"));
-  o.tiny.height = JsonInt(j.at("tiny_height"));
-  o.tiny.patch = JsonInt(j.at("tiny_patch"));
-  CheckDescriptorOptions(o, (dir / "descriptor.json").string());
-  return std::make_unique<TinyDescriptor>(o);
+  DescriptorOptions options;
+  options.method = "tiny";
+  options.tiny.width = JsonInt(j.at("tiny_width"));
+  options.tiny.height = JsonInt(j.at("tiny_height"));
+  options.tiny.patch = JsonInt(j.at("tiny_patch"));
+  CheckDescriptorOptions(options, (dir / "descriptor.json").string());
+  return std::make_unique<TinyDescriptor>(options);
 }
 
 }  // namespace

@@ -78,12 +78,12 @@ std::string MaskName(const std::string& image);
 
 // The benchmark's text files: intrinsics, ground truth, test lists,
 // conditions.json, gps.txt, the training label file and scene.ply.
-void WriteBenchmarkFiles(const SynthOptions& o, const Preset& preset, const World& world, const CameraRig& rig,
+void WriteBenchmarkFiles(const SynthOptions& options, const Preset& preset, const World& world, const CameraRig& rig,
                          const std::vector<Section>& slices, const std::vector<Context>& contexts,
                          const std::vector<Job>& jobs, SynthSummary* summary);
 // contact-sheet.png: one place under the twelve conditions and the most
 // occluded queries.
-void WriteContactSheetFor(const SynthOptions& o, const Preset& preset, const World& world, const CameraRig& rig,
+void WriteContactSheetFor(const SynthOptions& options, const Preset& preset, const World& world, const CameraRig& rig,
                           const std::vector<Section>& slices, const std::map<char, Drive>& drives,
                           const std::vector<Job>& jobs);
 

@@ -154,16 +154,42 @@ std::map<std::string, torch::Tensor> Weights(const std::filesystem::path& checkp
   return out;
 }
 
+TEST(ProcaTrainingTest, LearningRatesDecayLinearlyFromTheGivenIteration) {
+  ProcaOptimiser o;
+  EXPECT_EQ(LearningRateScale(o, 1, 100), 1.0);
+  EXPECT_EQ(LearningRateScale(o, 100, 100), 1.0);  // 0: constant
+  o.lr_decay_start = 60;
+  EXPECT_EQ(LearningRateScale(o, 60, 100), 1.0);
+  EXPECT_NEAR(LearningRateScale(o, 61, 100), 1 - 1 / 41.0, 1e-12);
+  EXPECT_NEAR(LearningRateScale(o, 100, 100), 1 / 41.0, 1e-12);  // never 0: the last step still learns
+  EXPECT_EQ(LearningRateScale(o, 50, 55), 1.0);  // a run that stops before the decay
+  ProcaTrainOptions negative;
+  negative.optimiser.lr_decay_start = -1;
+  try {
+    TrainProca(negative);
+    ADD_FAILURE() << "a negative --lr-decay-start was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--lr-decay-start"));
+  }
+}
+
 TEST(ProcaTrainingTest, ResumeContinuesExactly) {
   testing::TempDir dir;
   testing::WriteProcaLayout(dir / "data");
   // With place poses, so that the contrastive place batches resume too.
   std::ofstream(dir / "data" / kTrainingPosesFile)
       << "img0.png 1 0 0 0 0 0 0\nimg1.png 1 0 0 0 20 0 0\nimg2.png 1 0 0 0 40 0 0\n";
-  const ProcaTrainSummary first = TrainProca(RunOptions(dir / "data", dir / "straight", 20));
+  // With a rate decay that begins after the interruption, so that the
+  // resumed iterations must take their rates from the iteration number.
+  const auto options = [&](const char* out, int iterations) {
+    ProcaTrainOptions o = RunOptions(dir / "data", dir / out, iterations);
+    o.optimiser.lr_decay_start = 12;
+    return o;
+  };
+  const ProcaTrainSummary first = TrainProca(options("straight", 20));
   EXPECT_THAT(first.place_source, HasSubstr(kTrainingPosesFile));
-  TrainProca(RunOptions(dir / "data", dir / "resumed", 10));
-  ProcaTrainOptions again = RunOptions(dir / "data", dir / "resumed", 20);
+  TrainProca(options("resumed", 10));
+  ProcaTrainOptions again = options("resumed", 20);
   again.resume = true;
   const ProcaTrainSummary s = TrainProca(again);
   EXPECT_EQ(s.first_iteration, 10);

@@ -140,6 +140,53 @@ TEST_F(ProcaDescriptorTest, AnotherModelOrNoModelIsRefused) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("needs --model")));
 }
 
+// A snapshot ensemble: the newest checkpoints' normalised codes side by
+// side, each scaled by 1/sqrt(K); recorded with the index and checked on load.
+TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide) {
+  testing::TempDir dir;
+  ProcaTrainOptions t = ShortRun(dir.path());
+  t.checkpoint_every = 1;  // checkpoints at iterations 1, 2 and 3
+  TrainProca(t);
+  const fs::path image = dir / "data" / "summer" / "frame0.png";
+  const std::vector<fs::path> refs = {image, dir / "data" / "winter" / "frame1.png"};
+  const auto options = [&](const fs::path& model, int snapshots) {
+    DescriptorOptions o;
+    o.method = "proca";
+    o.proca.model = model;
+    o.proca.descriptor = "full";
+    o.proca.input = 32;
+    o.proca.snapshots = snapshots;
+    return o;
+  };
+  std::vector<std::vector<float>> out;
+  const fs::path checkpoints = dir / "run" / "checkpoints";
+  const std::vector<float> newest =
+      TrainGlobalDescriptor(options(checkpoints / "iter-00000003.pt", 1), refs, &out)->Encode(image);
+  const std::vector<float> older =
+      TrainGlobalDescriptor(options(checkpoints / "iter-00000002.pt", 1), refs, &out)->Encode(image);
+  ASSERT_NE(newest, older);
+  const auto ensemble = TrainGlobalDescriptor(options(dir / "run", 2), refs, &out);
+  ASSERT_EQ(ensemble->Dimension(), 2 * static_cast<int>(newest.size()));
+  const std::vector<float> both = ensemble->Encode(image);
+  EXPECT_EQ(both, out[0]);
+  for (std::size_t i = 0; i < newest.size(); ++i) {
+    ASSERT_NEAR(both[i], newest[i] / std::sqrt(2.f), 1e-6) << i;
+    ASSERT_NEAR(both[newest.size() + i], older[i] / std::sqrt(2.f), 1e-6) << i;
+  }
+  // From a checkpoint file, the snapshots end at it.
+  TrainGlobalDescriptor(options(checkpoints / "iter-00000002.pt", 2), refs, &out);
+  EXPECT_THAT([&] { TrainGlobalDescriptor(options(checkpoints / "iter-00000001.pt", 2), refs, &out); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("needs that many checkpoints")));
+  EXPECT_THAT([&] { TrainGlobalDescriptor(options(dir / "run", 4), refs, &out); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("the run has 3")));
+
+  ensemble->Save(dir / "saved");
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(image), both);
+  fs::remove(checkpoints / "iter-00000002.pt");
+  EXPECT_THAT([&] { LoadGlobalDescriptor(dir / "saved"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("iter-00000002.pt")));
+}
+
 // With place labels the run learns a place head; compact is then its
 // output as trained (4 channels x 16 x 16: a head run codes at its place
 // input, the cpu profile's 64 px crop size here), no PCA.
