@@ -27,11 +27,12 @@ namespace proca {
 
 // Positives are what should look the same, tighter than the recall
 // tolerance (5 m, 30 deg): training at 5 m / 30 deg taught the code to equate
-// views that share little (seed 1 R@1 82.7 / 74.2 / 43.1 on slices 4 / 10 /
-// 20, against 89.5 / 87.1 / 57.8 at 2 m / 15 deg; over two worlds' six
-// slices the mean rose from 72.5 to 77.2; README).
+// views that share little. Over two worlds' six slices the mean R@1 rose
+// from 72.5 (5 m / 30 deg) to 77.2 (2 m / 15 deg) to 80.3 at 1 m / 10 deg,
+// which leaves a training frame's neighbours 1.9 m along the route out of
+// both sets (README).
 struct PlaceRule {
-  double max_distance_m = 2, max_angle_deg = 15;  // posed labels
+  double max_distance_m = 1, max_angle_deg = 10;  // posed labels
   int frames = 2;                                  // aligned frames
 };
 
