@@ -273,9 +273,9 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
                                                   " has changed since; rebuild the index");
     }
     encoders.emplace_back(PlaceEncoder::Load(checkpoint));
-    if (encoders.back()->Spec().variant != encoders.front()->Spec().variant ||
-        encoders.back()->Spec().profile.name != encoders.front()->Spec().profile.name) {
-      throw InputError::InFile(file.string(), "its snapshots are checkpoints of different runs");
+    const std::string differs = ProcaSpecMismatch(encoders.front()->Spec(), encoders.back()->Spec());
+    if (!differs.empty()) {
+      throw InputError::InFile(file.string(), "its snapshots are checkpoints of different models: " + differs);
     }
   }
   options.proca.snapshots = static_cast<int>(encoders.size());
