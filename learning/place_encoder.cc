@@ -140,7 +140,8 @@ std::vector<RgbImage> PlaceEncoder::Translate(const std::vector<RgbImage>& scene
                                               const std::vector<int>& style_domains) const {
   const ProcaModelSpec& spec = impl_->spec;
   if (!spec.parts.translation) {
-    throw InputError(impl_->checkpoint.string() + ": variant \"" + spec.variant + "\" does not translate");
+    throw InputError(impl_->checkpoint.string() + ": variant \"" + spec.variant +
+                     "\" does not translate (the default with place labels; train with --variant full to translate)");
   }
   if (scenes.size() != styles.size() || styles.size() != style_domains.size()) {
     throw InputError("PlaceEncoder::Translate: as many styles and domains as scenes");

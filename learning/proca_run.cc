@@ -24,17 +24,20 @@ namespace proca {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+std::string DefaultProcaVariant(bool contrastive_place_term) { return contrastive_place_term ? "all" : "full"; }
+
 ProcaModelSpec SpecFor(const ProcaTrainOptions& options, const TrainingSet& set) {
+  const bool contrastive = !set.places.empty() && options.weights.place_contrastive > 0;
   ProcaModelSpec spec;
   spec.profile = ProcaProfileByName(options.profile);
   if (options.batch_pairs > 0) spec.profile.batch_pairs = options.batch_pairs;
-  spec.variant = options.variant;
-  spec.parts = ProcaPartsOfVariant(options.variant);
+  spec.variant = options.variant.empty() ? DefaultProcaVariant(contrastive) : options.variant;
+  spec.parts = ProcaPartsOfVariant(spec.variant);
   spec.appearances = set.appearances;
   spec.occlusion_labels = set.occlusion_labels;
   if (!set.occlusion_labels) spec.parts.occlusion = false;  // nothing to learn occlusion from
   // The head learns from place labels only; without them there is none.
-  if (!set.places.empty() && options.weights.place_contrastive > 0) {
+  if (contrastive) {
     spec.place_head_channels = options.place.head_channels;
     // The first image stands for the set's size (CMU-Seasons and Nordland folders are uniform).
     const int input = options.place.input_size > 0
@@ -256,9 +259,17 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   }
   TrainingSet set = LoadTrainingSet(options.data, options.subset);
   LoadPlaceLabels(options.labels, &set);
-  const ProcaModelSpec spec = SpecFor(options, set);
-
   const fs::path latest = LatestCheckpoint(options.out);
+  const ProcaModelSpec spec = [&] {
+    // Resumed without --variant, a run continues its checkpoint's variant
+    // (runs before the default became "all" trained "full" by default).
+    if (!options.variant.empty() || !options.resume || latest.empty()) return SpecFor(options, set);
+    torch::serialize::InputArchive archive;
+    ProcaTrainOptions same = options;
+    same.variant = OpenCheckpoint(latest, &archive).spec.variant;
+    return SpecFor(same, set);
+  }();
+
   // A mistyped --out with --resume would otherwise start a new run silently.
   if (latest.empty() && options.resume) {
     throw InputError(options.out.string() + ": --resume, but there is no training run here (no checkpoints/iter-*.pt)");
@@ -300,9 +311,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   std::ofstream log(log_path, std::ios::app);
   ProcaTrainSummary summary;
   summary.first_iteration = start;
+  summary.variant = spec.variant;
   summary.place_source = contrastive ? set.place_source : "";
   summary.place_anchors = place_sampler.Anchors();
-  if (callbacks.supervision) callbacks.supervision(summary.place_source, summary.place_anchors);
+  if (callbacks.supervision) callbacks.supervision(summary.variant, summary.place_source, summary.place_anchors);
   std::vector<std::map<std::string, double>> first, last;
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };

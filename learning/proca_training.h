@@ -25,7 +25,10 @@ namespace proca {
 
 struct ProcaTrainOptions {
   std::filesystem::path data, out;
-  std::string profile = "cpu", variant = "full";
+  std::string profile = "cpu";
+  // full (PROCA), A, O or all. Empty: the measured best for the run's
+  // supervision (DefaultProcaVariant); a resumed run keeps its checkpoint's.
+  std::string variant;
   int batch_pairs = 0;    // unpaired pairs per iteration; 0: the profile's
   int iterations = 2000;  // total, counting the iterations of a resumed run
   bool resume = false;
@@ -52,6 +55,7 @@ struct ProcaIteration {
 
 struct ProcaTrainSummary {
   int first_iteration = 0, last_iteration = 0;  // this invocation trained (first, last]
+  std::string variant;         // the variant trained (the default resolved)
   std::string place_source;    // the place labels used; empty: none (paper's losses only)
   std::size_t place_anchors = 0;  // images with a same-place image in another domain
   double seconds = 0, iterations_per_second = 0;
@@ -60,9 +64,10 @@ struct ProcaTrainSummary {
 };
 
 struct ProcaTrainCallbacks {
-  // Before the first iteration: the place labels in use (empty: none) and
-  // how many images have a same-place image in another domain.
-  std::function<void(const std::string&, std::size_t)> supervision;
+  // Before the first iteration: the variant trained, the place labels in
+  // use (empty: none) and how many images have a same-place image in
+  // another domain.
+  std::function<void(const std::string&, const std::string&, std::size_t)> supervision;
   std::function<void(std::size_t, std::size_t)> loading;  // images read
   std::function<void(const ProcaIteration&)> iteration;
 };
@@ -70,6 +75,12 @@ struct ProcaTrainCallbacks {
 // Trains (or resumes) a run. Throws InputError for bad data, an existing
 // run without --resume, or a checkpoint that does not match the options.
 ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainCallbacks& callbacks = {});
+
+// The variant of a run that does not name one: "all" when it trains the
+// contrastive place term (with place labels the translation losses did not
+// pay for retrieval: docs/commands/index-and-recall.md), "full" (PROCA as
+// the paper trains it) when it does not.
+std::string DefaultProcaVariant(bool contrastive_place_term);
 
 // The spec a run's options and data give (what TrainProca trains).
 ProcaModelSpec SpecFor(const ProcaTrainOptions& options, const TrainingSet& set);

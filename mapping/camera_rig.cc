@@ -78,8 +78,8 @@ std::map<std::uint32_t, Pose> MeasureRig(const std::vector<RigImage>& images) {
   std::map<std::uint32_t, Pose> out;
   for (const auto& [cam, sum] : sums) {
     const Eigen::Matrix3d r = NearestRotation(sum);
-    const auto& o = offsets.at(cam);
-    const Eigen::Vector3d offset(Median(o[0]), Median(o[1]), Median(o[2]));
+    const auto& samples = offsets.at(cam);
+    const Eigen::Vector3d offset(Median(samples[0]), Median(samples[1]), Median(samples[2]));
     out.emplace(cam, Pose(Eigen::Quaterniond(r), -r * offset));  // x_b = R x_a + t, b's centre at `offset`
   }
   return out;

@@ -48,12 +48,12 @@ ColmapDatabase ColmapDatabase::Open(const std::filesystem::path& path, bool read
 ColmapDatabase::~ColmapDatabase() {
   if (db_ != nullptr) sqlite3_close(db_);
 }
-ColmapDatabase::ColmapDatabase(ColmapDatabase&& o) noexcept : db_(o.db_), path_(std::move(o.path_)) {
-  o.db_ = nullptr;
+ColmapDatabase::ColmapDatabase(ColmapDatabase&& other) noexcept : db_(other.db_), path_(std::move(other.path_)) {
+  other.db_ = nullptr;
 }
-ColmapDatabase& ColmapDatabase::operator=(ColmapDatabase&& o) noexcept {
-  std::swap(db_, o.db_);
-  std::swap(path_, o.path_);
+ColmapDatabase& ColmapDatabase::operator=(ColmapDatabase&& other) noexcept {
+  std::swap(db_, other.db_);
+  std::swap(path_, other.path_);
   return *this;
 }
 

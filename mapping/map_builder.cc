@@ -339,12 +339,12 @@ void AlignModelsToGps(const MapBuild& b, const fs::path& log) {
 
 // The adjustment's settings go into its marker: changing them re-runs it.
 std::string GpsAdjustmentSettings(const MapBuild& b) {
-  const MapBuildOptions& o = b.options;
-  if (!o.gps_adjustment) return "gps_adjustment off\n";
-  return "gps_adjustment sigma " + FormatDouble(o.adjustment.gps_sigma_m) + " path " +
-         FormatDouble(o.adjustment.path_sigma_m) +
-         (o.rig ? " rig" + (o.rig_from.empty() ? "" : " from " + o.rig_from.string()) : "") +
-         (o.vehicle_start ? " vehicle" : "") + "\n";
+  const MapBuildOptions& options = b.options;
+  if (!options.gps_adjustment) return "gps_adjustment off\n";
+  return "gps_adjustment sigma " + FormatDouble(options.adjustment.gps_sigma_m) + " path " +
+         FormatDouble(options.adjustment.path_sigma_m) +
+         (options.rig ? " rig" + (options.rig_from.empty() ? "" : " from " + options.rig_from.string()) : "") +
+         (options.vehicle_start ? " vehicle" : "") + "\n";
 }
 
 // The adjustment's one-line account, for its log and the map report.
@@ -365,20 +365,20 @@ std::string GpsAdjustmentSummary(const GpsAdjustmentReport& r) {
 // the adjustment off, an empty folder (the store then takes the aligned
 // models).
 void AdjustToGps(const MapBuild& b, const fs::path& log) {
-  const MapBuildOptions& o = b.options;
+  const MapBuildOptions& options = b.options;
   const fs::path partial = b.work / "adjusted.partial";
   std::error_code ec;
   fs::remove_all(partial, ec);
-  if (o.gps_adjustment) {
+  if (options.gps_adjustment) {
     std::vector<ColmapModel> models;
     for (const fs::path& d : SubFolders(b.model_dir)) models.push_back(ReadColmapModel(d));
     std::map<std::string, Eigen::Vector3d> gps;
     for (const MapInputImage& im : b.input.images) gps.emplace(im.name, im.gps_enu);
-    GpsAdjustmentOptions adjustment = o.adjustment;
-    adjustment.threads = o.threads;
-    if (o.rig) adjustment.frame_of_image = CmuRigFrames(b.input.images);
-    if (o.rig && !o.rig_from.empty()) adjustment.rig_calibration = RigFromMap(o.rig_from, models);
-    if (o.vehicle_start) adjustment.two_view = ColmapDatabase::Open(b.db_path, true).TwoViewGeometries();
+    GpsAdjustmentOptions adjustment = options.adjustment;
+    adjustment.threads = options.threads;
+    if (options.rig) adjustment.frame_of_image = CmuRigFrames(b.input.images);
+    if (options.rig && !options.rig_from.empty()) adjustment.rig_calibration = RigFromMap(options.rig_from, models);
+    if (options.vehicle_start) adjustment.two_view = ColmapDatabase::Open(b.db_path, true).TwoViewGeometries();
     GpsAdjustmentReport report;
     const ColmapModel adjusted = AdjustModelsToGps(models, gps, adjustment, &report);
     WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
@@ -410,10 +410,10 @@ void StoreMap(const MapBuild& b, const fs::path& /*log*/) {
 // A given ENU origin goes into the store's marker: giving one later
 // re-stores the map with it.
 std::string StoreSettings(const MapBuild& b) {
-  const std::optional<GeodeticPoint>& o = b.options.enu_origin;
-  if (!o) return "store\n";
-  return "store\norigin " + FormatDouble(o->latitude_deg) + " " + FormatDouble(o->longitude_deg) + " " +
-         FormatDouble(o->altitude_m) + "\n";
+  const std::optional<GeodeticPoint>& origin = b.options.enu_origin;
+  if (!origin) return "store\n";
+  return "store\norigin " + FormatDouble(origin->latitude_deg) + " " + FormatDouble(origin->longitude_deg) + " " +
+         FormatDouble(origin->altitude_m) + "\n";
 }
 
 // One step of a build: its name (of its marker logs/NAME.done and its log

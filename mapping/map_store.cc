@@ -189,11 +189,11 @@ ReferenceMap LoadReferenceMap(const std::filesystem::path& path) {
   Reader r(bytes.data() + kHeader, size, p);
   ReferenceMap map;
   if (r.Get<std::uint8_t>()) {
-    GeodeticPoint o;
-    o.latitude_deg = r.Get<double>();
-    o.longitude_deg = r.Get<double>();
-    o.altitude_m = r.Get<double>();
-    map.enu_origin = o;
+    GeodeticPoint origin;
+    origin.latitude_deg = r.Get<double>();
+    origin.longitude_deg = r.Get<double>();
+    origin.altitude_m = r.Get<double>();
+    map.enu_origin = origin;
   }
   const std::size_t nc = r.Count(16);
   for (std::size_t i = 0; i < nc; ++i) {

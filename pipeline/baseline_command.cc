@@ -100,35 +100,36 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddBaselineCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<BaselineOptions>();
+  auto options = std::make_shared<BaselineOptions>();
   CLI::App* base = app.add_subcommand("baseline", "Run a peer method for comparison");
   base->require_subcommand(1);
   CLI::App* cmd = base->add_subcommand(
       "colmap", "COLMAP's own way: vocabulary tree from the map, vocab_tree_matcher, image_registrator");
-  cmd->add_option("--map", o->map, "Map folder built by proca map from known poses")->required();
-  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout: queries of --slice");
-  cmd->add_option("--slice", o->slice, "Slice number");
-  cmd->add_option("--queries", o->queries, "Query list, 'name MODEL W H params'");
-  cmd->add_option("--query-images", o->query_images, "Folder of the query list's images");
-  cmd->add_option("--out", o->out, "Submission file of the registered queries")->required();
-  cmd->add_option("--work", o->work, "Working folder (default OUT.colmap)");
-  cmd->add_option("--report", o->report, "JSON report: registered count, per-step and per-query seconds");
-  cmd->add_option("--limit", o->limit, "Only the first N queries");
-  cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
+  cmd->add_option("--map", options->map, "Map folder built by proca map from known poses")->required();
+  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout: queries of --slice");
+  cmd->add_option("--slice", options->slice, "Slice number");
+  cmd->add_option("--queries", options->queries, "Query list, 'name MODEL W H params'");
+  cmd->add_option("--query-images", options->query_images, "Folder of the query list's images");
+  cmd->add_option("--out", options->out, "Submission file of the registered queries")->required();
+  cmd->add_option("--work", options->work, "Working folder (default OUT.colmap)");
+  cmd->add_option("--report", options->report, "JSON report: registered count, per-step and per-query seconds");
+  cmd->add_option("--limit", options->limit, "Only the first N queries");
+  cmd->add_option("--query-stride", options->query_stride,
+                  "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_option_function<std::string>(
-         "--shard", [o](const std::string& text) { o->shard = ParseQueryShard(text); },
+         "--shard", [options](const std::string& text) { options->shard = ParseQueryShard(text); },
          "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; by name); proca merge joins them")
       ->check(ShardSpec());
-  cmd->add_option("--visual-words", o->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
-  cmd->add_option("--vocabulary-images", o->colmap.vocabulary_images,
+  cmd->add_option("--visual-words", options->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
+  cmd->add_option("--vocabulary-images", options->colmap.vocabulary_images,
                   "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")
       ->capture_default_str();
-  cmd->add_option("--retrieved-images", o->colmap.retrieved_images, "Reference images matched per query")
+  cmd->add_option("--retrieved-images", options->colmap.retrieved_images, "Reference images matched per query")
       ->capture_default_str();
-  cmd->add_option("--threads", o->colmap.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--threads", options->colmap.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

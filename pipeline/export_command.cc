@@ -104,9 +104,9 @@ int Run(const ExportOptions& options, const CommandIo& io) {
   const fs::path images = MapImageDir(store.parent_path());
   const std::vector<ExportQuery> queries = SelectQueries(options);
   if (options.format == "kapture") {
-    MapExportOptions o;
-    o.copy_images = options.copy_images;
-    WriteKapture(map, images, queries, options.out, o);
+    MapExportOptions kapture;
+    kapture.copy_images = options.copy_images;
+    WriteKapture(map, images, queries, options.out, kapture);
     // Read back: every image's pose must come out as it went in.
     const std::map<std::string, Pose> back = ReadKaptureImagePoses(options.out);
     if (back.size() != map.images.size() + queries.size()) {
@@ -125,26 +125,26 @@ int Run(const ExportOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddExportCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<ExportOptions>();
+  auto options = std::make_shared<ExportOptions>();
   CLI::App* cmd = app.add_subcommand("export", "Write a map and localized queries as kapture or a pose list");
-  cmd->add_option("--map", o->map, "Map folder (or its map.proca)")->required();
-  cmd->add_option("--format", o->format, "kapture (naver's format, v1.1) or list (image_path qw qx qy qz x y z)")
+  cmd->add_option("--map", options->map, "Map folder (or its map.proca)")->required();
+  cmd->add_option("--format", options->format, "kapture (naver's format, v1.1) or list (image_path qw qx qy qz x y z)")
       ->capture_default_str()
       ->check(CLI::IsMember({"kapture", "list"}));
-  cmd->add_option("--out", o->out, "Export folder (must not exist)")->required();
-  cmd->add_option("--poses", o->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)");
-  cmd->add_option("--log", o->log, "The localize log of --poses (default: POSES.jsonl), for the filters");
-  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout the queries come from (with --slice)");
-  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
-  cmd->add_option("--queries", o->queries, "Query list the queries come from, 'name MODEL W H params' per line");
-  cmd->add_option("--query-images", o->query_images, "Folder the query list's names are relative to");
-  cmd->add_option("--min-inliers", o->min_inliers, "Only queries refined with at least this many inliers")
+  cmd->add_option("--out", options->out, "Export folder (must not exist)")->required();
+  cmd->add_option("--poses", options->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)");
+  cmd->add_option("--log", options->log, "The localize log of --poses (default: POSES.jsonl), for the filters");
+  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout the queries come from (with --slice)");
+  cmd->add_option("--slice", options->slice, "Slice number in the dataset");
+  cmd->add_option("--queries", options->queries, "Query list the queries come from, 'name MODEL W H params' per line");
+  cmd->add_option("--query-images", options->query_images, "Folder the query list's names are relative to");
+  cmd->add_option("--min-inliers", options->min_inliers, "Only queries refined with at least this many inliers")
       ->check(AtLeast(0));
-  cmd->add_option("--max-position-std", o->max_position_std_m,
+  cmd->add_option("--max-position-std", options->max_position_std_m,
                   "Only queries whose position standard deviations (m) are all at most this (0: no limit)")
       ->check(AtLeast(0));
-  cmd->add_flag("--copy-images", o->copy_images, "kapture: copy the images instead of linking them");
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_flag("--copy-images", options->copy_images, "kapture: copy the images instead of linking them");
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

@@ -47,14 +47,14 @@ int Run(const IndexOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddIndexCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<IndexOptions>();
+  auto options = std::make_shared<IndexOptions>();
   CLI::App* cmd = app.add_subcommand("index", "Encode a map's reference images and build the retrieval index");
-  cmd->add_option("--map", o->map, "Map folder (from proca map)")->required();
-  cmd->add_option("--images", o->images, "Reference image folder (default: the one the map was built from)");
-  cmd->add_option("--out", o->out, "Index folder")->required();
-  AddDescriptorOptions(cmd, &o->descriptor);
-  AddIndexTypeOptions(cmd, &o->search);
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--map", options->map, "Map folder (from proca map)")->required();
+  cmd->add_option("--images", options->images, "Reference image folder (default: the one the map was built from)");
+  cmd->add_option("--out", options->out, "Index folder")->required();
+  AddDescriptorOptions(cmd, &options->descriptor);
+  AddIndexTypeOptions(cmd, &options->search);
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

@@ -473,87 +473,90 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<LocalizeOptions>();
+  auto options = std::make_shared<LocalizeOptions>();
   CLI::App* cmd = app.add_subcommand("localize", "Localize query images against a reference map, coarse-to-fine: candidates, 2D-3D matching, RANSAC PnP, refinement");
-  cmd->add_option("--map", o->map, "Map folder (or its map.proca)")->required();
-  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout: queries of --slice");
-  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
-  cmd->add_option("--queries", o->queries, "Query list, 'name MODEL W H params' per line (hloc style)");
-  cmd->add_option("--query-images", o->query_images, "Folder the query list's names are relative to");
-  cmd->add_option("--truth", o->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
-  cmd->add_option("--retrieval", o->retrieval,
+  cmd->add_option("--map", options->map, "Map folder (or its map.proca)")->required();
+  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout: queries of --slice");
+  cmd->add_option("--slice", options->slice, "Slice number in the dataset");
+  cmd->add_option("--queries", options->queries, "Query list, 'name MODEL W H params' per line (hloc style)");
+  cmd->add_option("--query-images", options->query_images, "Folder the query list's names are relative to");
+  cmd->add_option("--truth", options->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
+  cmd->add_option("--retrieval", options->retrieval,
                   "Candidates: index (top-k of --index), oracle (from ground truth) or exhaustive (all)")
       ->capture_default_str()
       ->check(CLI::IsMember({"index", "oracle", "exhaustive"}));
-  cmd->add_option("--index", o->index, "Retrieval index (from proca index) for --retrieval index");
-  cmd->add_option("--top-k", o->top_k, "Candidates per query")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--mode", o->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
+  cmd->add_option("--index", options->index, "Retrieval index (from proca index) for --retrieval index");
+  cmd->add_option("--top-k", options->top_k, "Candidates per query")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--mode", options->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
-  cmd->add_flag("--same-camera", o->same_camera, "Index and oracle: only reference images of the query's camera");
-  cmd->add_flag("--sequence", o->sequence,
+  cmd->add_flag("--same-camera", options->same_camera, "Index and oracle: only reference images of the query's camera");
+  cmd->add_flag("--sequence", options->sequence,
                 "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
-  cmd->add_flag("--rig", o->rig,
+  cmd->add_flag("--rig", options->rig,
                 "A frame's cameras (CMU names sharing a time) localized together where one fails alone (GP3P)");
-  cmd->add_option("--rig-file", o->rig_file,
+  cmd->add_option("--rig-file", options->rig_file,
                   "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)");
-  cmd->add_option("--prior-radius", o->prior.radius_m,
+  cmd->add_option("--prior-radius", options->prior.radius_m,
                   "Sequence: prior radius right after a fix (m); sequence and rig: a pose farther than this from "
                   "every reference camera is off the map")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--prior-growth", o->prior.growth_m_per_s, "Sequence: radius growth per second since the fix (m/s)")
+  cmd->add_option("--prior-growth", options->prior.growth_m_per_s,
+                  "Sequence: radius growth per second since the fix (m/s)")
       ->capture_default_str()
       ->check(AtLeast(0));
-  cmd->add_option("--prior-max-speed", o->prior.max_speed_m_per_s,
+  cmd->add_option("--prior-max-speed", options->prior.max_speed_m_per_s,
                   "Sequence: speed bound when one fix gives no velocity (m/s)")
       ->capture_default_str()
       ->check(AtLeast(0));
-  cmd->add_option("--prior-max-gap", o->prior.max_gap_s, "Sequence: fixes older than this are not used (s)")
+  cmd->add_option("--prior-max-gap", options->prior.max_gap_s, "Sequence: fixes older than this are not used (s)")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--prior-min-inliers", o->prior.weak_min_inliers,
+  cmd->add_option("--prior-min-inliers", options->prior.weak_min_inliers,
                   "Sequence: fewest inliers of a pose that agrees with the motion (up to --min-inliers)")
       ->capture_default_str()
       ->check(AtLeast(3));
-  cmd->add_option("--prior-max-turn", o->prior.max_rotation_deg,
+  cmd->add_option("--prior-max-turn", options->prior.max_rotation_deg,
                   "Sequence: such a pose turned at most this far from the motion's (deg)")
       ->capture_default_str()
       ->check(Within(0, 180));
-  cmd->add_option("--oracle-max-angle", o->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
+  cmd->add_option("--oracle-max-angle", options->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
       ->capture_default_str()
       ->check(Within(0, 180));
-  cmd->add_option("--out", o->out, "Submission file: name qw qx qy qz tx ty tz")->required();
-  cmd->add_flag("--no-fallback", o->no_fallback,
+  cmd->add_option("--out", options->out, "Submission file: name qw qx qy qz tx ty tz")->required();
+  cmd->add_flag("--no-fallback", options->no_fallback,
                 "Leave fallback poses (the top-1 candidate's, copied where no pose was refined) out of the "
                 "submission; OUT.poses.csv marks them either way");
-  cmd->add_option("--log", o->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
-  cmd->add_option("--report", o->report, "JSON report: status counts, median stage times, accuracy");
-  cmd->add_option("--limit", o->limit, "Only the first N queries");
-  cmd->add_option("--query-stride", o->query_stride, "Only every Nth query name (sorted); eval takes the same option")
+  cmd->add_option("--log", options->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
+  cmd->add_option("--report", options->report, "JSON report: status counts, median stage times, accuracy");
+  cmd->add_option("--limit", options->limit, "Only the first N queries");
+  cmd->add_option("--query-stride", options->query_stride,
+                  "Only every Nth query name (sorted); eval takes the same option")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_option_function<std::string>(
-         "--shard", [o](const std::string& text) { o->shard = ParseQueryShard(text); },
+         "--shard", [options](const std::string& text) { options->shard = ParseQueryShard(text); },
          "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; whole frames with --rig, whole "
          "stretches with --sequence); proca merge joins the parts")
       ->check(ShardSpec());
-  cmd->add_option("--max-features", o->sift.max_features, "SIFT features per query")
+  cmd->add_option("--max-features", options->sift.max_features, "SIFT features per query")
       ->capture_default_str()
       ->check(AtLeast(1));
-  cmd->add_option("--ransac-px", o->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
+  cmd->add_option("--ransac-px", options->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--min-inliers", o->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")
+  cmd->add_option("--min-inliers", options->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")
       ->capture_default_str()
       ->check(AtLeast(3));  // a pose needs three points
-  cmd->add_option("--ratio", o->localizer.matching.ratio, "Matching ratio test (1: off)")
+  cmd->add_option("--ratio", options->localizer.matching.ratio, "Matching ratio test (1: off)")
       ->capture_default_str()
       ->check(Above(0))
       ->check(Within(0, 1));
-  cmd->add_option("--threads", o->localizer.threads, "Matching threads")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--seed", o->localizer.pose.seed, "RANSAC seed")->capture_default_str();
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--threads", options->localizer.threads,
+                  "Matching threads")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--seed", options->localizer.pose.seed, "RANSAC seed")->capture_default_str();
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

@@ -163,58 +163,59 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddMapCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<MapCommandOptions>();
+  auto options = std::make_shared<MapCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "map", "Build a geo-tagged reference map (COLMAP triangulation from known poses), or show its stats");
-  cmd->add_option("--dataset", o->dataset, "Extended CMU-Seasons folder (with --slice)");
-  cmd->add_option("--slice", o->slice, "Slice number in the dataset");
-  cmd->add_option("--images", o->images, "Folder of reference images (with --model)");
-  cmd->add_option("--model", o->model, "COLMAP model with the reference poses (cameras, images)");
-  cmd->add_option("--gps", o->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)");
-  cmd->add_option("--intrinsics", o->intrinsics, "GPS-only mode: cameras as 'key MODEL W H params'");
-  cmd->add_option("--alignment-max-error", o->build.alignment_max_error_m,
+  cmd->add_option("--dataset", options->dataset, "Extended CMU-Seasons folder (with --slice)");
+  cmd->add_option("--slice", options->slice, "Slice number in the dataset");
+  cmd->add_option("--images", options->images, "Folder of reference images (with --model)");
+  cmd->add_option("--model", options->model, "COLMAP model with the reference poses (cameras, images)");
+  cmd->add_option("--gps", options->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)");
+  cmd->add_option("--intrinsics", options->intrinsics, "GPS-only mode: cameras as 'key MODEL W H params'");
+  cmd->add_option("--alignment-max-error", options->build.alignment_max_error_m,
                   "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
       ->capture_default_str();
-  cmd->add_option("--gps-sigma", o->build.adjustment.gps_sigma_m,
+  cmd->add_option("--gps-sigma", options->build.adjustment.gps_sigma_m,
                   "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--path-sigma", o->build.adjustment.path_sigma_m,
+  cmd->add_option("--path-sigma", options->build.adjustment.path_sigma_m,
                   "GPS-only mode: smooth-path prior of the adjustment, sigma (m) of a camera's second differences "
                   "of consecutive centres (0: off)")
       ->capture_default_str()
       ->check(AtLeast(0));
-  cmd->add_flag("--rig", o->build.rig,
+  cmd->add_flag("--rig", options->build.rig,
                 "GPS-only mode: tie the cameras of one CMU-Seasons frame (img_<index>_c<k>_<ts>us) into a rigid "
                 "rig in the adjustment");
-  cmd->add_option("--rig-from", o->build.rig_from,
+  cmd->add_option("--rig-from", options->build.rig_from,
                   "GPS-only mode, with --rig: take the rig's relative poses from this map (same vehicle) and hold "
                   "them fixed");
-  cmd->add_flag("!--no-vehicle-start", o->build.vehicle_start,
+  cmd->add_flag("!--no-vehicle-start", options->build.vehicle_start,
                 "GPS-only mode: adjust only from the mapper's poses, not also from rotations of the two-view "
                 "geometries and the GPS heading");
-  cmd->add_flag("!--no-gps-adjustment", o->build.gps_adjustment,
+  cmd->add_flag("!--no-gps-adjustment", options->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
-  cmd->add_option("--out", o->out, "Map folder (re-running resumes at the first unfinished step)");
-  cmd->add_option("--origin", o->origin,
+  cmd->add_option("--out", options->out, "Map folder (re-running resumes at the first unfinished step)");
+  cmd->add_option("--origin", options->origin,
                   "Known-pose maps: the WGS84 latitude, longitude (deg) and ellipsoidal height (m) of the world "
                   "frame's origin, whose x, y, z are east, north, up; recorded in the map so localized poses get "
                   "their place on the globe")
       ->expected(3);
-  cmd->add_option("--stats", o->stats, "Print the statistics of an existing map and exit");
-  cmd->add_option("--export-ply", o->export_ply, "With --stats: write the coloured 3D points as PLY");
-  cmd->add_option("--voxel", o->voxel_m, "With --export-ply: one point per voxel of this size (m)");
-  cmd->add_option("--truth-gps", o->truth_gps,
+  cmd->add_option("--stats", options->stats, "Print the statistics of an existing map and exit");
+  cmd->add_option("--export-ply", options->export_ply, "With --stats: write the coloured 3D points as PLY");
+  cmd->add_option("--voxel", options->voxel_m, "With --export-ply: one point per voxel of this size (m)");
+  cmd->add_option("--truth-gps", options->truth_gps,
                   "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against");
-  cmd->add_option("--mesh", o->mesh, "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
-  cmd->add_option("--sequential-overlap", o->build.sequential_overlap, "Sequential matching overlap")
+  cmd->add_option("--mesh", options->mesh,
+                  "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
+  cmd->add_option("--sequential-overlap", options->build.sequential_overlap, "Sequential matching overlap")
       ->capture_default_str()
       ->check(AtLeast(1));
-  cmd->add_option("--spatial-neighbors", o->build.spatial_neighbors, "Spatial matching neighbours")
+  cmd->add_option("--spatial-neighbors", options->build.spatial_neighbors, "Spatial matching neighbours")
       ->capture_default_str()
       ->check(AtLeast(1));
-  cmd->add_option("--threads", o->build.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--threads", options->build.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

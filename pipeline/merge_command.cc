@@ -82,12 +82,12 @@ std::vector<ShardRecord> ReadParts(const std::vector<fs::path>& parts) {
   std::vector<int> owner(first.selection_queries, -1);
   for (std::size_t k = 0; k < records.size(); ++k) {
     for (std::size_t q = 0; q < records[k].positions.size(); ++q) {
-      int& o = owner[records[k].positions[q]];
-      if (o >= 0) {
-        throw InputError("overlap: query " + records[k].queries[q] + " is in " + parts[static_cast<std::size_t>(o)].string() +
-                         " and in " + parts[k].string());
+      int& part = owner[records[k].positions[q]];
+      if (part >= 0) {
+        throw InputError("overlap: query " + records[k].queries[q] + " is in " +
+                         parts[static_cast<std::size_t>(part)].string() + " and in " + parts[k].string());
       }
-      o = static_cast<int>(k);
+      part = static_cast<int>(k);
     }
   }
   const auto none = std::count(owner.begin(), owner.end(), -1);
@@ -224,12 +224,12 @@ int Run(const MergeOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddMergeCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<MergeOptions>();
+  auto options = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "merge", "Join the parts of a localize or baseline colmap run split with --shard I/N into one output");
-  cmd->add_option("parts", o->parts, "Each part's --out (all N parts, any order)")->required();
-  cmd->add_option("--out", o->out, "Merged submission (and for localize OUT.jsonl, OUT.poses.csv)")->required();
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("parts", options->parts, "Each part's --out (all N parts, any order)")->required();
+  cmd->add_option("--out", options->out, "Merged submission (and for localize OUT.jsonl, OUT.poses.csv)")->required();
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

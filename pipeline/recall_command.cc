@@ -326,28 +326,30 @@ int Run(const RecallOptions& options, const CommandIo& io) {
 }  // namespace
 
 void AddRecallCommand(CLI::App& app, CommandAction* run) {
-  auto o = std::make_shared<RecallOptions>();
+  auto options = std::make_shared<RecallOptions>();
   CLI::App* cmd = app.add_subcommand("recall", "Retrieval Recall@K against ground-truth positions");
-  cmd->add_option("--index", o->index, "Index folder (from proca index)");
-  cmd->add_option("--map", o->map, "The map the index was built for");
-  cmd->add_option("--dataset", o->dataset, "CMU-Seasons layout with the queries (with --slice)");
-  cmd->add_option("--slice", o->slice, "Slice number");
-  cmd->add_option("--max-distance", o->max_distance_m, "Positives: within this many metres")->capture_default_str();
-  cmd->add_option("--max-angle", o->max_angle_deg, "Positives: viewing directions within this angle (deg)")
+  cmd->add_option("--index", options->index, "Index folder (from proca index)");
+  cmd->add_option("--map", options->map, "The map the index was built for");
+  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with the queries (with --slice)");
+  cmd->add_option("--slice", options->slice, "Slice number");
+  cmd->add_option("--max-distance", options->max_distance_m,
+                  "Positives: within this many metres")->capture_default_str();
+  cmd->add_option("--max-angle", options->max_angle_deg, "Positives: viewing directions within this angle (deg)")
       ->capture_default_str();
-  cmd->add_flag("--same-camera", o->same_camera, "Search only reference images of the query's camera");
-  cmd->add_option("--reference", o->reference, "Frame-aligned mode: folder of reference frames");
-  cmd->add_option("--queries", o->queries, "Frame-aligned mode: folder of query frames (frame k shows reference k)");
-  cmd->add_option("--frames", o->frames,
+  cmd->add_flag("--same-camera", options->same_camera, "Search only reference images of the query's camera");
+  cmd->add_option("--reference", options->reference, "Frame-aligned mode: folder of reference frames");
+  cmd->add_option("--queries", options->queries,
+                  "Frame-aligned mode: folder of query frames (frame k shows reference k)");
+  cmd->add_option("--frames", options->frames,
                   "Frame-aligned mode: FIRST:LAST, only these sorted positions of both folders (e.g. the "
                   "frames held out of proca train --frames)");
-  cmd->add_option("--tolerance", o->tolerance, "Frame-aligned mode: positives within this many frames")
+  cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")
       ->capture_default_str();
-  cmd->add_option("--ks", o->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
-  cmd->add_option("--report", o->report, "JSON report");
-  AddDescriptorOptions(cmd, &o->descriptor);
-  AddIndexTypeOptions(cmd, &o->search);
-  cmd->callback([run, o] { *run = [o](const CommandIo& io) { return Run(*o, io); }; });
+  cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
+  cmd->add_option("--report", options->report, "JSON report");
+  AddDescriptorOptions(cmd, &options->descriptor);
+  AddIndexTypeOptions(cmd, &options->search);
+  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 
 }  // namespace proca

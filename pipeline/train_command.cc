@@ -75,16 +75,17 @@ std::string LossLine(const std::map<std::string, double>& l) {
 int Run(TrainCliOptions& options, const CommandIo& io) {
   ApplyCliOptions(&options);
   const ProcaTrainOptions& t = options.train;
-  spdlog::info("train: PROCA variant {} with profile {} on {} -> {}", t.variant, t.profile, t.data.string(),
-               t.out.string());
+  spdlog::info("train: profile {} on {} -> {}", t.profile, t.data.string(), t.out.string());
   ProgressBar load_bar(io.err, "read images", "images", io.interactive);
   ProcaTrainCallbacks cb;
-  cb.supervision = [&](const std::string& source, std::size_t anchors) {
+  cb.supervision = [&](const std::string& variant, const std::string& source, std::size_t anchors) {
+    const std::string why = t.variant.empty() ? " (the default for this supervision)" : "";
     if (source.empty()) {
-      spdlog::info("train: no place labels; the paper's losses only");
+      spdlog::info("train: variant {}{}; no place labels, the paper's losses only", variant, why);
     } else {
-      spdlog::info("train: contrastive place term from {} ({} images with a same-place image in another domain)",
-                   source, anchors);
+      spdlog::info("train: variant {}{}; contrastive place term from {} ({} images with a same-place image in "
+                   "another domain)",
+                   variant, why, source, anchors);
     }
   };
   std::unique_ptr<ProgressBar> bar;
@@ -121,7 +122,7 @@ int Run(TrainCliOptions& options, const CommandIo& io) {
                               {"first_losses", s.first_losses},
                               {"last_losses", s.last_losses},
                               {"profile", t.profile},
-                              {"variant", t.variant},
+                              {"variant", s.variant},
                               {"threads", t.threads}};
     WriteFileAtomically(options.report, r.dump(1) + "\n");
   }
@@ -143,9 +144,10 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--profile", t.profile, "Network and input sizes")
       ->check(CLI::IsMember({"cpu", "paper"}))
       ->capture_default_str();
-  cmd->add_option("--variant", t.variant, "full (PROCA), A (no anti-occlusion), O (no appearance), all (no disentanglement)")
-      ->check(CLI::IsMember({"full", "A", "O", "all"}))
-      ->capture_default_str();
+  cmd->add_option("--variant", t.variant,
+                  "full (PROCA), A (no anti-occlusion), O (no appearance), all (no disentanglement); default: all "
+                  "with place labels (measured best for retrieval), full with --paper-losses or without labels")
+      ->check(CLI::IsMember({"full", "A", "O", "all"}));
   cmd->add_option("--batch-pairs", t.batch_pairs, "Unpaired pairs per iteration (0: the profile's, 1)")
       ->capture_default_str()
       ->check(AtLeast(0));
@@ -153,11 +155,15 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(AtLeast(1));
   cmd->add_flag("--resume", t.resume, "Continue the run in --out from its newest checkpoint");
-  cmd->add_option("--checkpoint-every", t.checkpoint_every, "Iterations between checkpoints")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--keep-checkpoints", t.keep_checkpoints, "Checkpoints kept")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--grid-every", t.grid_every, "Iterations between PNG grids (0: none)")->capture_default_str()->check(AtLeast(0));
+  cmd->add_option("--checkpoint-every", t.checkpoint_every,
+                  "Iterations between checkpoints")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--keep-checkpoints", t.keep_checkpoints,
+                  "Checkpoints kept")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--grid-every", t.grid_every,
+                  "Iterations between PNG grids (0: none)")->capture_default_str()->check(AtLeast(0));
   cmd->add_option("--device", t.device, "cpu or cuda")->capture_default_str();
-  cmd->add_option("--threads", t.threads, "CPU threads (at::set_num_threads)")->capture_default_str()->check(AtLeast(1));
+  cmd->add_option("--threads", t.threads,
+                  "CPU threads (at::set_num_threads)")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
   cmd->add_option("--frames", options->frames,
                   "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");

@@ -120,14 +120,14 @@ void PlaceIndex::Add(const std::string& name, const std::string& camera_id, cons
 void PlaceIndex::Finish() {
   if (impl_->pending.empty()) return;
   const auto n = static_cast<idx_t>(impl_->pending.size() / static_cast<std::size_t>(impl_->d));
-  const PlaceIndexOptions& o = impl_->options;
+  const PlaceIndexOptions& options = impl_->options;
   if (impl_->index) {  // hnsw, or a type that trains without parameters of ours
     if (!impl_->index->is_trained) impl_->index->train(n, impl_->pending.data());
     impl_->index->add(n, impl_->pending.data());
     impl_->pending.clear();
     return;
   }
-  const int m = PqBytes(impl_->d, o.pq_bytes);
+  const int m = PqBytes(impl_->d, options.pq_bytes);
   // 8-bit codes: 256 centroids per sub-quantiser, which k-means cannot
   // train on fewer points; FAISS wants 39 per list for the coarse one.
   constexpr idx_t kCodebook = 256;
@@ -135,13 +135,14 @@ void PlaceIndex::Finish() {
     throw InputError("ivfpq needs at least " + std::to_string(kCodebook) + " reference images to train its codebooks (" +
                      std::to_string(n) + " here); use --index-type flat or hnsw");
   }
-  int lists = o.ivf_lists > 0 ? o.ivf_lists : static_cast<int>(std::lround(4 * std::sqrt(static_cast<double>(n))));
+  int lists = options.ivf_lists > 0 ? options.ivf_lists
+                                     : static_cast<int>(std::lround(4 * std::sqrt(static_cast<double>(n))));
   lists = static_cast<int>(std::clamp<idx_t>(lists, 1, std::max<idx_t>(1, n / 39)));
   try {
     auto quantizer = new faiss::IndexFlatIP(impl_->d);
     auto ivf = std::make_unique<faiss::IndexIVFPQ>(quantizer, impl_->d, lists, m, 8, faiss::METRIC_INNER_PRODUCT);
     ivf->own_fields = true;
-    ivf->nprobe = static_cast<std::size_t>(std::clamp(o.ivf_probes, 1, lists));
+    ivf->nprobe = static_cast<std::size_t>(std::clamp(options.ivf_probes, 1, lists));
     ivf->train(n, impl_->pending.data());
     ivf->add(n, impl_->pending.data());
     impl_->index = std::move(ivf);

@@ -50,15 +50,15 @@ nlohmann::json SearchJson(const PlaceIndexOptions& options) {
 }
 
 PlaceIndexOptions SearchFromJson(const nlohmann::json& j) {
-  PlaceIndexOptions o;
-  o.type = j.value("type", o.type);
-  o.hnsw_m = j.value("hnsw_m", o.hnsw_m);
-  o.hnsw_ef_construction = j.value("hnsw_ef_construction", o.hnsw_ef_construction);
-  o.hnsw_ef_search = j.value("hnsw_ef_search", o.hnsw_ef_search);
-  o.ivf_lists = j.value("ivf_lists", o.ivf_lists);
-  o.pq_bytes = j.value("pq_bytes", o.pq_bytes);
-  o.ivf_probes = j.value("ivf_probes", o.ivf_probes);
-  return o;
+  PlaceIndexOptions options;
+  options.type = j.value("type", options.type);
+  options.hnsw_m = j.value("hnsw_m", options.hnsw_m);
+  options.hnsw_ef_construction = j.value("hnsw_ef_construction", options.hnsw_ef_construction);
+  options.hnsw_ef_search = j.value("hnsw_ef_search", options.hnsw_ef_search);
+  options.ivf_lists = j.value("ivf_lists", options.ivf_lists);
+  options.pq_bytes = j.value("pq_bytes", options.pq_bytes);
+  options.ivf_probes = j.value("ivf_probes", options.ivf_probes);
+  return options;
 }
 
 }  // namespace

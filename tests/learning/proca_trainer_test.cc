@@ -294,6 +294,28 @@ TEST(PlaceEncoderTest, TheDefaultPlaceInputNeverUpsamples) {
   EXPECT_EQ(DefaultPlaceInput(paper, 768), 216);
 }
 
+// No --variant: "all" with place labels, PROCA ("full") with the paper's
+// losses; a resumed run continues its checkpoint's variant.
+TEST(ProcaRunTest, TheDefaultVariantFollowsTheSupervisionAndAResumeKeepsItsOwn) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir / "data", 6);
+  ProcaTrainOptions o = RunOptions(dir / "data", dir / "paper", 1);
+  EXPECT_EQ(TrainProca(o).variant, "full");
+  o.out = dir / "labelled";
+  o.labels.aligned_frames = 0;
+  o.place.places = 2;
+  EXPECT_EQ(TrainProca(o).variant, "all");
+  EXPECT_EQ(PlaceEncoder::Load(dir / "labelled")->Spec().variant, "all");
+  o.out = dir / "older";
+  o.variant = "full";
+  TrainProca(o);
+  o.variant.clear();
+  o.iterations = 2;
+  o.resume = true;
+  EXPECT_EQ(TrainProca(o).variant, "full");
+  EXPECT_EQ(PlaceEncoder::Load(dir / "older")->Spec().variant, "full");
+}
+
 // The contrastive term's images and the place code as a descriptor can be
 // larger than the translation crops: the spec records it, the encoder
 // prepares and codes at it, and translation keeps the crop size.
@@ -301,6 +323,7 @@ TEST(PlaceEncoderTest, ALargerPlaceInputIsTrainedRecordedAndUsed) {
   testing::TempDir dir;
   testing::WriteDomainFolders(dir / "data", 6);
   ProcaTrainOptions o = RunOptions(dir / "data", dir / "run", 2);
+  o.variant = "full";  // with labels the default is "all", which does not translate
   o.labels.aligned_frames = 0;
   o.place.places = 2;
   o.place.input_size = 96;
