@@ -6,6 +6,7 @@ add_library(proca_eval
   accuracy_table.cc
   benchmark_tables.cc
   colmap_registration.cc
+  error_curves.cc
   figure_images.cc
 )
 target_link_libraries(proca_eval

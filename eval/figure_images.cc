@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <sstream>
 
 #include <opencv2/core.hpp>
@@ -174,6 +175,80 @@ void WriteCaptionedStrips(const std::vector<fs::path>& strips, const std::vector
   cv::Mat all;
   cv::vconcat(rows, all);
   WritePng(all, png);
+}
+
+namespace {
+
+// Distinct colours (BGR) for up to ten series, then repeated.
+const cv::Scalar kSeriesColours[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},  {189, 103, 148},
+                                     {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23}};
+
+std::string TickLabel(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+void WriteLineChart(const LineChart& chart, const fs::path& png) {
+  if (chart.series.empty()) throw InputError::InFile(png.string(), "no curves to draw");
+  if (!(chart.x_max > chart.x_min) || !(chart.y_max > chart.y_min) || (chart.log_x && !(chart.x_min > 0))) {
+    throw InputError::InFile(png.string(), "the chart's range is empty (or not positive on a log axis)");
+  }
+  for (const ChartSeries& s : chart.series) {
+    if (s.x.size() != s.y.size()) throw InputError::InFile(png.string(), "curve '" + s.label + "': x and y differ in length");
+  }
+  const int left = 58, right = 240, top = 30, bottom = 48, plot_w = 460, plot_h = 300;
+  cv::Mat img(top + plot_h + bottom, left + plot_w + right, CV_8UC3, kWhite);
+  const auto fx = [&](double x) {
+    const double u = chart.log_x ? std::log10(x / chart.x_min) / std::log10(chart.x_max / chart.x_min)
+                                 : (x - chart.x_min) / (chart.x_max - chart.x_min);
+    return left + static_cast<int>(std::lround(std::clamp(u, 0.0, 1.0) * plot_w));
+  };
+  const auto fy = [&](double y) {
+    const double v = (y - chart.y_min) / (chart.y_max - chart.y_min);
+    return top + plot_h - static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * plot_h));
+  };
+  const cv::Scalar grid(225, 225, 225), axis(90, 90, 90);
+  for (double t : chart.x_ticks) {
+    if (t < chart.x_min || t > chart.x_max) continue;
+    cv::line(img, {fx(t), top}, {fx(t), top + plot_h}, grid, 1);
+    const std::string l = TickLabel(t);
+    PutText(img, l, {fx(t) - 4 * static_cast<int>(l.size()), top + plot_h + 16}, 0.38);
+  }
+  for (int i = 0; i <= 5; ++i) {
+    const double y = chart.y_min + i * (chart.y_max - chart.y_min) / 5;
+    cv::line(img, {left, fy(y)}, {left + plot_w, fy(y)}, grid, 1);
+    const std::string l = TickLabel(y);
+    PutText(img, l, {left - 8 - 8 * static_cast<int>(l.size()), fy(y) + 4}, 0.38);
+  }
+  for (double m : chart.markers) {
+    if (m < chart.x_min || m > chart.x_max) continue;
+    for (int y = top; y < top + plot_h; y += 8) cv::line(img, {fx(m), y}, {fx(m), std::min(y + 4, top + plot_h)}, axis, 1);
+  }
+  cv::rectangle(img, {left, top}, {left + plot_w, top + plot_h}, axis, 1);
+  for (std::size_t k = 0; k < chart.series.size(); ++k) {
+    const ChartSeries& s = chart.series[k];
+    const cv::Scalar colour = kSeriesColours[k % std::size(kSeriesColours)];
+    std::vector<cv::Point> points;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (chart.log_x && s.x[i] <= 0)) continue;
+      points.push_back({fx(s.x[i]), fy(s.y[i])});
+    }
+    if (points.size() > 1) cv::polylines(img, points, false, colour, 2, cv::LINE_AA);
+    const int ly = top + 12 + 18 * static_cast<int>(k);
+    cv::line(img, {left + plot_w + 12, ly - 4}, {left + plot_w + 32, ly - 4}, colour, 2, cv::LINE_AA);
+    PutText(img, s.label.size() > 30 ? s.label.substr(0, 29) + "." : s.label, {left + plot_w + 36, ly}, 0.38);
+  }
+  PutText(img, chart.title, {left, 18}, 0.48);
+  PutText(img, chart.x_label, {left + plot_w / 2 - 4 * static_cast<int>(chart.x_label.size()), img.rows - 10}, 0.42);
+  // The y label runs along the axis: drawn on its own image, rotated.
+  cv::Mat label(20, plot_h, CV_8UC3, kWhite), rotated;
+  PutText(label, chart.y_label, {std::max(0, plot_h / 2 - 4 * static_cast<int>(chart.y_label.size())), 14}, 0.42);
+  cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  rotated.copyTo(img(cv::Rect(2, top, rotated.cols, rotated.rows)));
+  WritePng(img, png);
 }
 
 }  // namespace proca

@@ -1,6 +1,6 @@
 // The report's PNG figures: similarity matrices of codes over a sequence of
-// places (the paper's similarity figure), query / retrieved image pairs, and
-// image strips with column captions. No OpenCV in this header; every PNG is
+// places (the paper's similarity figure), query / retrieved image pairs,
+// image strips with column captions, and line charts (cumulative curves). No OpenCV in this header; every PNG is
 // written to a temporary name and renamed.
 #pragma once
 
@@ -45,5 +45,24 @@ void WritePairFigure(const std::vector<ImagePairExample>& pairs, const std::file
 // one caption per equal-width column.
 void WriteCaptionedStrips(const std::vector<std::filesystem::path>& strips, const std::vector<std::string>& columns,
                           const std::filesystem::path& png);
+
+// A line chart of curves over one x axis (linear or log), y from y_min to
+// y_max, e.g. the share of queries within x metres.
+struct ChartSeries {
+  std::string label;
+  std::vector<double> x, y;
+};
+struct LineChart {
+  std::string title, x_label, y_label;
+  bool log_x = false;
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 100;
+  std::vector<double> x_ticks;  // labelled grid lines
+  std::vector<double> markers;  // dashed vertical lines (the benchmark's thresholds)
+  std::vector<ChartSeries> series;
+};
+
+// Throws InputError naming `png` for a chart without series, an empty or
+// (log) non-positive range, or a series whose x and y differ in length.
+void WriteLineChart(const LineChart& chart, const std::filesystem::path& png);
 
 }  // namespace proca

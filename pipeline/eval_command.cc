@@ -1,9 +1,13 @@
 // proca eval: pose files scored against a CMU-Seasons layout's ground truth,
 // as the paper's three tables with one row per method. Queries missing from
 // a pose file count as failures.
+#include <algorithm>
+#include <cctype>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -13,6 +17,8 @@
 #include "dataset/cmu_dataset.h"
 #include "dataset/pose_list_io.h"
 #include "eval/benchmark_tables.h"
+#include "eval/error_curves.h"
+#include "eval/figure_images.h"
 #include "pipeline/commands.h"
 #include "pipeline/figures.h"
 #include "pipeline/html_report.h"
@@ -70,7 +76,63 @@ struct Method {
   std::string label;
   BenchmarkTables tables;
   std::size_t submitted = 0, unknown = 0;
+  // Every query's error, all of them and by area ("All" first, then the
+  // areas that have queries), for the cumulative position curves.
+  std::vector<std::pair<std::string, std::vector<std::optional<PoseError>>>> errors;
 };
+
+// "All", then every area in the benchmark's order with its queries' errors.
+std::vector<std::pair<std::string, std::vector<std::optional<PoseError>>>> ErrorsByArea(
+    const std::vector<EvaluatedQuery>& queries) {
+  std::vector<std::pair<std::string, std::vector<std::optional<PoseError>>>> out = {{"All", {}}};
+  for (const std::string& area : AreaColumns()) out.push_back({area, {}});
+  for (const EvaluatedQuery& q : queries) {
+    out.front().second.push_back(q.error);
+    const std::string area(AreaName(AreaOfSlice(q.slice)));
+    for (auto& [name, errors] : out) {
+      if (name == area) errors.push_back(q.error);
+    }
+  }
+  out.erase(std::remove_if(out.begin(), out.end(), [](const auto& g) { return g.second.empty(); }), out.end());
+  return out;
+}
+
+// OUT-curve-<group>.png per group (All and each area), one curve per
+// method; returns the figures (file names relative to OUT's folder) and the
+// curves' points for OUT.json.
+nlohmann::json WriteCurves(const std::vector<Method>& methods, const fs::path& out) {
+  const std::vector<double>& thresholds = PositionCurveThresholds();
+  nlohmann::json curves = nlohmann::json::array(), figures = nlohmann::json::array();
+  for (const Method& m : methods) {
+    nlohmann::json groups = nlohmann::json::object();
+    for (const auto& [group, errors] : m.errors) groups[group] = CumulativePositionShare(errors, thresholds);
+    curves.push_back({{"method", m.label}, {"groups", groups}});
+  }
+  for (const auto& [group, unused] : methods.front().errors) {
+    LineChart chart;
+    chart.title = "Queries localized within a distance: " + group;
+    chart.x_label = "position error (m)";
+    chart.y_label = "% of queries";
+    chart.log_x = true;
+    chart.x_min = thresholds.front();
+    chart.x_max = thresholds.back();
+    chart.x_ticks = {0.01, 0.1, 1, 10, 100};
+    for (const AccuracyThreshold& t : kBenchmarkThresholds) chart.markers.push_back(t.position_m);
+    for (const Method& m : methods) {
+      for (const auto& [g, errors] : m.errors) {
+        if (g == group) chart.series.push_back({m.label, thresholds, CumulativePositionShare(errors, thresholds)});
+      }
+    }
+    std::string lower = group;
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    const fs::path png = out.string() + "-curve-" + lower + ".png";
+    WriteLineChart(chart, png);
+    figures.push_back({{"file", png.filename().string()},
+                       {"caption", "Cumulative position error, " + group +
+                                       " (dashed: the benchmark's 0.25, 0.5 and 5 m; rotation not applied)"}});
+  }
+  return {{"thresholds_m", thresholds}, {"methods", curves}, {"figures", figures}};
+}
 
 // Each pose file's tables against the truth; a pose for an image without
 // ground truth is ignored (and counted).
@@ -101,6 +163,7 @@ std::vector<Method> ScoreMethods(const EvalOptions& options, const std::map<std:
       q.push_back(e);
     }
     m.tables = ComputeBenchmarkTables(q);
+    m.errors = ErrorsByArea(q);
     methods.push_back(std::move(m));
   }
   return methods;
@@ -166,9 +229,12 @@ int Run(const EvalOptions& options, const CommandIo& io) {
   if (!options.out.empty()) {
     WriteFileAtomically(options.out.string() + ".md", md.str());
     WriteFileAtomically(options.out.string() + ".csv", csv.str());
-    WriteFileAtomically(options.out.string() + ".json",
-                        nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}}.dump(2) + "\n");
-    io.err << "eval: wrote " << options.out.string() << ".{md,csv,json}\n";
+    const nlohmann::json curves = WriteCurves(methods, options.out);
+    WriteFileAtomically(
+        options.out.string() + ".json",
+        nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}, {"position_curve", curves}}.dump(2) + "\n");
+    io.err << "eval: wrote " << options.out.string() << ".{md,csv,json} and " << curves["figures"].size()
+           << " curve figures (" << options.out.filename().string() << "-curve-*.png)\n";
   }
   if (!options.html.empty()) {
     std::vector<HtmlFigure> figures;

@@ -82,6 +82,30 @@ std::string EvalTablesHtml(const fs::path& eval_json) {
   return h.str();
 }
 
+namespace {
+
+// The cumulative position curves an eval report lists (position_curve.figures,
+// files beside the report), as figures with paths relative to the page.
+std::string CurveFiguresHtml(const fs::path& eval_json, const fs::path& html) {
+  std::ifstream in(eval_json);
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("position_curve")) return "";
+  const json& figures = j["position_curve"].value("figures", json::array());
+  if (!figures.is_array() || figures.empty()) return "";
+  const fs::path page_dir = fs::absolute(html).parent_path();
+  std::ostringstream h;
+  h << "<h3>Cumulative position error</h3>\n";
+  for (const json& f : figures) {
+    const fs::path file = fs::absolute(eval_json).parent_path() / f.value("file", "");
+    h << "<figure><img src=\"" << HtmlEscape(fs::relative(file, page_dir).generic_string()) << "\" alt=\""
+      << HtmlEscape(f.value("caption", "")) << "\"><figcaption>" << HtmlEscape(f.value("caption", ""))
+      << "</figcaption></figure>\n";
+  }
+  return h.str();
+}
+
+}  // namespace
+
 void WriteHtmlReport(const fs::path& html, const std::string& title, const std::string& intro,
                      const fs::path& eval_json, const std::vector<HtmlSection>& sections,
                      const std::vector<HtmlFigure>& figures) {
@@ -92,7 +116,9 @@ void WriteHtmlReport(const fs::path& html, const std::string& title, const std::
        "text-align:right;font-variant-numeric:tabular-nums}tr>th:first-child{text-align:left}"
        "figure{margin:1em 0}img{max-width:100%}figcaption{color:#444}</style></head><body>\n"
     << "<h1>" << HtmlEscape(title) << "</h1>\n<p>" << HtmlEscape(intro) << "</p>\n";
-  if (!eval_json.empty()) h << "<h2>Localization accuracy</h2>\n" << EvalTablesHtml(eval_json);
+  if (!eval_json.empty()) {
+    h << "<h2>Localization accuracy</h2>\n" << EvalTablesHtml(eval_json) << CurveFiguresHtml(eval_json, html);
+  }
   for (const HtmlSection& s : sections) h << "<h2>" << HtmlEscape(s.title) << "</h2>\n" << s.html;
   if (!figures.empty()) h << "<h2>Figures</h2>\n";
   for (const HtmlFigure& f : figures) {

@@ -18,6 +18,7 @@
 #include "core/statistics.h"
 #include "core/text_io.h"
 #include "dataset/cmu_dataset.h"
+#include "eval/figure_images.h"
 #include "geometry/pose_error.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
@@ -40,10 +41,20 @@ struct RecallOptions {
   double max_distance_m = 5, max_angle_deg = 30;
   int tolerance = 2;
   std::string frames;  // frame-aligned mode: FIRST:LAST
+  fs::path curve;      // PNG of Recall@K over K = 1..kCurveDepth
   bool same_camera = false;
   DescriptorOptions descriptor;
   PlaceIndexOptions search;  // frame-aligned mode; an index folder keeps its own
 };
+
+// Every ranking goes this deep, so the report's Recall@K curve runs from 1
+// to 50 whatever --ks asks.
+constexpr int kCurveDepth = 50;
+
+// How deep the searches rank: the largest K asked, or the curve's depth.
+int RankingDepth(const RecallOptions& options) {
+  return std::max(kCurveDepth, *std::max_element(options.ks.begin(), options.ks.end()));
+}
 
 struct QueryRanking {
   std::string group;
@@ -65,6 +76,47 @@ std::vector<fs::path> ImagesIn(const fs::path& dir) {
   }
   std::sort(out.begin(), out.end());
   if (out.empty()) throw InputError::InFile(dir.string(), "holds no JPEG or PNG images");
+  return out;
+}
+
+// 1-based rank of the first positive in q's ranking; 0: none ranked.
+std::size_t FirstPositiveRank(const QueryRanking& q) {
+  for (std::size_t r = 0; r < q.ranked.size(); ++r) {
+    if (q.positive[q.ranked[r]]) return r + 1;
+  }
+  return 0;
+}
+
+// Recall@K for K = 1..kCurveDepth per group (queries without any positive
+// left out, as in the table), and its chart when --curve is given.
+nlohmann::json RecallCurve(const RecallOptions& options, const std::vector<QueryRanking>& rankings,
+                           const std::vector<std::string>& groups) {
+  std::vector<double> ks;
+  for (int k = 1; k <= kCurveDepth; ++k) ks.push_back(k);
+  nlohmann::json out = {{"k", ks}, {"groups", nlohmann::json::object()}};
+  LineChart chart;
+  chart.title = "Recall@K";
+  chart.x_label = "K (reference images retrieved)";
+  chart.y_label = "% of queries";
+  chart.x_min = 1;
+  chart.x_max = kCurveDepth;
+  chart.x_ticks = {1, 10, 20, 30, 40, 50};
+  for (const std::string& g : groups) {
+    std::vector<std::size_t> firsts;
+    for (const QueryRanking& q : rankings) {
+      const bool any = std::find(q.positive.begin(), q.positive.end(), 1) != q.positive.end();
+      if ((g == "All" || q.group == g) && any) firsts.push_back(FirstPositiveRank(q));
+    }
+    if (firsts.empty()) continue;
+    std::vector<double> recall;
+    for (double k : ks) {
+      const auto hits = std::count_if(firsts.begin(), firsts.end(), [k](std::size_t r) { return r > 0 && r <= k; });
+      recall.push_back(100.0 * static_cast<double>(hits) / static_cast<double>(firsts.size()));
+    }
+    out["groups"][g] = recall;
+    chart.series.push_back({g, ks, recall});
+  }
+  if (!options.curve.empty() && !chart.series.empty()) WriteLineChart(chart, options.curve);
   return out;
 }
 
@@ -118,6 +170,7 @@ int Report(const RecallOptions& options, const std::vector<QueryRanking>& rankin
   }
   nlohmann::json report = extra;
   report["rows"] = rows;
+  report["recall_curve"] = RecallCurve(options, rankings, groups);
   std::vector<std::optional<PoseError>> top_errors;
   for (const QueryRanking& q : rankings) {
     if (q.top_error) top_errors.push_back(q.top_error);
@@ -159,7 +212,7 @@ std::vector<QueryRanking> RankSliceQueries(
     const std::function<std::vector<RetrievalHit>(const std::vector<float>&, int, const std::string&)>& search,
     const CommandIo& io, QueryTimes* times) {
   const std::vector<QueryItem> queries = QueriesFromCmuSlice(options.dataset, options.slice);
-  const int kmax = *std::max_element(options.ks.begin(), options.ks.end());
+  const int kmax = RankingDepth(options);
   std::vector<QueryRanking> rankings;
   ProgressBar bar(io.err, label, "queries", io.interactive);
   std::size_t seen = 0;
@@ -273,7 +326,7 @@ int RunAligned(const RecallOptions& options, const CommandIo& io) {
   PlaceIndex index(d->Dimension(), options.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(refs[i].filename().string(), "", ref_desc[i].data());
   index.Finish();
-  const int kmax = *std::max_element(options.ks.begin(), options.ks.end());
+  const int kmax = RankingDepth(options);
   std::vector<QueryRanking> rankings;
   ProgressBar qbar(io.err, "recall: queries", "images", io.interactive);
   const auto t1 = std::chrono::steady_clock::now();
@@ -346,7 +399,8 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")
       ->capture_default_str();
   cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
-  cmd->add_option("--report", options->report, "JSON report");
+  cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)");
+  cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group");
   AddDescriptorOptions(cmd, &options->descriptor);
   AddIndexTypeOptions(cmd, &options->search);
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });

@@ -58,6 +58,20 @@ TEST(FigureImagesTest, WritesFiguresAsPngs) {
   synth::WriteRgbImage(dir.path() / "strip.png", 40, 10, rgb);
   WriteCaptionedStrips({dir.path() / "strip.png", dir.path() / "strip.png"}, {"a", "b"}, dir.path() / "s.png");
   EXPECT_EQ(ReadImageSize(dir.path() / "s.png")->height, 34 + 20);
+
+  LineChart chart;
+  chart.title = "t";
+  chart.log_x = true;
+  chart.x_min = 0.01;
+  chart.x_max = 100;
+  chart.x_ticks = {0.01, 1, 100};
+  chart.markers = {0.25};
+  chart.series = {{"a", {0.01, 1, 100}, {0, 50, 100}}, {"b", {0.01, 100}, {10, 20}}};
+  WriteLineChart(chart, dir.path() / "curve.png");
+  const std::optional<ImageSize> curve = ReadImageSize(dir.path() / "curve.png");
+  ASSERT_TRUE(curve.has_value());
+  EXPECT_EQ(curve->width, 58 + 460 + 240);
+  EXPECT_EQ(curve->height, 30 + 300 + 48);
 }
 
 TEST(FigureImagesTest, BadInputIsRefusedAndWritesNothing) {
@@ -68,6 +82,13 @@ TEST(FigureImagesTest, BadInputIsRefusedAndWritesNothing) {
   EXPECT_THROW(WritePairFigure({{dir.path() / "none.jpg", dir.path() / "none.jpg", "x", false}}, dir.path() / "p.png"),
                InputError);
   EXPECT_THROW(WriteSimilarityFigure({}, dir.path() / "e.png"), InputError);
+  LineChart chart;
+  EXPECT_THROW(WriteLineChart(chart, dir.path() / "c.png"), InputError);  // no series
+  chart.series = {{"a", {1, 2}, {1}}};
+  EXPECT_THROW(WriteLineChart(chart, dir.path() / "c.png"), InputError);  // x and y differ
+  chart.series = {{"a", {1, 2}, {1, 2}}};
+  chart.log_x = true;  // x_min 0 on a log axis
+  EXPECT_THROW(WriteLineChart(chart, dir.path() / "c.png"), InputError);
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 

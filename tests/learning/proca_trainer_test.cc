@@ -183,6 +183,7 @@ TEST(ProcaTrainingTest, ResumeContinuesExactly) {
   // resumed iterations must take their rates from the iteration number.
   const auto options = [&](const char* out, int iterations) {
     ProcaTrainOptions o = RunOptions(dir / "data", dir / out, iterations);
+    o.variant = "full";  // every network resumes (with labels the default would be "all")
     o.optimiser.lr_decay_start = 12;
     return o;
   };

@@ -1,5 +1,6 @@
 #include "pipeline/cli.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -161,9 +162,23 @@ void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& da
   EXPECT_EQ(saved_bad.code, kExitError);
   EXPECT_THAT(saved_bad.err, HasSubstr("descriptor.json: --tiny-patch 0 is out of range"));
   // Recall without an index: the slice's references encoded in memory.
-  const CliRun posed = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "tiny"});
+  const CliRun posed = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "tiny", "--report",
+                              (dir / "recall.json").string(), "--curve", (dir / "recall.png").string()});
   EXPECT_EQ(posed.code, kExitOk) << posed.err;
   EXPECT_THAT(posed.out, HasSubstr("All | "));
+  // The Recall@K curve, K = 1..50, agrees with the table's R@K.
+  EXPECT_TRUE(std::filesystem::exists(dir / "recall.png"));
+  {
+    std::ifstream in(dir / "recall.json");
+    const nlohmann::json report = nlohmann::json::parse(in);
+    const std::vector<double> all = report.at("recall_curve").at("groups").at("All").get<std::vector<double>>();
+    ASSERT_EQ(all.size(), 50u);
+    EXPECT_TRUE(std::is_sorted(all.begin(), all.end()));
+    const nlohmann::json& row = report.at("rows").back();
+    ASSERT_EQ(row.at("group"), "All");
+    EXPECT_DOUBLE_EQ(all[0], row.at("recall").at("R@1").get<double>());
+    EXPECT_DOUBLE_EQ(all[19], row.at("recall").at("R@20").get<double>());
+  }
   // A second run on an output being written is refused, not mixed in.
   {
     const OutputLock held(LockFileBeside(dir / "locked"), "a test");
@@ -407,6 +422,23 @@ void CheckPeerAndEvalOnMap(const testing::TempDir& dir, const std::string& data,
   EXPECT_THAT(eval.out, HasSubstr("| colmap |"));
   EXPECT_THAT(eval.out, HasSubstr("| Urban |"));
   for (const char* ext : {".md", ".csv", ".json"}) EXPECT_TRUE(std::filesystem::exists(dir / ("tables" + std::string(ext))));
+  // The cumulative position curves: one figure for all queries and one per
+  // area with queries (the tiny preset has an urban and a park slice, no
+  // suburban one), the points in the JSON, non-decreasing.
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-all.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-urban.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-park.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "tables-curve-suburban.png"));
+  std::ifstream tables_json(dir / "tables.json");
+  const nlohmann::json curves = nlohmann::json::parse(tables_json).at("position_curve");
+  EXPECT_EQ(curves.at("thresholds_m").size(), 84u);
+  ASSERT_EQ(curves.at("methods").size(), 3u);
+  for (const nlohmann::json& m : curves.at("methods")) {
+    const std::vector<double> all = m.at("groups").at("All").get<std::vector<double>>();
+    ASSERT_EQ(all.size(), 84u);
+    EXPECT_TRUE(std::is_sorted(all.begin(), all.end())) << m.at("method");
+  }
+  EXPECT_EQ(curves.at("figures").size(), 3u);
   const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});
   EXPECT_EQ(bad_labels.code, kExitError);
   EXPECT_THAT(bad_labels.err, HasSubstr("--label must be given once per --poses"));
