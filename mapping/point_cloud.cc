@@ -1,10 +1,12 @@
 #include "mapping/point_cloud.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
 
+#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -45,12 +47,44 @@ std::vector<std::size_t> Radius(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, boo
 
 }  // namespace
 
-std::size_t ExportPointCloudPly(const ReferenceMap& map, const std::filesystem::path& path, double voxel_m) {
+std::vector<std::size_t> InlierPoints(const ReferenceMap& map, const OutlierRemoval& removal) {
+  if (removal.neighbours < 1 || !(removal.std_multiplier > 0)) {
+    throw InputError("outlier removal needs at least 1 neighbour and a standard-deviation multiplier above 0");
+  }
+  std::vector<std::size_t> kept;
+  // With no more points than neighbours every point's statistic is over the
+  // whole cloud: nothing stands out, keep all.
+  if (map.points.size() <= static_cast<std::size_t>(removal.neighbours)) {
+    for (std::size_t i = 0; i < map.points.size(); ++i) kept.push_back(i);
+    return kept;
+  }
+  std::vector<Eigen::Vector3d> xyz;
+  for (const MapPoint& p : map.points) xyz.push_back(p.xyz);
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+  sor.setInputCloud(CloudOf(xyz, CloudOrigin(map)));
+  sor.setMeanK(removal.neighbours);
+  sor.setStddevMulThresh(removal.std_multiplier);
+  pcl::Indices inliers;
+  sor.filter(inliers);
+  for (const auto i : inliers) kept.push_back(static_cast<std::size_t>(i));
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+std::size_t ExportPointCloudPly(const ReferenceMap& map, const std::filesystem::path& path,
+                                const PointCloudExport& options) {
+  const double voxel_m = options.voxel_m;
   if (voxel_m < 0) throw InputError("voxel size must not be negative");
   struct Out {
     Eigen::Vector3d xyz;
     std::array<std::uint8_t, 3> rgb;
   };
+  std::vector<const MapPoint*> source;
+  if (options.clean) {
+    for (std::size_t i : InlierPoints(map, *options.clean)) source.push_back(&map.points[i]);
+  } else {
+    for (const MapPoint& p : map.points) source.push_back(&p);
+  }
   std::vector<Out> points;
   if (voxel_m > 0) {
     // One point per occupied voxel: the mean position and colour. A hash
@@ -63,7 +97,8 @@ std::size_t ExportPointCloudPly(const ReferenceMap& map, const std::filesystem::
       std::size_t n = 0;
     };
     std::map<std::array<long long, 3>, Acc> voxels;
-    for (const MapPoint& p : map.points) {
+    for (const MapPoint* point : source) {
+      const MapPoint& p = *point;
       const std::array<long long, 3> key = {static_cast<long long>(std::floor(p.xyz.x() / voxel_m)),
                                             static_cast<long long>(std::floor(p.xyz.y() / voxel_m)),
                                             static_cast<long long>(std::floor(p.xyz.z() / voxel_m))};
@@ -79,7 +114,7 @@ std::size_t ExportPointCloudPly(const ReferenceMap& map, const std::filesystem::
                          static_cast<std::uint8_t>(std::lround(c.z()))}});
     }
   } else {
-    for (const MapPoint& p : map.points) points.push_back({p.xyz, p.rgb});
+    for (const MapPoint* p : source) points.push_back({p->xyz, p->rgb});
   }
   std::ostringstream out(std::ios::binary);
   out << "ply\nformat binary_little_endian 1.0\n"

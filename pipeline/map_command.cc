@@ -25,6 +25,8 @@ namespace {
 struct MapCommandOptions {
   std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply, truth_gps;
   double voxel_m = 0;
+  bool clean = false;
+  OutlierRemoval removal;
   int slice = -1;
   std::vector<double> origin;  // --origin LAT LON ALT
   MapBuildOptions build;
@@ -80,22 +82,40 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
     const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     io.out << store.string() << ": ";
     PrintStats(io.out, ComputeMapStats(map));
+    std::vector<std::size_t> kept;
+    if (options.clean) {
+      kept = InlierPoints(map, options.removal);
+      io.out << "clean: kept " << kept.size() << " of " << map.points.size() << " points (mean distance to "
+             << options.removal.neighbours << " neighbours within " << options.removal.std_multiplier
+             << " standard deviations)\n";
+    }
     if (!options.export_ply.empty()) {
-      const std::size_t n = ExportPointCloudPly(map, options.export_ply, options.voxel_m);
+      PointCloudExport ply;
+      ply.voxel_m = options.voxel_m;
+      if (options.clean) ply.clean = options.removal;
+      const std::size_t n = ExportPointCloudPly(map, options.export_ply, ply);
       io.out << "wrote " << n << " points to " << options.export_ply.string() << '\n';
     }
     if (!options.mesh.empty()) {
-      // How far the 3D points are from the true surfaces (synthetic maps).
+      // How far the 3D points are from the true surfaces (synthetic maps;
+      // distances capped at 1 m); with --clean, of the points kept too.
       const synth::TriangleMesh mesh = synth::ReadScenePly(options.mesh);
-      std::vector<Eigen::Vector3d> xyz;
-      for (const MapPoint& p : map.points) xyz.push_back(p.xyz);
-      const std::vector<double> d = synth::MeshDistance(mesh).SortedDistances(xyz);
-      if (!d.empty()) {
-        char buf[200];
-        std::snprintf(buf, sizeof(buf), "point-to-mesh distance: median %.4f m, 25%% %.4f m, 75%% %.4f m, 90%% %.4f m\n",
-                      d[d.size() / 2], d[d.size() / 4], d[d.size() * 3 / 4], d[d.size() * 9 / 10]);
+      const synth::MeshDistance distance(mesh);  // holds a reference to mesh
+      const auto print = [&](const char* what, const std::vector<Eigen::Vector3d>& xyz) {
+        const std::vector<double> d = distance.SortedDistances(xyz);
+        if (d.empty()) return;
+        char buf[240];
+        std::snprintf(buf, sizeof(buf),
+                      "point-to-mesh distance%s: median %.4f m, 25%% %.4f m, 75%% %.4f m, 90%% %.4f m, 99%% %.4f m\n",
+                      what, d[d.size() / 2], d[d.size() / 4], d[d.size() * 3 / 4], d[d.size() * 9 / 10],
+                      d[d.size() * 99 / 100]);
         io.out << buf;
-      }
+      };
+      std::vector<Eigen::Vector3d> all, clean;
+      for (const MapPoint& p : map.points) all.push_back(p.xyz);
+      for (std::size_t i : kept) clean.push_back(map.points[i].xyz);
+      print("", all);
+      if (options.clean) print(" (kept points)", clean);
     }
     if (!options.truth_gps.empty()) PrintCentreDistances(io.out, map, options.truth_gps);
     spdlog::info("map: loaded in {:.3f} s", load_s);
@@ -203,7 +223,18 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
       ->expected(3);
   cmd->add_option("--stats", options->stats, "Print the statistics of an existing map and exit");
   cmd->add_option("--export-ply", options->export_ply, "With --stats: write the coloured 3D points as PLY");
-  cmd->add_option("--voxel", options->voxel_m, "With --export-ply: one point per voxel of this size (m)");
+  cmd->add_option("--voxel", options->voxel_m, "With --export-ply: one point per voxel of this size (m)")
+      ->check(AtLeast(0.0));
+  cmd->add_flag("--clean", options->clean,
+                "With --stats: remove statistical outliers (PCL) from the exported points and the mesh distances");
+  cmd->add_option("--clean-neighbours", options->removal.neighbours,
+                  "With --clean: neighbours whose mean distance is compared")
+      ->capture_default_str()
+      ->check(AtLeast(1));
+  cmd->add_option("--clean-std", options->removal.std_multiplier,
+                  "With --clean: keep points within the mean plus this many standard deviations")
+      ->capture_default_str()
+      ->check(Above(0));
   cmd->add_option("--truth-gps", options->truth_gps,
                   "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against");
   cmd->add_option("--mesh", options->mesh,

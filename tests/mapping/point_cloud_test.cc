@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/input_error.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -68,7 +69,9 @@ TEST(PointCloudExportTest, WritesAllPointsOrOnePerVoxel) {
   const ReferenceMap m = GridMap();
   EXPECT_EQ(ExportPointCloudPly(m, dir / "all.ply"), 1000u);
   // 2 m voxels on a 1 m grid: 5 x 5 x 5 cells.
-  EXPECT_EQ(ExportPointCloudPly(m, dir / "voxel.ply", 2.0), 125u);
+  PointCloudExport voxels;
+  voxels.voxel_m = 2.0;
+  EXPECT_EQ(ExportPointCloudPly(m, dir / "voxel.ply", voxels), 125u);
   std::ifstream in(dir / "all.ply", std::ios::binary);
   std::string line;
   std::getline(in, line);
@@ -79,6 +82,33 @@ TEST(PointCloudExportTest, WritesAllPointsOrOnePerVoxel) {
   in.read(reinterpret_cast<char*>(xyz), sizeof(xyz));
   EXPECT_NEAR(xyz[0], 400000.0, 1e-3);  // absolute coordinates, full precision
   EXPECT_NEAR(xyz[1], 4500000.0, 1e-3);
+}
+
+// A 1 m grid with strays far off it: the removal keeps the grid and drops
+// the strays, and the export writes what it keeps.
+TEST(PointCloudExportTest, OutlierRemovalDropsStraysAndKeepsTheGrid) {
+  testing::TempDir dir;
+  ReferenceMap m = GridMap();
+  const Eigen::Vector3d base = m.points.front().xyz;
+  for (const Eigen::Vector3d& far : {Eigen::Vector3d(30, 4, 4), Eigen::Vector3d(-25, 40, 3), Eigen::Vector3d(5, 5, 60)}) {
+    MapPoint p;
+    p.xyz = base + far;
+    m.points.push_back(p);
+  }
+  const std::vector<std::size_t> kept = InlierPoints(m, OutlierRemoval{});
+  ASSERT_EQ(kept.size(), 1000u);
+  for (std::size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(kept[i], i);
+  PointCloudExport clean;
+  clean.clean = OutlierRemoval{};
+  EXPECT_EQ(ExportPointCloudPly(m, dir / "clean.ply", clean), 1000u);
+  clean.voxel_m = 2.0;
+  EXPECT_EQ(ExportPointCloudPly(m, dir / "clean-voxel.ply", clean), 125u);  // the strays' voxels are gone too
+  // Fewer points than neighbours: nothing stands out.
+  ReferenceMap few;
+  few.points.assign(3, MapPoint{});
+  EXPECT_EQ(InlierPoints(few, OutlierRemoval{}).size(), 3u);
+  EXPECT_THROW(InlierPoints(m, OutlierRemoval{0, 2.0}), InputError);
+  EXPECT_THROW(InlierPoints(m, OutlierRemoval{16, 0.0}), InputError);
 }
 
 }  // namespace
