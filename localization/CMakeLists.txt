@@ -2,13 +2,14 @@
 # matching, OpenGV RANSAC PnP, Ceres pose refinement and covariance, the map's 2D-3D
 # candidates and the query localizer that runs them per retrieved image;
 # the query rig and its pose from all its cameras (GP3P); the sequence prior that
-# narrows a traversal's next query to where it can be.
+# narrows a traversal's next query to where it can be, and per-query priors from a file.
 # OpenCV, OpenGV and Ceres are private.
 add_library(proca_localization
   absolute_pose.cc
   descriptor_matching.cc
   map_candidates.cc
   pose_covariance.cc
+  position_priors.cc
   pose_refinement.cc
   pose_solver_steps.cc
   query_localizer.cc

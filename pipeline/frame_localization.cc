@@ -133,15 +133,18 @@ void SetPose(const QueryItem& q, const Pose& pose, json* line) {
 // top-k when the prior's candidates do not localize it, and the motion's
 // pose for a frame that localizes neither way.
 // `matches` gets the 2D-3D correspondences of every attempt (for the rig).
-json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequence, const MapSpatialIndex* spatial,
-                  const ReferenceMap& map, const LocalizeOptions& options, CandidateSource* source,
-                  std::vector<Correspondence2d3d>* matches) {
+json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequence, const PositionPrior* given,
+                  const MapSpatialIndex* spatial, const ReferenceMap& map, const LocalizeOptions& options,
+                  CandidateSource* source, std::vector<Correspondence2d3d>* matches) {
   const auto t0 = std::chrono::steady_clock::now();
   json line = {{"name", q.name}, {"retrieval", options.retrieval}, {"mode", options.mode}, {"top_k", options.top_k}};
   json seconds;
   std::vector<float> scores;
-  const std::vector<std::uint32_t> ranked = source->For(q, sequence != nullptr, &scores, &line, &seconds);
-  std::optional<PositionPrior> prior = sequence ? sequence->Predict(time_s) : std::nullopt;
+  const bool priors = sequence != nullptr || given != nullptr;
+  const std::vector<std::uint32_t> ranked = source->For(q, priors, &scores, &line, &seconds);
+  std::optional<PositionPrior> prior = given     ? std::optional<PositionPrior>(*given)
+                                       : sequence ? sequence->Predict(time_s)
+                                                  : std::nullopt;
   CandidateChoice choice = ChooseCandidates(ranked, scores, prior ? &*prior : nullptr, spatial, options);
   json used = "global";
   if (prior) {
@@ -163,11 +166,11 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
     if (r.status == "copied") return true;
     if (r.status != "refined") return false;
     return !prior || PoseAgreesWithPrior(*prior, motion, *r.pose, JsonIntOr(l, "inliers", 0), min_inliers,
-                                         NearReference(*spatial, *r.pose, options), sequence->options());
+                                         NearReference(*spatial, *r.pose, options), options.prior);
   };
   LocalizeOptions with_prior = options;
   if (used == "prior") {
-    with_prior.localizer.pose.min_inliers = std::min(min_inliers, sequence->options().weak_min_inliers);
+    with_prior.localizer.pose.min_inliers = std::min(min_inliers, options.prior.weak_min_inliers);
   }
   QueryPose result = LocalizeOne(q, choice.images, map, with_prior, &line, &seconds, matches);
   bool accepted = stands(result, line);
@@ -200,7 +203,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
     result = {*motion, "predicted"};
     used = "motion";
   }
-  if (sequence) line["candidates_from"] = used;
+  if (priors) line["candidates_from"] = used;
   json names = json::array();
   for (std::uint32_t c : choice.images) names.push_back(map.images[c].name);
   line["candidates"] = names;
@@ -303,7 +306,12 @@ std::vector<std::pair<const QueryItem*, json>> LocalizeFrame(const std::vector<F
   std::vector<std::vector<Correspondence2d3d>> matches;
   const auto localize = [&](const QueryItem& q, double time_s) {
     matches.emplace_back();
-    lines.push_back(LocalizeLine(q, time_s, c.sequence, c.spatial, c.map, c.options, &c.candidates,
+    const PositionPrior* given = nullptr;
+    if (c.given_priors) {
+      const auto it = c.given_priors->find(std::filesystem::path(q.name).filename().string());
+      if (it != c.given_priors->end()) given = &it->second;
+    }
+    lines.push_back(LocalizeLine(q, time_s, c.sequence, given, c.spatial, c.map, c.options, &c.candidates,
                                  c.rig ? &matches.back() : nullptr));
   };
   for (const FrameMember& m : frame) {

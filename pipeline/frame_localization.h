@@ -39,6 +39,9 @@ struct FrameContext {
   // With a rig: every query of the slice or list (whatever --query-stride
   // and --limit select) by its time, for the cameras a frame lends.
   const std::multimap<double, const QueryItem*>* partners = nullptr;
+  // With --prior FILE: each query's prior by file name (it takes the place
+  // of the sequence's prediction where both exist).
+  const std::map<std::string, PositionPrior>* given_priors = nullptr;
 };
 
 struct FrameMember {

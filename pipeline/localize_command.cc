@@ -27,6 +27,7 @@
 #include "geometry/geodetic.h"
 #include "geometry/pose_error.h"
 #include "localization/pose_covariance.h"
+#include "localization/position_priors.h"
 #include "localization/query_rig.h"
 #include "localization/sequence_prior.h"
 #include "mapping/map_builder.h"
@@ -69,6 +70,12 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
                      {"max_rotation_deg", options.prior.max_rotation_deg}};
   }
   if (options.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(options.index));
+  if (!options.prior_file.empty()) {
+    s["priors"] = {{"file", std::to_string(FileFingerprint(options.prior_file))},
+                   {"wgs84", options.prior_wgs84},
+                   {"radius_m", options.prior.radius_m},
+                   {"weak_min_inliers", options.prior.weak_min_inliers}};
+  }
   if (options.retrieval == "oracle") s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
   if (options.mode == "refine") {
     const AbsolutePoseOptions& p = options.localizer.pose;
@@ -361,6 +368,7 @@ void CheckOptionCombinations(const LocalizeOptions& options) {
   if (options.mode == "copy" && options.UsesRig()) {
     throw InputError("--rig needs --mode refine: a copied pose has no correspondences to pool");
   }
+  if (options.prior_wgs84 && options.prior_file.empty()) throw InputError("--prior-wgs84 needs --prior FILE");
 }
 
 // The rig of --rig: from --rig-file, or measured on the map.
@@ -425,6 +433,14 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   std::vector<QueryItem> all_queries;
   std::multimap<double, const QueryItem*> frame_partners;
   if (rig) frame_partners = FramePartners(options, *rig, &all_queries);
+  std::optional<std::map<std::string, PositionPrior>> given_priors;
+  if (!options.prior_file.empty()) {
+    given_priors = ReadPositionPriors(options.prior_file, options.prior.radius_m, options.prior_wgs84, map.enu_origin);
+    std::size_t covered = 0;
+    for (const QueryItem& q : queries) covered += given_priors->count(fs::path(q.name).filename().string());
+    spdlog::info("localize: position priors for {} of {} queries from {}", covered, queries.size(),
+                 options.prior_file.string());
+  }
   const json settings = ResultSettings(options, map, rig ? &*rig : nullptr);
   json logged_settings = settings;
   if (!options.shard.IsWhole()) logged_settings["shard"] = options.shard.ToString();
@@ -435,14 +451,15 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
 
   SequencePrior sequence(options.prior);
   std::optional<MapSpatialIndex> spatial;
-  if (options.sequence || rig) spatial.emplace(map);
+  if (options.sequence || rig || given_priors) spatial.emplace(map);
   const FrameContext context{options,
                              map,
                              candidate_source,
                              options.sequence ? &sequence : nullptr,
                              spatial ? &*spatial : nullptr,
                              rig ? &*rig : nullptr,
-                             &frame_partners};
+                             &frame_partners,
+                             given_priors ? &*given_priors : nullptr};
   ProgressBar bar(io.err, "localize", "queries", io.interactive);
   std::size_t finished = 0;
   for (const std::vector<std::size_t>& frame : Frames(order, times, rig.has_value())) {
@@ -497,9 +514,14 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
                 "A frame's cameras (CMU names sharing a time) localized together where one fails alone (GP3P)");
   cmd->add_option("--rig-file", options->rig_file,
                   "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)");
+  cmd->add_option("--prior", options->prior_file,
+                  "Position prior per query, 'name x y z [radius_m]' in the map's frame (e.g. GPS): candidates "
+                  "within the radius (default --prior-radius) of it");
+  cmd->add_flag("--prior-wgs84", options->prior_wgs84,
+                "--prior lines are 'name latitude longitude height [radius_m]' (a geo-referenced map)");
   cmd->add_option("--prior-radius", options->prior.radius_m,
-                  "Sequence: prior radius right after a fix (m); sequence and rig: a pose farther than this from "
-                  "every reference camera is off the map")
+                  "Sequence: prior radius right after a fix (m); --prior: a line's radius when it gives none; "
+                  "sequence and rig: a pose farther than this from every reference camera is off the map")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_option("--prior-growth", options->prior.growth_m_per_s,

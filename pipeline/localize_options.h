@@ -26,6 +26,10 @@ struct LocalizeOptions {
   QueryShard shard;  // --shard I/N: this run's part of the selection
   bool sequence = false;
   SequencePriorOptions prior;
+  // --prior FILE: a position prior per query (position_priors.h), in the
+  // map's frame or, with prior_wgs84, as latitude, longitude, height.
+  std::filesystem::path prior_file;
+  bool prior_wgs84 = false;
   bool rig = false;
   std::filesystem::path rig_file;
   SiftOptions sift;

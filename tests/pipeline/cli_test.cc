@@ -341,6 +341,77 @@ nlohmann::json LogLine(const std::string& log, const std::string& name, int* lin
   return found;
 }
 
+// --prior FILE: each query's candidates within the radius of its prior
+// (here the oracle's ranking, so the candidates are the right ones when the
+// circle holds them). Priors at the true centres take their candidates
+// from the prior; a
+// prior where nothing is mapped falls back to the whole map; a bad line is
+// refused with its line; WGS84 priors need a geo-referenced map.
+void CheckPriorsOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  std::string priors, first;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "d/slice3/camera-poses")) {
+    std::ifstream in(entry.path());
+    for (std::string name, qw, qx, qy, qz, x, y, z; in >> name >> qw >> qx >> qy >> qz >> x >> y >> z;) {
+      priors += name + " " + x + " " + y + " " + z + "\n";
+    }
+  }
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::getline(list, first);
+  priors += "# the first query's prior is 300 m up, where no reference camera is\n";
+  dir.Write("priors.txt", "some/folder/" + first + " 0 0 300 5\n" + priors);
+  const std::string out = (dir / "priors-poses.txt").string();
+  const std::vector<std::string> localize = {"localize",   "--map",  map,      "--dataset", data, "--slice",
+                                             "3",          "--retrieval", "oracle", "--limit",   "4",  "--prior",
+                                             (dir / "priors.txt").string(), "--prior-radius", "15", "--out", out};
+  // A name given twice is refused.
+  const CliRun twice = Proca(localize);
+  EXPECT_EQ(twice.code, kExitError);
+  EXPECT_THAT(twice.err, HasSubstr("a second prior for " + first));
+  dir.Write("priors.txt", "some/folder/" + first + " 0 0 300 5\n" + [&] {
+    std::string rest;
+    std::istringstream lines(priors);
+    for (std::string l; std::getline(lines, l);) {
+      if (l.rfind(first + " ", 0) != 0) rest += l + "\n";
+    }
+    return rest;
+  }());
+  const CliRun run = Proca(localize);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("position priors for 4 of 4 queries"));
+  int lines = 0, from_prior = 0;
+  std::ifstream log(out + ".jsonl");
+  for (std::string text; std::getline(log, text);) {
+    const nlohmann::json line = nlohmann::json::parse(text);
+    ++lines;
+    ASSERT_TRUE(line.contains("prior")) << text;
+    EXPECT_EQ(line["prior"]["from"], "file");
+    if (line["name"] == first) {
+      EXPECT_EQ(line["candidates_from"], "global") << text;  // nothing mapped near it
+      continue;
+    }
+    ++from_prior;
+    EXPECT_EQ(line["candidates_from"], "prior") << text;
+    EXPECT_DOUBLE_EQ(line["prior"]["radius_m"].get<double>(), 15.0);
+    // The traversal's first frames: the circle holds fewer reference
+    // images than the oracle's top 10 (the tiny map has 8 frames). They
+    // are hard queries (one sees little but sky), so no status is asked.
+    EXPECT_GE(line["candidates"].size(), 1u);
+    EXPECT_LT(line["candidates"].size(), 10u) << text;
+  }
+  EXPECT_EQ(lines, 4);
+  EXPECT_EQ(from_prior, 3);
+  dir.Write("bad-priors.txt", first + " 1 2\n");
+  const CliRun bad = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--prior", (dir / "bad-priors.txt").string(), "--out", (dir / "bad.txt").string()});
+  EXPECT_EQ(bad.code, kExitError);
+  EXPECT_THAT(bad.err, HasSubstr((dir / "bad-priors.txt").string() + ":1:"));
+  const CliRun unplaced =
+      Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive", "--prior",
+             (dir / "priors.txt").string(), "--prior-wgs84", "--out", (dir / "bad.txt").string()});
+  EXPECT_EQ(unplaced.code, kExitError);
+  EXPECT_THAT(unplaced.err, HasSubstr("WGS84 priors need a geo-referenced map"));
+}
+
 void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
   const std::string blank = BlankFrame(dir);
   ASSERT_FALSE(blank.empty());
@@ -467,6 +538,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   ASSERT_NO_FATAL_FAILURE(CheckIndexAndRecallOnMap(dir, data, map));
   std::string poses;
   ASSERT_NO_FATAL_FAILURE(CheckLocalizeOnMap(dir, data, map, &poses));
+  ASSERT_NO_FATAL_FAILURE(CheckPriorsOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckRigOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
