@@ -150,6 +150,10 @@ MapBuild PlanBuild(const MapInput& input, const MapBuildOptions& options) {
   b.db_path = b.work / "database.db";
   b.sparse = b.work / "sparse";
   b.model_dir = input.HasPoses() ? b.sparse : b.work / "aligned";
+  if (!options.provided_model.empty()) {
+    b.model_dir = options.provided_model;
+    b.db_path = options.provided_database;
+  }
   return b;
 }
 
@@ -407,6 +411,38 @@ void StoreMap(const MapBuild& b, const fs::path& /*log*/) {
   SaveReferenceMap(MapStorePath(b.options.out), map);
 }
 
+// The map store from a provided model and database (MapBuildOptions::
+// provided_model): the model's cameras keyed by the input's camera of their
+// images, image names reduced to file names (the input's), points and
+// features as they are.
+void StoreProvidedMap(const MapBuild& b, const fs::path& log) {
+  const ColmapModel model = ReadColmapModel(b.model_dir);
+  std::map<std::string, const MapInputImage*> input_of_name;
+  for (const MapInputImage& im : b.input.images) input_of_name.emplace(fs::path(im.name).filename().string(), &im);
+  std::map<std::string, std::uint32_t> camera_ids;
+  for (const auto& [id, im] : model.images) {
+    const std::string name = fs::path(im.name).filename().string();
+    const auto it = input_of_name.find(name);
+    if (it == input_of_name.end()) {
+      throw InputError::InFile(b.model_dir.string(), "holds image " + im.name + ", which is not a reference image of " +
+                                                         b.input.image_dir.string());
+    }
+    const auto [at, added] = camera_ids.emplace(it->second->camera, im.camera_id);
+    if (!added && at->second != im.camera_id) {
+      throw InputError::InFile(b.model_dir.string(), "gives the images of camera " + it->second->camera +
+                                                         " two COLMAP cameras (" + std::to_string(at->second) +
+                                                         " and " + std::to_string(im.camera_id) + ")");
+    }
+  }
+  ReferenceMap map = MapFromModels({b.model_dir}, ColmapDatabase::Open(b.db_path, true), camera_ids);
+  for (MapImage& im : map.images) im.name = fs::path(im.name).filename().string();
+  map.enu_origin = b.options.enu_origin;
+  SaveReferenceMap(MapStorePath(b.options.out), map);
+  WriteFileAtomically(log, "provided model " + b.model_dir.string() + " (" + std::to_string(model.images.size()) +
+                               " images, " + std::to_string(model.points3d.size()) + " points), database " +
+                               b.db_path.string() + "\n");
+}
+
 // A given ENU origin goes into the store's marker: giving one later
 // re-stores the map with it.
 std::string StoreSettings(const MapBuild& b) {
@@ -430,6 +466,13 @@ const std::vector<StepSpec> kPosedSteps = {
     {"sequential_matching", MatchSequential}, {"spatial_matching", MatchSpatial},
     {"triangulation", TriangulateAtKnownPoses}, {"store", StoreMap, StoreSettings},
 };
+// The provided model's store records what it was read from: a changed
+// model or database is read again.
+std::string ProvidedSettings(const MapBuild& b) {
+  return StoreSettings(b) + "provided " + std::to_string(FolderFingerprint(b.model_dir)) + " " +
+         std::to_string(FileFingerprint(b.db_path)) + "\n";
+}
+const std::vector<StepSpec> kProvidedSteps = {{"store", StoreProvidedMap, ProvidedSettings}};
 const std::vector<StepSpec> kGpsSteps = {
     {"database", CreateDatabase},
     {"features", ExtractFeatures},
@@ -499,7 +542,17 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,
   CheckOrRecordInput(build);
 
   MapBuildReport report;
-  const std::vector<StepSpec>& steps = input.HasPoses() ? kPosedSteps : kGpsSteps;
+  const bool provided = !options.provided_model.empty();
+  if (provided != !options.provided_database.empty()) {
+    throw InputError("a provided map needs both its COLMAP model and its database");
+  }
+  if (provided && !fs::is_directory(options.provided_model)) {
+    throw InputError::InFile(options.provided_model.string(), "provided COLMAP model folder not found");
+  }
+  if (provided && !fs::is_regular_file(options.provided_database)) {
+    throw InputError::InFile(options.provided_database.string(), "provided COLMAP database not found");
+  }
+  const std::vector<StepSpec>& steps = provided ? kProvidedSteps : input.HasPoses() ? kPosedSteps : kGpsSteps;
   // A step that runs invalidates the ones after it (a map built by an older
   // proca, without a step added since, re-runs from that step on).
   bool rerun_rest = false;

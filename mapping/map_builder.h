@@ -47,6 +47,11 @@ struct MapBuildOptions {
   // from the database's two-view geometries and the GPS heading); the start
   // ending nearest the GPS positions is kept (gps_adjustment.h).
   bool vehicle_start = true;
+  // Both set: the map is the given COLMAP model (binary or text) and its
+  // database as they are — a CMU-Seasons slice's own sparse/ and
+  // database<N>.db, their SIFT features and points — with no COLMAP step.
+  // The input's images must include every image of the model (by file name).
+  std::filesystem::path provided_model, provided_database;
   int threads = 2;
   // GPS maps: threads of COLMAP's incremental mapper (0: `threads`). One
   // thread makes its bundle adjustments, and so the model, repeatable.

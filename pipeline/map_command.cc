@@ -26,6 +26,7 @@ struct MapCommandOptions {
   std::filesystem::path dataset, images, model, gps, intrinsics, out, stats, mesh, export_ply, truth_gps;
   double voxel_m = 0;
   bool clean = false;
+  bool provided_model = false;  // --dataset's slice's own sparse/ and database<N>.db
   OutlierRemoval removal;
   int slice = -1;
   std::vector<double> origin;  // --origin LAT LON ALT
@@ -138,6 +139,14 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
   }
   MapBuildOptions build = options.build;
   build.out = options.out;
+  if (options.provided_model) {
+    if (options.dataset.empty()) throw InputError("--provided-model needs --dataset DIR --slice N");
+    const std::filesystem::path slice = options.dataset / ("slice" + std::to_string(options.slice));
+    build.provided_model = slice / "sparse";
+    build.provided_database = slice / ("database" + std::to_string(options.slice) + ".db");
+    spdlog::info("map: the slice's own model {} and database {}, no COLMAP step", build.provided_model.string(),
+                 build.provided_database.string());
+  }
   if (!options.origin.empty()) build.enu_origin = GeodeticPoint{options.origin[0], options.origin[1], options.origin[2]};
   spdlog::info("map: {} reference images, {} cameras, into {}", input.images.size(), input.cameras.size(),
                options.out.string());
@@ -221,6 +230,9 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
                   "frame's origin, whose x, y, z are east, north, up; recorded in the map so localized poses get "
                   "their place on the globe")
       ->expected(3);
+  cmd->add_flag("--provided-model", options->provided_model,
+                "With --dataset: the slice's own COLMAP model (sparse/, binary or text) and database<N>.db as the "
+                "map, as CMU-Seasons distributes them, instead of triangulating");
   cmd->add_option("--stats", options->stats, "Print the statistics of an existing map and exit");
   cmd->add_option("--export-ply", options->export_ply, "With --stats: write the coloured 3D points as PLY");
   cmd->add_option("--voxel", options->voxel_m, "With --export-ply: one point per voxel of this size (m)")

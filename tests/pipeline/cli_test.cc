@@ -1,6 +1,7 @@
 #include "pipeline/cli.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -341,6 +342,62 @@ nlohmann::json LogLine(const std::string& log, const std::string& name, int* lin
   return found;
 }
 
+// --provided-model: a slice laid out as CMU-Seasons distributes it, its
+// own COLMAP model (here the map's triangulation, converted to text by
+// COLMAP, its image names under a folder) and database<N>.db, read into a
+// map without COLMAP; the same queries localize exactly as on the map.
+void CheckProvidedModel(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  namespace fs = std::filesystem;
+  const fs::path slice = dir / "d/slice3";
+  fs::create_directories(slice / "sparse");
+  const std::string convert = "colmap model_converter --input_path " + (fs::path(map) / "colmap/sparse").string() +
+                              " --output_path " + (slice / "sparse").string() + " --output_type TXT > /dev/null 2>&1";
+  ASSERT_EQ(std::system(convert.c_str()), 0) << convert;
+  {
+    std::ifstream in(slice / "sparse/images.txt");
+    std::string text, line;
+    bool image_line = true;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') {
+        text += line + "\n";
+        continue;
+      }
+      if (image_line) {
+        const std::size_t name = line.rfind(' ');
+        line = line.substr(0, name + 1) + "database/" + line.substr(name + 1);
+      }
+      text += line + "\n";
+      image_line = !image_line;
+    }
+    dir.Write("d/slice3/sparse/images.txt", text);
+  }
+  fs::copy_file(fs::path(map) / "colmap/database.db", slice / "database3.db");
+  const std::string provided = (dir / "provided").string();
+  const CliRun built = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out", provided});
+  ASSERT_EQ(built.code, kExitOk) << built.err;
+  EXPECT_THAT(built.err, HasSubstr("map [1/1] store"));
+  const CliRun a = Proca({"map", "--stats", map}), b = Proca({"map", "--stats", provided});
+  EXPECT_EQ(a.out.substr(a.out.find(": ")), b.out.substr(b.out.find(": ")));  // images, points, tracks, errors
+  const auto summary = [&](const std::string& m, const std::string& out) {
+    const CliRun r = Proca({"localize", "--map", m, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                            "--limit", "8", "--out", (dir / out).string()});
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    return r.err.substr(r.err.find("localize: All ("));
+  };
+  EXPECT_EQ(summary(map, "on-map.txt").substr(0, 80), summary(provided, "on-provided.txt").substr(0, 80));
+  // A model image that is not a reference image of the slice is refused.
+  dir.Write("d/slice3/sparse/images.txt", "1 1 0 0 0 0 0 0 1 elsewhere.jpg\n\n");
+  const CliRun stranger = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
+                                 (dir / "stranger").string()});
+  EXPECT_EQ(stranger.code, kExitError);
+  EXPECT_THAT(stranger.err, HasSubstr("elsewhere.jpg, which is not a reference image"));
+  fs::remove(slice / "database3.db");
+  const CliRun no_db = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
+                              (dir / "no-db").string()});
+  EXPECT_EQ(no_db.code, kExitError);
+  EXPECT_THAT(no_db.err, HasSubstr("database3.db: provided COLMAP database not found"));
+}
+
 // --prior FILE: each query's candidates within the radius of its prior
 // (here the oracle's ranking, so the candidates are the right ones when the
 // circle holds them). Priors at the true centres take their candidates
@@ -542,6 +599,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckRigOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
+  ASSERT_NO_FATAL_FAILURE(CheckProvidedModel(dir, data, map));
   // An ENU origin given later re-stores the map with it (only that step
   // runs again); localized poses then have a place on the globe.
   const CliRun placed = Proca({"map", "--dataset", data, "--slice", "3", "--out", map, "--origin", "40.44", "-79.99",
