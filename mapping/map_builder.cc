@@ -528,6 +528,17 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,
                         const std::function<void(int, int, const std::string&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   CheckMapInputImages(input);
+  // Checked before the map folder is created, so a wrong path leaves nothing behind.
+  const bool provided = !options.provided_model.empty();
+  if (provided != !options.provided_database.empty()) {
+    throw InputError("a provided map needs both its COLMAP model and its database");
+  }
+  if (provided && !fs::is_directory(options.provided_model)) {
+    throw InputError::InFile(options.provided_model.string(), "provided COLMAP model folder not found");
+  }
+  if (provided && !fs::is_regular_file(options.provided_database)) {
+    throw InputError::InFile(options.provided_database.string(), "provided COLMAP database not found");
+  }
   if (options.enu_origin && !input.HasPoses()) {
     throw InputError("--origin is for maps from known poses; a GPS map's ENU origin comes from its GPS file");
   }
@@ -542,16 +553,6 @@ MapBuildReport BuildMap(const MapInput& input, const MapBuildOptions& options,
   CheckOrRecordInput(build);
 
   MapBuildReport report;
-  const bool provided = !options.provided_model.empty();
-  if (provided != !options.provided_database.empty()) {
-    throw InputError("a provided map needs both its COLMAP model and its database");
-  }
-  if (provided && !fs::is_directory(options.provided_model)) {
-    throw InputError::InFile(options.provided_model.string(), "provided COLMAP model folder not found");
-  }
-  if (provided && !fs::is_regular_file(options.provided_database)) {
-    throw InputError::InFile(options.provided_database.string(), "provided COLMAP database not found");
-  }
   const std::vector<StepSpec>& steps = provided ? kProvidedSteps : input.HasPoses() ? kPosedSteps : kGpsSteps;
   // A step that runs invalidates the ones after it (a map built by an older
   // proca, without a step added since, re-runs from that step on).

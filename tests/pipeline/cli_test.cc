@@ -396,6 +396,7 @@ void CheckProvidedModel(const testing::TempDir& dir, const std::string& data, co
                               (dir / "no-db").string()});
   EXPECT_EQ(no_db.code, kExitError);
   EXPECT_THAT(no_db.err, HasSubstr("database3.db: provided COLMAP database not found"));
+  EXPECT_FALSE(fs::exists(dir / "no-db"));  // refused before the map folder is made
 }
 
 // --prior FILE: each query's candidates within the radius of its prior
