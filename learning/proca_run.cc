@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -203,15 +204,14 @@ fs::path LatestCheckpoint(const fs::path& run) {
 
 namespace {
 
-// Continues from checkpoint `latest`: the trainer's weights and optimiser
-// state and the samplers' and torch's random streams. Returns the
-// checkpoint's iteration; throws InputError naming the file for a
-// checkpoint of another model, one that cannot be read, or one already at
-// `iterations`.
-int ResumeFrom(const fs::path& latest, const ProcaModelSpec& spec, int iterations, ProcaTrainer* trainer,
-               PairSampler* sampler, PlaceSampler* place_sampler) {
-  torch::serialize::InputArchive archive;
-  const CheckpointHeader h = OpenCheckpoint(latest, &archive);
+// Continues from checkpoint `latest` (opened into `archive`, its header
+// `h`): the trainer's weights and optimiser state and the samplers' and
+// torch's random streams. Returns the checkpoint's iteration; throws
+// InputError naming the file for a checkpoint of another model, one that
+// cannot be read, or one already at `iterations`.
+int ResumeFrom(const fs::path& latest, torch::serialize::InputArchive& archive, const CheckpointHeader& h,
+               const ProcaModelSpec& spec, int iterations, ProcaTrainer* trainer, PairSampler* sampler,
+               PlaceSampler* place_sampler) {
   const std::string diff = ProcaSpecMismatch(spec, h.spec);
   if (!diff.empty()) throw InputError(latest.string() + ": checkpoint does not match this run: " + diff);
   try {
@@ -260,13 +260,17 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   TrainingSet set = LoadTrainingSet(options.data, options.subset);
   LoadPlaceLabels(options.labels, &set);
   const fs::path latest = LatestCheckpoint(options.out);
+  // A resumed run's checkpoint, opened once: its header gives the variant
+  // when none is named, its archive the state ResumeFrom loads.
+  torch::serialize::InputArchive archive;
+  std::optional<CheckpointHeader> resumed;
+  if (options.resume && !latest.empty()) resumed = OpenCheckpoint(latest, &archive);
   const ProcaModelSpec spec = [&] {
     // Resumed without --variant, a run continues its checkpoint's variant
     // (runs before the default became "all" trained "full" by default).
-    if (!options.variant.empty() || !options.resume || latest.empty()) return SpecFor(options, set);
-    torch::serialize::InputArchive archive;
+    if (!options.variant.empty() || !resumed) return SpecFor(options, set);
     ProcaTrainOptions same = options;
-    same.variant = OpenCheckpoint(latest, &archive).spec.variant;
+    same.variant = resumed->spec.variant;
     return SpecFor(same, set);
   }();
 
@@ -292,8 +296,9 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
     throw InputError(options.data.string() + ": the place labels (" + set.place_source +
                      ") give no image a same-place image in another domain; widen the rule or check the labels");
   }
-  const int start =
-      latest.empty() ? 0 : ResumeFrom(latest, spec, options.iterations, &trainer, &sampler, &place_sampler);
+  const int start = resumed ? ResumeFrom(latest, archive, *resumed, spec, options.iterations, &trainer, &sampler,
+                                          &place_sampler)
+                            : 0;
   fs::create_directories(options.out);
   const fs::path log_path = options.out / "losses.jsonl";
   TruncateLossLog(log_path, start);

@@ -103,10 +103,12 @@ std::vector<std::pair<std::string, std::vector<std::optional<PoseError>>>> Error
 nlohmann::json WriteCurves(const std::vector<Method>& methods, const fs::path& out) {
   const std::vector<double>& thresholds = PositionCurveThresholds();
   nlohmann::json curves = nlohmann::json::array(), figures = nlohmann::json::array();
+  // shares[m][group]: computed once, for the JSON and the charts.
+  std::vector<std::map<std::string, std::vector<double>>> shares;
   for (const Method& m : methods) {
-    nlohmann::json groups = nlohmann::json::object();
-    for (const auto& [group, errors] : m.errors) groups[group] = CumulativePositionShare(errors, thresholds);
-    curves.push_back({{"method", m.label}, {"groups", groups}});
+    shares.emplace_back();
+    for (const auto& [group, errors] : m.errors) shares.back()[group] = CumulativePositionShare(errors, thresholds);
+    curves.push_back({{"method", m.label}, {"groups", shares.back()}});
   }
   for (const auto& [group, unused] : methods.front().errors) {
     LineChart chart;
@@ -118,10 +120,9 @@ nlohmann::json WriteCurves(const std::vector<Method>& methods, const fs::path& o
     chart.x_max = thresholds.back();
     chart.x_ticks = {0.01, 0.1, 1, 10, 100};
     for (const AccuracyThreshold& t : kBenchmarkThresholds) chart.markers.push_back(t.position_m);
-    for (const Method& m : methods) {
-      for (const auto& [g, errors] : m.errors) {
-        if (g == group) chart.series.push_back({m.label, thresholds, CumulativePositionShare(errors, thresholds)});
-      }
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const auto it = shares[m].find(group);
+      if (it != shares[m].end()) chart.series.push_back({methods[m].label, thresholds, it->second});
     }
     std::string lower = group;
     std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });

@@ -145,14 +145,9 @@ int Report(const RecallOptions& options, const std::vector<QueryRanking>& rankin
         continue;
       }
       ++n;
+      const std::size_t first = FirstPositiveRank(q);
       for (std::size_t ki = 0; ki < options.ks.size(); ++ki) {
-        const std::size_t top = std::min<std::size_t>(static_cast<std::size_t>(options.ks[ki]), q.ranked.size());
-        for (std::size_t r = 0; r < top; ++r) {
-          if (q.positive[q.ranked[r]]) {
-            ++hits[ki];
-            break;
-          }
-        }
+        hits[ki] += first > 0 && first <= static_cast<std::size_t>(options.ks[ki]);
       }
     }
     if (n == 0 && without == 0) continue;
