@@ -1,5 +1,7 @@
 // Encoding cost of the retrieval descriptors on a 512x384 image (the
 // `small` preset's size) with random texture.
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -30,6 +32,45 @@ void BM_DenseRootSift512x384(benchmark::State& state) {
   state.SetLabel(std::to_string(n) + " descriptors, step " + std::to_string(state.range(0)));
 }
 BENCHMARK(BM_DenseRootSift512x384)->Arg(4)->Arg(6)->Unit(benchmark::kMillisecond);
+
+// The scales on two threads, as a query is encoded.
+void BM_DenseRootSift512x384TwoThreads(benchmark::State& state) {
+  const GrayImage img = Noise(512, 384);
+  const DescriptorOptions o;
+  for (auto _ : state) {
+    const std::vector<float> d = DenseRootSiftGrid(img, 4, o.densevlad.bin_sizes, 2);
+    benchmark::DoNotOptimize(d.data());
+  }
+}
+BENCHMARK(BM_DenseRootSift512x384TwoThreads)->Unit(benchmark::kMillisecond);
+
+// A whole DenseVLAD query encoding (dense SIFT, word assignment, VLAD,
+// PCA) with the default options, after learning from four noise images.
+void BM_DenseVladEncode512x384(benchmark::State& state) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "proca-bench-densevlad";
+  std::filesystem::create_directories(dir);
+  std::vector<std::filesystem::path> refs;
+  for (int i = 0; i < 4; ++i) {
+    const GrayImage g = Noise(512, 384);
+    refs.push_back(dir / ("ref" + std::to_string(i) + ".pgm"));
+    std::ofstream f(refs.back(), std::ios::binary);
+    f << "P5\n512 384\n255\n";
+    // Each image differs: shift the noise by i rows.
+    f.write(reinterpret_cast<const char*>(g.pixels.data()) + i * 512, static_cast<std::streamsize>(g.pixels.size() - i * 512));
+    f.write(reinterpret_cast<const char*>(g.pixels.data()), i * 512);
+  }
+  DescriptorOptions o;
+  o.pca_dimension = 4;
+  std::vector<std::vector<float>> ref_codes;
+  const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(o, refs, &ref_codes);
+  const GrayImage query = Noise(512, 384);
+  for (auto _ : state) {
+    const std::vector<float> code = d->Encode(query);
+    benchmark::DoNotOptimize(code.data());
+  }
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_DenseVladEncode512x384)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace proca

@@ -15,6 +15,9 @@ add_library(proca_retrieval
   retrieval_index.cc
   tiny_descriptor.cc
 )
+# Without errno, sqrt is one instruction and dense SIFT's per-pixel and
+# per-descriptor loops vectorise (no value changes: sqrt is exact either way).
+set_source_files_properties(dense_sift.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_link_libraries(proca_retrieval
   PUBLIC proca_mapping proca_learning
   PRIVATE faiss OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Threads::Threads

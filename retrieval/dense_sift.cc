@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "core/parallel_for.h"
 
 namespace proca {
 namespace {
@@ -16,96 +20,212 @@ constexpr int kSize = kCells * kCells * kOrientations;  // 128
 // blank wall) and is left out, as DenseVLAD drops low-contrast ones.
 constexpr double kMinEnergy = 1e-6;
 
-// SIFT's normalisation, then RootSIFT. False for a descriptor to drop.
+// Sum of d[k] (squared when `square`) over a descriptor, in eight lanes so
+// that the compiler can vectorise it (a single running sum cannot be
+// reordered).
+template <bool square>
+float LaneSum(const float* d) {
+  float lane[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < kSize; k += 8) {
+    for (int l = 0; l < 8; ++l) lane[l] += square ? d[k + l] * d[k + l] : d[k + l];
+  }
+  return ((lane[0] + lane[4]) + (lane[1] + lane[5])) + ((lane[2] + lane[6]) + (lane[3] + lane[7]));
+}
+
+// SIFT's normalisation (L2, clamp at 0.2, L2), then RootSIFT (L1, square
+// root). RootSIFT does not depend on the scale of its input, so the second
+// L2 step is folded into the L1 one. False for a descriptor to drop.
 bool Normalise(float* d) {
-  double n2 = 0;
-  for (int k = 0; k < kSize; ++k) n2 += static_cast<double>(d[k]) * d[k];
+  const float n2 = LaneSum<true>(d);
   if (!(n2 > kMinEnergy)) return false;
-  const double inv = 1.0 / std::sqrt(n2);
-  n2 = 0;
-  for (int k = 0; k < kSize; ++k) {
-    d[k] = static_cast<float>(std::min(0.2, d[k] * inv));
-    n2 += static_cast<double>(d[k]) * d[k];
-  }
-  double l1 = 0;
-  const double inv2 = 1.0 / std::sqrt(n2);
-  for (int k = 0; k < kSize; ++k) {
-    d[k] = static_cast<float>(d[k] * inv2);
-    l1 += d[k];
-  }
-  for (int k = 0; k < kSize; ++k) d[k] = static_cast<float>(std::sqrt(d[k] / l1));
+  const float inv = 1.0f / std::sqrt(n2);
+  for (int k = 0; k < kSize; ++k) d[k] = std::min(0.2f, d[k] * inv);
+  const float inv_l1 = 1.0f / LaneSum<false>(d);
+  for (int k = 0; k < kSize; ++k) d[k] = std::sqrt(d[k] * inv_l1);
   return true;
+}
+
+// atan2(y, x) in eighths of a turn, in [0, 8]: an odd polynomial for atan
+// on [0, 1] (least-squares minimax fit, error below 4e-7 rad, float's own
+// resolution near pi) and the octant symmetries. Branch-free, so a row of
+// pixels vectorises, where std::atan2 was the costliest call here.
+float OrientationEighths(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float lo = std::min(ax, ay), hi = std::max(ax, ay);
+  const float z = hi > 0 ? lo / hi : 0.f, z2 = z * z;
+  float a = 6.811792828e-03f;
+  a = a * z2 - 3.360421945e-02f;
+  a = a * z2 + 7.962367159e-02f;
+  a = a * z2 - 1.323334210e-01f;
+  a = a * z2 + 1.980781559e-01f;
+  a = a * z2 - 3.331736806e-01f;
+  a = a * z2 + 9.999961116e-01f;
+  a *= z;                                           // atan(lo / hi), in [0, pi / 4]
+  constexpr float kEighths = 4.0f / static_cast<float>(M_PI);  // 8 / (2 pi)
+  float t = a * kEighths;                           // [0, 1]
+  t = ay > ax ? 2.f - t : t;                        // first quadrant: [0, 2]
+  t = x < 0 ? 4.f - t : t;                          // upper half: [0, 4]
+  return y < 0 ? 8.f - t : t;                       // (0, 8]; 8 is orientation 0
+}
+
+// Descriptor centres of one scale along one axis of `length` px.
+int GridPoints(int length, int step, float bin) {
+  const float half = 2.0f * bin;
+  int n = 0;
+  for (float c = half; c + half <= length; c += static_cast<float>(step)) ++n;
+  return n;
+}
+
+// The pixel (clamped) of each cell's centre, for every descriptor centre
+// along one axis: entry [p * kCells + i] is cell i of centre p.
+std::vector<int> CellCentres(int length, int step, float bin) {
+  std::vector<int> at;
+  const float half = 2.0f * bin;
+  for (float c = half; c + half <= length; c += static_cast<float>(step)) {
+    for (int i = 0; i < kCells; ++i) {
+      at.push_back(std::clamp(static_cast<int>(std::lround(c + (i - 1.5f) * bin)), 0, length - 1));
+    }
+  }
+  return at;
+}
+
+// The bilinear cell kernel along one axis: a triangle, as two box filters
+// of `b` px (anchored at b / 2, as OpenCV's) applied one after the other.
+// Weights for offsets -first .. size - 1 - first.
+struct CellKernel {
+  int first = 0;
+  std::vector<float> weight;
+};
+
+CellKernel TriangleKernel(int b) {
+  const int a = b / 2;
+  CellKernel k;
+  k.first = 2 * a;
+  k.weight.assign(static_cast<std::size_t>(2 * b - 1), 0.f);
+  for (int s = -a; s <= b - 1 - a; ++s) {
+    for (int t = -a; t <= b - 1 - a; ++t) k.weight[static_cast<std::size_t>(s + t + 2 * a)] += 1.f;
+  }
+  return k;
+}
+
+// Sorted distinct values of `at`, and for each pixel its place among them
+// (-1 where it is not one).
+std::vector<int> Distinct(const std::vector<int>& at, int length, std::vector<int>* place) {
+  std::vector<int> d = at;
+  std::sort(d.begin(), d.end());
+  d.erase(std::unique(d.begin(), d.end()), d.end());
+  place->assign(static_cast<std::size_t>(length), -1);
+  for (std::size_t i = 0; i < d.size(); ++i) (*place)[static_cast<std::size_t>(d[i])] = static_cast<int>(i);
+  return d;
+}
+
+// One scale's descriptors, written from `out` on; returns how many were kept.
+std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* out) {
+  const int width = gray.cols, height = gray.rows;
+  // VLFeat smooths by bin / magnification (3) before taking gradients.
+  cv::Mat smooth;
+  const double sigma = std::max(0.5, bin / 3.0);
+  cv::GaussianBlur(gray, smooth, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  cv::Mat gx, gy;
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);  // central differences
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
+  // The gradient split into 8 orientation channels with linear
+  // interpolation, interleaved: pixel (x, y) is binned[(y * width + x) * 8 + o].
+  const std::size_t row_size = static_cast<std::size_t>(width) * kOrientations;
+  std::vector<float> binned(static_cast<std::size_t>(height) * row_size);
+  for (int y = 0; y < height; ++y) {
+    const float* px = gx.ptr<float>(y);
+    const float* py = gy.ptr<float>(y);
+    float* row = binned.data() + static_cast<std::size_t>(y) * row_size;
+    for (int x = 0; x < width; ++x) {
+      const float m = std::sqrt(px[x] * px[x] + py[x] * py[x]);
+      const float t = OrientationEighths(py[x], px[x]);
+      for (int o = 0; o < kOrientations; ++o) {
+        float d = std::abs(t - static_cast<float>(o));
+        d = std::min(d, kOrientations - d);  // around the circle
+        row[x * kOrientations + o] = m * std::max(0.f, 1.f - d);
+      }
+    }
+  }
+  // The cell kernel, evaluated only where cells are read: along x on every
+  // row at the cell columns, then along y at the cell rows.
+  const int b = std::max(1, static_cast<int>(std::lround(bin)));
+  const CellKernel kernel = TriangleKernel(b);
+  const int taps = static_cast<int>(kernel.weight.size());
+  const std::vector<int> xs = CellCentres(width, step, bin), ys = CellCentres(height, step, bin);
+  std::vector<int> column_of, row_of;
+  const std::vector<int> columns = Distinct(xs, width, &column_of), rows = Distinct(ys, height, &row_of);
+  const std::size_t nc = columns.size(), line = nc * kOrientations;
+  std::vector<float> across(static_cast<std::size_t>(height) * line);
+  for (int y = 0; y < height; ++y) {
+    const float* in = binned.data() + static_cast<std::size_t>(y) * row_size;
+    float* o = across.data() + static_cast<std::size_t>(y) * line;
+    for (std::size_t c = 0; c < nc; ++c) {
+      const int u0 = std::max(0, kernel.first - columns[c]), u1 = std::min(taps, width + kernel.first - columns[c]);
+      float sum[kOrientations] = {0, 0, 0, 0, 0, 0, 0, 0};  // in registers, not in `across`
+      for (int u = u0; u < u1; ++u) {
+        const float w = kernel.weight[static_cast<std::size_t>(u)];
+        const float* at = in + (columns[c] + u - kernel.first) * kOrientations;
+        for (int k = 0; k < kOrientations; ++k) sum[k] += w * at[k];
+      }
+      std::copy(sum, sum + kOrientations, o + c * kOrientations);
+    }
+  }
+  std::vector<float> cells(rows.size() * line, 0.f);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    float* o = cells.data() + r * line;
+    for (int u = 0; u < taps; ++u) {
+      const int y = rows[r] + u - kernel.first;
+      if (y < 0 || y >= height) continue;
+      const float w = kernel.weight[static_cast<std::size_t>(u)];
+      const float* in = across.data() + static_cast<std::size_t>(y) * line;
+      for (std::size_t k = 0; k < line; ++k) o[k] += w * in[k];
+    }
+  }
+  const std::size_t nx = xs.size() / kCells, ny = ys.size() / kCells;
+  std::size_t kept = 0;
+  for (std::size_t py = 0; py < ny; ++py) {
+    for (std::size_t px = 0; px < nx; ++px) {
+      float* d = out + kept * kSize;
+      for (int j = 0; j < kCells; ++j) {
+        const float* cell_row = cells.data() + static_cast<std::size_t>(row_of[static_cast<std::size_t>(ys[py * kCells + j])]) * line;
+        for (int i = 0; i < kCells; ++i) {
+          const float* cell = cell_row + static_cast<std::size_t>(column_of[static_cast<std::size_t>(xs[px * kCells + i])]) * kOrientations;
+          std::copy(cell, cell + kOrientations, d + (j * kCells + i) * kOrientations);
+        }
+      }
+      if (Normalise(d)) ++kept;
+    }
+  }
+  return kept;
 }
 
 }  // namespace
 
-std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes) {
+std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes,
+                                     int threads) {
   std::vector<float> out;
   if (image.width < 2 || image.height < 2) return out;
   const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
   cv::Mat gray;
   src.convertTo(gray, CV_32F, 1.0 / 255);
-  // Reserved once: growing a vector of tens of MB is mostly page faults.
-  std::size_t total = 0;
-  for (float bin : bin_sizes) {
-    const float half = 2.0f * bin;
-    if (image.width < 2 * half || image.height < 2 * half) continue;
-    total += (static_cast<std::size_t>((image.width - 2 * half) / step) + 1) *
-             (static_cast<std::size_t>((image.height - 2 * half) / step) + 1);
+  // Each scale gets room for all its descriptors; the scales run in
+  // parallel, and the gaps left by dropped ones are closed afterwards.
+  std::vector<std::size_t> start(bin_sizes.size() + 1, 0), kept(bin_sizes.size(), 0);
+  for (std::size_t s = 0; s < bin_sizes.size(); ++s) {
+    start[s + 1] = start[s] + static_cast<std::size_t>(GridPoints(image.width, step, bin_sizes[s])) *
+                                  static_cast<std::size_t>(GridPoints(image.height, step, bin_sizes[s]));
   }
-  out.reserve(total * kSize);
-  std::vector<cv::Mat> channel(kOrientations), filtered(kOrientations);
-  for (cv::Mat& c : channel) c.create(image.height, image.width, CV_32F);
-  for (float bin : bin_sizes) {
-    // VLFeat smooths by bin / magnification (3) before taking gradients.
-    cv::Mat smooth;
-    const double sigma = std::max(0.5, bin / 3.0);
-    cv::GaussianBlur(gray, smooth, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
-    cv::Mat gx, gy;
-    cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);  // central differences
-    cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
-    for (cv::Mat& c : channel) c.setTo(0);
-    for (int y = 0; y < image.height; ++y) {
-      const float* px = gx.ptr<float>(y);
-      const float* py = gy.ptr<float>(y);
-      for (int x = 0; x < image.width; ++x) {
-        const float m = std::sqrt(px[x] * px[x] + py[x] * py[x]);
-        if (m <= 0) continue;
-        float t = std::atan2(py[x], px[x]) * static_cast<float>(kOrientations / (2 * M_PI));
-        if (t < 0) t += kOrientations;
-        const int o0 = static_cast<int>(t) % kOrientations;
-        const float w1 = t - std::floor(t);
-        channel[static_cast<std::size_t>(o0)].ptr<float>(y)[x] += m * (1 - w1);
-        channel[static_cast<std::size_t>((o0 + 1) % kOrientations)].ptr<float>(y)[x] += m * w1;
-      }
-    }
-    // The bilinear cell kernel (a triangle 2 bins wide) is two box filters
-    // of one bin; its response at a cell centre is that cell's histogram.
-    const int b = std::max(1, static_cast<int>(std::lround(bin)));
-    for (int o = 0; o < kOrientations; ++o) {
-      cv::boxFilter(channel[o], filtered[o], CV_32F, cv::Size(b, b), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-      cv::boxFilter(filtered[o], channel[o], CV_32F, cv::Size(b, b), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-    }
-    // Cell centres at (i - 1.5) bins from the descriptor centre.
-    const float half = 2.0f * bin;
-    std::vector<float> d(kSize);
-    for (float cy = half; cy + half <= image.height; cy += static_cast<float>(step)) {
-      for (float cx = half; cx + half <= image.width; cx += static_cast<float>(step)) {
-        for (int j = 0; j < kCells; ++j) {
-          const int sy = std::clamp(static_cast<int>(std::lround(cy + (j - 1.5f) * bin)), 0, image.height - 1);
-          for (int i = 0; i < kCells; ++i) {
-            const int sx = std::clamp(static_cast<int>(std::lround(cx + (i - 1.5f) * bin)), 0, image.width - 1);
-            for (int o = 0; o < kOrientations; ++o) {
-              // Box filters keep running sums: rounding can dip just below 0.
-              d[static_cast<std::size_t>((j * kCells + i) * kOrientations + o)] =
-                  std::max(0.f, channel[static_cast<std::size_t>(o)].ptr<float>(sy)[sx]);
-            }
-          }
-        }
-        if (Normalise(d.data())) out.insert(out.end(), d.begin(), d.end());
-      }
-    }
+  out.resize(start.back() * kSize);
+  ParallelFor(bin_sizes.size(), threads, [&](std::size_t s) {
+    kept[s] = ScaleDescriptors(gray, step, bin_sizes[s], out.data() + start[s] * kSize);
+  });
+  std::size_t end = 0;
+  for (std::size_t s = 0; s < bin_sizes.size(); ++s) {
+    if (end != start[s]) std::memmove(out.data() + end * kSize, out.data() + start[s] * kSize, kept[s] * kSize * sizeof(float));
+    end += kept[s];
   }
+  out.resize(end * kSize);
   return out;
 }
 

@@ -15,7 +15,9 @@ namespace proca {
 
 // Rows of 128 floats: every `step` px, for each bin size (px per cell),
 // descriptors whose 4 x 4 cells lie inside the image; those on flat ground
-// (no gradient) are left out.
-std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes);
+// (no gradient) are left out. The scales are computed on up to `threads`
+// threads; the result does not depend on how many.
+std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes,
+                                     int threads = 1);
 
 }  // namespace proca

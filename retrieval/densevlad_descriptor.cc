@@ -12,40 +12,87 @@
 
 #include "core/input_error.h"
 #include "core/json_fields.h"
+#include "core/parallel_for.h"
 #include "core/text_io.h"
 #include "retrieval/dense_sift.h"
 #include "retrieval/descriptor_methods.h"
 #include "retrieval/float_matrix_io.h"
 #include "retrieval/pca_whitening.h"
 
+// The BLAS that FAISS links (Fortran interface, as FAISS itself calls it).
+extern "C" int sgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                      const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+                      const float* beta, float* c, const int* ldc);
+
 namespace proca {
 namespace {
 
 constexpr int kSift = 128;
 
-// Dense multi-scale RootSIFT of an image (rows of 128 floats).
+// Dense multi-scale RootSIFT of an image (rows of 128 floats), its scales
+// on `options.threads` threads (one inside the reference encoders' loop).
 std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& options) {
-  return DenseRootSiftGrid(image, options.densevlad.grid_step, options.densevlad.bin_sizes);
+  return DenseRootSiftGrid(image, options.densevlad.grid_step, options.densevlad.bin_sizes, options.threads);
+}
+
+// Squared length of every word.
+std::vector<float> WordNorms(const FloatMatrix& vocabulary) {
+  std::vector<float> norms(vocabulary.rows, 0.f);
+  for (std::size_t w = 0; w < vocabulary.rows; ++w) {
+    for (std::size_t c = 0; c < vocabulary.cols; ++c) norms[w] += vocabulary.data[w * vocabulary.cols + c] * vocabulary.data[w * vocabulary.cols + c];
+  }
+  return norms;
+}
+
+// The nearest word of every feature, argmin over words of |w|^2 - 2 f.w,
+// from one matrix product per block of features. The blocks run on
+// `threads` threads: the BLAS is single-threaded, and this product is most
+// of a query's encoding.
+std::vector<int> NearestWords(const std::vector<float>& features, const FloatMatrix& vocabulary,
+                              const std::vector<float>& word_norms, int threads) {
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t n = features.size() / kSift, k = vocabulary.rows;
+  std::vector<int> label(n, 0);
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  ParallelFor(blocks, threads, [&](std::size_t b) {
+    const std::size_t first = b * kBlock, rows = std::min(kBlock, n - first);
+    std::vector<float> ip(rows * k);
+    const int m = static_cast<int>(k), cols = static_cast<int>(rows), dim = kSift;
+    const float one = 1, zero = 0;
+    // Column-major k x rows: ip[r * k + w] = feature r . word w.
+    sgemm_("T", "N", &m, &cols, &dim, &one, vocabulary.data.data(), &dim, features.data() + first * kSift, &dim, &zero,
+           ip.data(), &m);
+    for (std::size_t r = 0; r < rows; ++r) {
+      const float* line = ip.data() + r * k;
+      int best = 0;
+      float best_d = word_norms[0] - 2 * line[0];
+      for (std::size_t w = 1; w < k; ++w) {
+        const float d = word_norms[w] - 2 * line[w];
+        if (d < best_d) best_d = d, best = static_cast<int>(w);
+      }
+      label[first + r] = best;
+    }
+  });
+  return label;
 }
 
 // The raw VLAD (words x 128, signed square root, intra-normalised, L2) of
 // dense features against a vocabulary.
-std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix& vocabulary) {
+std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix& vocabulary,
+                           const std::vector<float>& word_norms, int threads) {
   const std::size_t n = features.size() / kSift, k = vocabulary.rows;
   std::vector<float> vlad(k * kSift, 0.f);
-  if (n > 0) {
-    faiss::IndexFlatL2 words(kSift);
-    words.add(static_cast<faiss::Index::idx_t>(k), vocabulary.data.data());
-    std::vector<float> dist(n);
-    std::vector<faiss::Index::idx_t> label(n);
-    words.search(static_cast<faiss::Index::idx_t>(n), features.data(), 1, dist.data(), label.data());
+  const std::vector<int> label = NearestWords(features, vocabulary, word_norms, threads);
+  // Residuals summed per word in feature order; each thread owns the words
+  // w = t mod threads, so the sums do not depend on the threads.
+  const std::size_t owners = static_cast<std::size_t>(std::max(1, threads));
+  ParallelFor(owners, threads, [&](std::size_t t) {
     for (std::size_t i = 0; i < n; ++i) {
       const auto w = static_cast<std::size_t>(label[i]);
-      for (int c = 0; c < kSift; ++c) {
-        vlad[w * kSift + c] += features[i * kSift + c] - vocabulary.data[w * kSift + c];
-      }
+      if (w % owners != t) continue;
+      for (int c = 0; c < kSift; ++c) vlad[w * kSift + c] += features[i * kSift + c] - vocabulary.data[w * kSift + c];
     }
-  }
+  });
   for (float& v : vlad) v = std::copysign(std::sqrt(std::abs(v)), v);  // signed square root
   double total = 0;
   for (std::size_t w = 0; w < k; ++w) {  // intra-normalisation: each word's block to unit length
@@ -67,12 +114,12 @@ std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix
 class DenseVladDescriptor : public GlobalDescriptor {
  public:
   DenseVladDescriptor(const DescriptorOptions& options, FloatMatrix vocabulary, PcaWhitening pca)
-      : options_(options), vocabulary_(std::move(vocabulary)), pca_(std::move(pca)) {}
+      : options_(options), vocabulary_(std::move(vocabulary)), word_norms_(WordNorms(vocabulary_)), pca_(std::move(pca)) {}
   std::string Method() const override { return "densevlad"; }
   int Dimension() const override { return pca_.OutputDimension(); }
 
   std::vector<float> Encode(const GrayImage& image) const override {
-    return pca_.Apply(RawVlad(DenseRootSift(image, options_), vocabulary_));
+    return pca_.Apply(RawVlad(DenseRootSift(image, options_), vocabulary_, word_norms_, options_.threads));
   }
   std::vector<float> Encode(const std::filesystem::path& image) const override {
     return Encode(ReadGrayImage(image, options_.densevlad.max_side));
@@ -94,6 +141,7 @@ class DenseVladDescriptor : public GlobalDescriptor {
  private:
   DescriptorOptions options_;
   FloatMatrix vocabulary_;
+  std::vector<float> word_norms_;
   PcaWhitening pca_;
 };
 
@@ -155,10 +203,12 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
 
   // Pass 2: raw VLADs of every reference, then the PCA learned on them.
   std::vector<std::vector<float>> raw(refs.size());
+  const std::vector<float> word_norms = WordNorms(vocabulary);
   ParallelEncode(
       refs.size(), options.threads,
       [&](std::size_t i) {
-        raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.densevlad.max_side), options), vocabulary);
+        raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.densevlad.max_side), options), vocabulary,
+                         word_norms, options.threads);
       },
       [&](std::size_t d, std::size_t n) {
         if (progress) progress((n + d) / 2, n);
