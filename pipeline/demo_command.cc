@@ -321,7 +321,7 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : Variants()) {
     methods.push_back({std::string("proca-") + v.id, v.label,
-                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, std::string(v.id) == "full"});
+                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, !v.ablation});
   }
   methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}, true});
   for (const Method& m : methods) {
@@ -339,9 +339,9 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
 // 5. Localization per method and slice in refine mode; the copy rows take
 // the best same-camera candidate of the same retrieval (what `localize
 // --mode copy --same-camera` computes whenever one is in the top 10), so
-// the queries are not encoded twice. PROCA and DenseVLAD also run with
-// --sequence --rig. Then one submission per method and mode over all
-// slices, added to `eval_args`.
+// the queries are not encoded twice. Every PROCA run but the ablations,
+// and DenseVLAD, also run with --sequence --rig. Then one submission per
+// method and mode over all slices, added to `eval_args`.
 void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args) {
   std::map<int, ReferenceMap> maps;
   for (int s : slices_) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
