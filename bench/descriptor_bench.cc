@@ -56,8 +56,9 @@ void BM_DenseVladEncode512x384(benchmark::State& state) {
     std::ofstream f(refs.back(), std::ios::binary);
     f << "P5\n512 384\n255\n";
     // Each image differs: shift the noise by i rows.
-    f.write(reinterpret_cast<const char*>(g.pixels.data()) + i * 512, static_cast<std::streamsize>(g.pixels.size() - i * 512));
-    f.write(reinterpret_cast<const char*>(g.pixels.data()), i * 512);
+    const char* pixels = reinterpret_cast<const char*>(g.pixels.data());
+    f.write(pixels + i * 512, static_cast<std::streamsize>(g.pixels.size()) - i * 512);
+    f.write(pixels, i * 512);
   }
   DescriptorOptions o;
   o.pca_dimension = 4;

@@ -60,12 +60,12 @@ float OrientationEighths(float y, float x) {
   a = a * z2 + 1.980781559e-01f;
   a = a * z2 - 3.331736806e-01f;
   a = a * z2 + 9.999961116e-01f;
-  a *= z;                                           // atan(lo / hi), in [0, pi / 4]
+  a *= z;  // atan(lo / hi), in [0, pi / 4]
   constexpr float kEighths = 4.0f / static_cast<float>(M_PI);  // 8 / (2 pi)
-  float t = a * kEighths;                           // [0, 1]
-  t = ay > ax ? 2.f - t : t;                        // first quadrant: [0, 2]
-  t = x < 0 ? 4.f - t : t;                          // upper half: [0, 4]
-  return y < 0 ? 8.f - t : t;                       // (0, 8]; 8 is orientation 0
+  float t = a * kEighths;            // [0, 1]
+  t = ay > ax ? 2.f - t : t;         // first quadrant: [0, 2]
+  t = x < 0 ? 4.f - t : t;           // upper half: [0, 4]
+  return y < 0 ? 8.f - t : t;        // [0, 8]; 8 is orientation 0
 }
 
 // Descriptor centres of one scale along one axis of `length` px.
@@ -182,15 +182,22 @@ std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* ou
       for (std::size_t k = 0; k < line; ++k) o[k] += w * in[k];
     }
   }
+  // Where each descriptor's cells start in `cells`, along x and along y.
+  std::vector<std::size_t> x_at(xs.size()), y_at(ys.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    x_at[i] = static_cast<std::size_t>(column_of[static_cast<std::size_t>(xs[i])]) * kOrientations;
+  }
+  for (std::size_t j = 0; j < ys.size(); ++j) {
+    y_at[j] = static_cast<std::size_t>(row_of[static_cast<std::size_t>(ys[j])]) * line;
+  }
   const std::size_t nx = xs.size() / kCells, ny = ys.size() / kCells;
   std::size_t kept = 0;
   for (std::size_t py = 0; py < ny; ++py) {
     for (std::size_t px = 0; px < nx; ++px) {
       float* d = out + kept * kSize;
-      for (int j = 0; j < kCells; ++j) {
-        const float* cell_row = cells.data() + static_cast<std::size_t>(row_of[static_cast<std::size_t>(ys[py * kCells + j])]) * line;
-        for (int i = 0; i < kCells; ++i) {
-          const float* cell = cell_row + static_cast<std::size_t>(column_of[static_cast<std::size_t>(xs[px * kCells + i])]) * kOrientations;
+      for (std::size_t j = 0; j < kCells; ++j) {
+        for (std::size_t i = 0; i < kCells; ++i) {
+          const float* cell = cells.data() + y_at[py * kCells + j] + x_at[px * kCells + i];
           std::copy(cell, cell + kOrientations, d + (j * kCells + i) * kOrientations);
         }
       }
@@ -222,7 +229,9 @@ std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std
   });
   std::size_t end = 0;
   for (std::size_t s = 0; s < bin_sizes.size(); ++s) {
-    if (end != start[s]) std::memmove(out.data() + end * kSize, out.data() + start[s] * kSize, kept[s] * kSize * sizeof(float));
+    if (end != start[s]) {
+      std::memmove(out.data() + end * kSize, out.data() + start[s] * kSize, kept[s] * kSize * sizeof(float));
+    }
     end += kept[s];
   }
   out.resize(end * kSize);

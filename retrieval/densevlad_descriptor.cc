@@ -39,7 +39,8 @@ std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions
 std::vector<float> WordNorms(const FloatMatrix& vocabulary) {
   std::vector<float> norms(vocabulary.rows, 0.f);
   for (std::size_t w = 0; w < vocabulary.rows; ++w) {
-    for (std::size_t c = 0; c < vocabulary.cols; ++c) norms[w] += vocabulary.data[w * vocabulary.cols + c] * vocabulary.data[w * vocabulary.cols + c];
+    const float* word = vocabulary.data.data() + w * vocabulary.cols;
+    for (std::size_t c = 0; c < vocabulary.cols; ++c) norms[w] += word[c] * word[c];
   }
   return norms;
 }
@@ -68,7 +69,10 @@ std::vector<int> NearestWords(const std::vector<float>& features, const FloatMat
       float best_d = word_norms[0] - 2 * line[0];
       for (std::size_t w = 1; w < k; ++w) {
         const float d = word_norms[w] - 2 * line[w];
-        if (d < best_d) best_d = d, best = static_cast<int>(w);
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(w);
+        }
       }
       label[first + r] = best;
     }
@@ -114,7 +118,10 @@ std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix
 class DenseVladDescriptor : public GlobalDescriptor {
  public:
   DenseVladDescriptor(const DescriptorOptions& options, FloatMatrix vocabulary, PcaWhitening pca)
-      : options_(options), vocabulary_(std::move(vocabulary)), word_norms_(WordNorms(vocabulary_)), pca_(std::move(pca)) {}
+      : options_(options),
+        vocabulary_(std::move(vocabulary)),
+        word_norms_(WordNorms(vocabulary_)),
+        pca_(std::move(pca)) {}
   std::string Method() const override { return "densevlad"; }
   int Dimension() const override { return pca_.OutputDimension(); }
 
