@@ -122,6 +122,8 @@ std::vector<int> Distinct(const std::vector<int>& at, int length, std::vector<in
 // One scale's descriptors, written from `out` on; returns how many were kept.
 std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* out) {
   const int width = gray.cols, height = gray.rows;
+  const std::vector<int> xs = CellCentres(width, step, bin), ys = CellCentres(height, step, bin);
+  if (xs.empty() || ys.empty()) return 0;  // no descriptor of this scale fits
   // VLFeat smooths by bin / magnification (3) before taking gradients.
   cv::Mat smooth;
   const double sigma = std::max(0.5, bin / 3.0);
@@ -152,7 +154,6 @@ std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* ou
   const int b = std::max(1, static_cast<int>(std::lround(bin)));
   const CellKernel kernel = TriangleKernel(b);
   const int taps = static_cast<int>(kernel.weight.size());
-  const std::vector<int> xs = CellCentres(width, step, bin), ys = CellCentres(height, step, bin);
   std::vector<int> column_of, row_of;
   const std::vector<int> columns = Distinct(xs, width, &column_of), rows = Distinct(ys, height, &row_of);
   const std::size_t nc = columns.size(), line = nc * kOrientations;
