@@ -89,23 +89,20 @@ std::vector<int> CellCentres(int length, int step, float bin) {
   return at;
 }
 
-// The bilinear cell kernel along one axis: a triangle, as two box filters
-// of `b` px (anchored at b / 2, as OpenCV's) applied one after the other.
-// Weights for offsets -first .. size - 1 - first.
-struct CellKernel {
-  int first = 0;
-  std::vector<float> weight;
-};
-
-CellKernel TriangleKernel(int b) {
-  const int a = b / 2;
-  CellKernel k;
-  k.first = 2 * a;
-  k.weight.assign(static_cast<std::size_t>(2 * b - 1), 0.f);
-  for (int s = -a; s <= b - 1 - a; ++s) {
-    for (int t = -a; t <= b - 1 - a; ++t) k.weight[static_cast<std::size_t>(s + t + 2 * a)] += 1.f;
+// The weights of the bilinear cell kernel at `centre` along one axis of
+// `length` px: a triangle, as two box filters of `b` px (anchored at b / 2,
+// as OpenCV's) applied one after the other, each reading zeros outside the
+// image — so near a border the second box also loses the first one's sums
+// centred outside it. weight[u] is for pixel centre - 2 (b / 2) + u.
+std::vector<float> CellWeights(int centre, int b, int length) {
+  const int a = b / 2, first = centre - 2 * a;
+  std::vector<float> weight(static_cast<std::size_t>(2 * b - 1), 0.f);
+  for (int s = std::max(0, centre - a); s <= std::min(length - 1, centre + b - 1 - a); ++s) {
+    for (int t = std::max(0, s - a); t <= std::min(length - 1, s + b - 1 - a); ++t) {
+      weight[static_cast<std::size_t>(t - first)] += 1.f;
+    }
   }
-  return k;
+  return weight;
 }
 
 // Sorted distinct values of `at`, and for each pixel its place among them
@@ -152,21 +149,22 @@ std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* ou
   // The cell kernel, evaluated only where cells are read: along x on every
   // row at the cell columns, then along y at the cell rows.
   const int b = std::max(1, static_cast<int>(std::lround(bin)));
-  const CellKernel kernel = TriangleKernel(b);
-  const int taps = static_cast<int>(kernel.weight.size());
+  const int taps = 2 * b - 1, reach = 2 * (b / 2);  // kernel size, and its extent before the centre
   std::vector<int> column_of, row_of;
   const std::vector<int> columns = Distinct(xs, width, &column_of), rows = Distinct(ys, height, &row_of);
   const std::size_t nc = columns.size(), line = nc * kOrientations;
+  std::vector<std::vector<float>> column_weights(nc);
+  for (std::size_t c = 0; c < nc; ++c) column_weights[c] = CellWeights(columns[c], b, width);
   std::vector<float> across(static_cast<std::size_t>(height) * line);
   for (int y = 0; y < height; ++y) {
     const float* in = binned.data() + static_cast<std::size_t>(y) * row_size;
     float* o = across.data() + static_cast<std::size_t>(y) * line;
     for (std::size_t c = 0; c < nc; ++c) {
-      const int u0 = std::max(0, kernel.first - columns[c]), u1 = std::min(taps, width + kernel.first - columns[c]);
       float sum[kOrientations] = {0, 0, 0, 0, 0, 0, 0, 0};  // in registers, not in `across`
-      for (int u = u0; u < u1; ++u) {
-        const float w = kernel.weight[static_cast<std::size_t>(u)];
-        const float* at = in + (columns[c] + u - kernel.first) * kOrientations;
+      for (int u = 0; u < taps; ++u) {
+        const float w = column_weights[c][static_cast<std::size_t>(u)];
+        if (w == 0) continue;  // also every tap outside the image
+        const float* at = in + (columns[c] - reach + u) * kOrientations;
         for (int k = 0; k < kOrientations; ++k) sum[k] += w * at[k];
       }
       std::copy(sum, sum + kOrientations, o + c * kOrientations);
@@ -175,11 +173,11 @@ std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* ou
   std::vector<float> cells(rows.size() * line, 0.f);
   for (std::size_t r = 0; r < rows.size(); ++r) {
     float* o = cells.data() + r * line;
+    const std::vector<float> row_weights = CellWeights(rows[r], b, height);
     for (int u = 0; u < taps; ++u) {
-      const int y = rows[r] + u - kernel.first;
-      if (y < 0 || y >= height) continue;
-      const float w = kernel.weight[static_cast<std::size_t>(u)];
-      const float* in = across.data() + static_cast<std::size_t>(y) * line;
+      const float w = row_weights[static_cast<std::size_t>(u)];
+      if (w == 0) continue;
+      const float* in = across.data() + static_cast<std::size_t>(rows[r] - reach + u) * line;
       for (std::size_t k = 0; k < line; ++k) o[k] += w * in[k];
     }
   }

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <numeric>
 
+#include <random>
+
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 namespace proca {
 namespace {
@@ -89,6 +92,83 @@ TEST(DenseSiftTest, AGradientBetweenTwoOrientationsIsSharedByBothInEveryOctant) 
         EXPECT_NEAR(share[next], 0.5, 0.1) << degrees;
       }
     }
+  }
+}
+
+// The plain computation DenseRootSiftGrid shortcuts, one scale at a time:
+// 8 full orientation planes (std::atan2), each filtered with two whole-image
+// box filters, read at the cell centres, normalised in double.
+std::vector<float> PlainDenseRootSift(const GrayImage& image, int step, const std::vector<float>& bins) {
+  const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat gray;
+  src.convertTo(gray, CV_32F, 1.0 / 255);
+  std::vector<float> out;
+  for (const float bin : bins) {
+    cv::Mat smooth, gx, gy;
+    const double sigma = std::max(0.5, bin / 3.0);
+    cv::GaussianBlur(gray, smooth, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+    cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
+    std::vector<cv::Mat> plane(8);
+    for (cv::Mat& p : plane) p = cv::Mat::zeros(image.height, image.width, CV_32F);
+    for (int y = 0; y < image.height; ++y) {
+      for (int x = 0; x < image.width; ++x) {
+        const float dx = gx.at<float>(y, x), dy = gy.at<float>(y, x), m = std::sqrt(dx * dx + dy * dy);
+        if (m <= 0) continue;
+        float t = std::atan2(dy, dx) * static_cast<float>(4 / M_PI);
+        if (t < 0) t += 8;
+        const int o = static_cast<int>(t) % 8;
+        const float w = t - std::floor(t);
+        plane[static_cast<std::size_t>(o)].at<float>(y, x) += m * (1 - w);
+        plane[static_cast<std::size_t>((o + 1) % 8)].at<float>(y, x) += m * w;
+      }
+    }
+    const int b = std::max(1, static_cast<int>(std::lround(bin)));
+    for (cv::Mat& p : plane) {
+      cv::Mat once;
+      cv::boxFilter(p, once, CV_32F, cv::Size(b, b), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+      cv::boxFilter(once, p, CV_32F, cv::Size(b, b), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    }
+    const float half = 2 * bin;
+    for (float cy = half; cy + half <= image.height; cy += static_cast<float>(step)) {
+      for (float cx = half; cx + half <= image.width; cx += static_cast<float>(step)) {
+        std::vector<double> d;
+        for (int j = 0; j < 4; ++j) {
+          const int sy = std::clamp(static_cast<int>(std::lround(cy + (j - 1.5f) * bin)), 0, image.height - 1);
+          for (int i = 0; i < 4; ++i) {
+            const int sx = std::clamp(static_cast<int>(std::lround(cx + (i - 1.5f) * bin)), 0, image.width - 1);
+            for (const cv::Mat& p : plane) d.push_back(std::max(0.f, p.at<float>(sy, sx)));
+          }
+        }
+        const double n = std::sqrt(std::inner_product(d.begin(), d.end(), d.begin(), 0.0));
+        if (!(n * n > 1e-6)) continue;
+        double l1 = 0;
+        for (double& v : d) l1 += (v = std::min(0.2, v / n));
+        for (const double v : d) out.push_back(static_cast<float>(std::sqrt(v / l1)));
+      }
+    }
+  }
+  return out;
+}
+
+TEST(DenseSiftTest, MatchesThePlainComputationForEveryCellSize) {
+  // Odd and fractional cell sizes put cell centres on the last pixel, where
+  // the second box filter reads the zeros outside the first one's output.
+  std::mt19937 rng(11);
+  for (const int step : {2, 3}) {
+    GrayImage g{67, 45, std::vector<std::uint8_t>(67 * 45)};
+    for (std::uint8_t& p : g.pixels) p = static_cast<std::uint8_t>(rng() % 256);
+    const std::vector<float> bins = {3, 4, 4.5f, 7};
+    const std::vector<float> plain = PlainDenseRootSift(g, step, bins), fast = DenseRootSiftGrid(g, step, bins, 2);
+    ASSERT_EQ(fast.size(), plain.size()) << step;
+    ASSERT_FALSE(plain.empty());
+    double worst = 0;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+      worst = std::max(worst, static_cast<double>(std::abs(fast[i] - plain[i])));
+    }
+    // Single-precision sums and the polynomial atan; the square root
+    // magnifies differences of values near zero.
+    EXPECT_LT(worst, 2e-4) << step;
   }
 }
 
