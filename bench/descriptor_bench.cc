@@ -47,7 +47,8 @@ BENCHMARK(BM_DenseRootSift512x384TwoThreads)->Unit(benchmark::kMillisecond);
 // A whole DenseVLAD query encoding (dense SIFT, word assignment, VLAD,
 // PCA) with the default options, after learning from four noise images.
 void BM_DenseVladEncode512x384(benchmark::State& state) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "proca-bench-densevlad";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("proca-bench-densevlad-" + std::to_string(std::random_device{}()));
   std::filesystem::create_directories(dir);
   std::vector<std::filesystem::path> refs;
   for (int i = 0; i < 4; ++i) {

@@ -1,9 +1,8 @@
 // Runs fn(i) for i in [0, n) on `threads` threads. Work is handed out one
 // index at a time, so results must not depend on which thread runs what.
-// A ParallelFor inside another one's fn (on more than one thread) runs on
-// its caller's thread alone:
-// the outer loop already keeps the cores busy, and more threads than cores
-// only cost switches.
+// A ParallelFor inside the fn of one that runs on more than one thread
+// stays on its caller's thread: the outer loop already keeps the cores
+// busy, and more threads than cores only cost switches.
 #pragma once
 
 #include <algorithm>
