@@ -68,14 +68,6 @@ float OrientationEighths(float y, float x) {
   return y < 0 ? 8.f - t : t;        // [0, 8]; 8 is orientation 0
 }
 
-// Descriptor centres of one scale along one axis of `length` px.
-int GridPoints(int length, int step, float bin) {
-  const float half = 2.0f * bin;
-  int n = 0;
-  for (float c = half; c + half <= length; c += static_cast<float>(step)) ++n;
-  return n;
-}
-
 // The pixel (clamped) of each cell's centre, for every descriptor centre
 // along one axis: entry [p * kCells + i] is cell i of centre p.
 std::vector<int> CellCentres(int length, int step, float bin) {
@@ -116,10 +108,11 @@ std::vector<int> Distinct(const std::vector<int>& at, int length, std::vector<in
   return d;
 }
 
-// One scale's descriptors, written from `out` on; returns how many were kept.
-std::size_t ScaleDescriptors(const cv::Mat& gray, int step, float bin, float* out) {
+// One scale's descriptors, their cells at columns `xs` and rows `ys`
+// (CellCentres), written from `out` on; returns how many were kept.
+std::size_t ScaleDescriptors(const cv::Mat& gray, float bin, const std::vector<int>& xs, const std::vector<int>& ys,
+                             float* out) {
   const int width = gray.cols, height = gray.rows;
-  const std::vector<int> xs = CellCentres(width, step, bin), ys = CellCentres(height, step, bin);
   if (xs.empty() || ys.empty()) return 0;  // no descriptor of this scale fits
   // VLFeat smooths by bin / magnification (3) before taking gradients.
   cv::Mat smooth;
@@ -217,17 +210,20 @@ std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std
   src.convertTo(gray, CV_32F, 1.0 / 255);
   // Each scale gets room for all its descriptors; the scales run in
   // parallel, and the gaps left by dropped ones are closed afterwards.
-  std::vector<std::size_t> start(bin_sizes.size() + 1, 0), kept(bin_sizes.size(), 0);
-  for (std::size_t s = 0; s < bin_sizes.size(); ++s) {
-    start[s + 1] = start[s] + static_cast<std::size_t>(GridPoints(image.width, step, bin_sizes[s])) *
-                                  static_cast<std::size_t>(GridPoints(image.height, step, bin_sizes[s]));
+  const std::size_t scales = bin_sizes.size();
+  std::vector<std::vector<int>> xs(scales), ys(scales);
+  std::vector<std::size_t> start(scales + 1, 0), kept(scales, 0);
+  for (std::size_t s = 0; s < scales; ++s) {
+    xs[s] = CellCentres(image.width, step, bin_sizes[s]);
+    ys[s] = CellCentres(image.height, step, bin_sizes[s]);
+    start[s + 1] = start[s] + (xs[s].size() / kCells) * (ys[s].size() / kCells);
   }
   out.resize(start.back() * kSize);
-  ParallelFor(bin_sizes.size(), threads, [&](std::size_t s) {
-    kept[s] = ScaleDescriptors(gray, step, bin_sizes[s], out.data() + start[s] * kSize);
+  ParallelFor(scales, threads, [&](std::size_t s) {
+    kept[s] = ScaleDescriptors(gray, bin_sizes[s], xs[s], ys[s], out.data() + start[s] * kSize);
   });
   std::size_t end = 0;
-  for (std::size_t s = 0; s < bin_sizes.size(); ++s) {
+  for (std::size_t s = 0; s < scales; ++s) {
     if (end != start[s]) {
       std::memmove(out.data() + end * kSize, out.data() + start[s] * kSize, kept[s] * kSize * sizeof(float));
     }
