@@ -237,9 +237,8 @@ int ResumeFrom(const fs::path& latest, torch::serialize::InputArchive& archive, 
   return h.iteration;
 }
 
-}  // namespace
-
-ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainCallbacks& callbacks) {
+// The settings no run can use, refused before anything is loaded.
+void CheckTrainOptions(const ProcaTrainOptions& options) {
   if (options.iterations < 1) throw InputError("--iters must be at least 1");
   if (options.optimiser.lr_decay_start < 0) {
     throw InputError("--lr-decay-start must be 0 (constant rates) or an iteration, got " +
@@ -248,8 +247,6 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   if (options.checkpoint_every < 1 || options.keep_checkpoints < 1) {
     throw InputError("--checkpoint-every and --keep-checkpoints must be at least 1");
   }
-  const torch::Device device = DeviceOf(options.device);
-  at::set_num_threads(std::max(1, options.threads));
   if (options.place.places < 1 || !(options.place.temperature > 0) || options.place.head_channels < 0) {
     throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
   }
@@ -257,6 +254,14 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   if (input != 0 && (input < 16 || input > 1024 || input % 4 != 0)) {
     throw InputError("--place-input must be a multiple of 4 from 16 to 1024, got " + std::to_string(input));
   }
+}
+
+}  // namespace
+
+ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainCallbacks& callbacks) {
+  CheckTrainOptions(options);
+  const torch::Device device = DeviceOf(options.device);
+  at::set_num_threads(std::max(1, options.threads));
   TrainingSet set = LoadTrainingSet(options.data, options.subset);
   LoadPlaceLabels(options.labels, &set);
   const fs::path latest = LatestCheckpoint(options.out);

@@ -2,14 +2,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <memory>
 
 #include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
 
-#include "core/elapsed_time.h"
 #include "localization/pose_solver_steps.h"
 
 namespace proca {
@@ -33,12 +30,6 @@ std::vector<int> Inliers(const Camera& camera, const Pose& pose, const std::vect
   return in;
 }
 
-AbsolutePoseResult Failure(std::string why) {
-  AbsolutePoseResult r;
-  r.failure = std::move(why);
-  return r;
-}
-
 }  // namespace
 
 AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
@@ -53,46 +44,19 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
     points.push_back(c.point);
   }
   if (bearings.size() < 4) {
-    return Failure("fewer than 4 usable correspondences (" + std::to_string(bearings.size()) + ")");
+    return PoseFailure("fewer than 4 usable correspondences (" + std::to_string(bearings.size()) + ")");
   }
-  Pose pose;
-  try {
+  const auto ransac = [&]() {
     opengv::absolute_pose::CentralAbsoluteAdapter adapter(bearings, points);
     const auto problem = std::make_shared<SacProblem>(adapter, SacProblem::KNEIP);
-    const std::optional<Eigen::Matrix<double, 3, 4>> model =
-        RunSeededRansac(problem, 0.5 * (camera.FocalX() + camera.FocalY()), options);
-    if (!model) {
-      AbsolutePoseResult r = Failure("RANSAC found no pose");
-      r.ransac_seconds = SecondsSince(t0);
-      return r;
-    }
-    pose = Pose::FromCameraToWorld(*model);
-  } catch (const std::exception& e) {
-    return Failure(std::string("RANSAC failed: ") + e.what());
-  }
-  AbsolutePoseResult r;
-  r.inliers = Inliers(camera, pose, corr, options.max_error_px, &r.mean_inlier_error_px);
-  r.ransac_inliers = static_cast<int>(r.inliers.size());
-  r.ransac_seconds = SecondsSince(t0);
-  if (r.ransac_inliers < options.min_inliers) {
-    r.failure =
-        "too few inliers (" + std::to_string(r.ransac_inliers) + " < " + std::to_string(options.min_inliers) + ")";
-    r.inliers.clear();
-    return r;
-  }
-  r.pose = pose;
-  if (options.refine) {
-    const auto t1 = std::chrono::steady_clock::now();
-    RefineAndRecount(
-        [&](const std::vector<int>& use, const Pose& from) {
-          return RefinePose(camera, corr, use, from, options.refinement);
-        },
-        [&](const Pose& p, double* mean) { return Inliers(camera, p, corr, options.max_error_px, mean); },
-        options.min_inliers, &r.pose, &r.inliers, &r.mean_inlier_error_px);
-    r.refine_seconds = SecondsSince(t1);
-  }
-  r.success = true;
-  return r;
+    return RunSeededRansac(problem, 0.5 * (camera.FocalX() + camera.FocalY()), options);
+  };
+  return RansacRefineAndCount(
+      ransac, [&](const Pose& p, double* mean) { return Inliers(camera, p, corr, options.max_error_px, mean); },
+      [&](const std::vector<int>& use, const Pose& from) {
+        return RefinePose(camera, corr, use, from, options.refinement);
+      },
+      options, t0, "pose");
 }
 
 }  // namespace proca

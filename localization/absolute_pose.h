@@ -26,7 +26,7 @@ struct AbsolutePoseOptions {
 
 struct AbsolutePoseResult {
   bool success = false;
-  Pose pose;                 // world to camera; identity when !success
+  Pose pose;                 // world to camera (for a rig, world to rig); identity when !success
   std::vector<int> inliers;  // indices into the correspondences
   int ransac_inliers = 0;    // before refinement
   double mean_inlier_error_px = 0;

@@ -1,6 +1,30 @@
 #include "localization/pose_solver_steps.h"
 
+#include <exception>
+#include <utility>
+
+#include "core/elapsed_time.h"
+
 namespace proca {
+namespace {
+
+void RefineAndRecount(const PoseRefiner& refine, const InlierCounter& inliers_of, int min_inliers, Pose* pose,
+                      std::vector<int>* inliers, double* mean_error_px) {
+  for (int round = 0; round < 3; ++round) {
+    const std::optional<Pose> refined = refine(*inliers, *pose);
+    if (!refined) break;
+    double mean = 0;
+    std::vector<int> in = inliers_of(*refined, &mean);
+    if (static_cast<int>(in.size()) < min_inliers || 10 * in.size() < 9 * inliers->size()) break;
+    const bool same = in == *inliers;
+    *pose = *refined;
+    *inliers = std::move(in);
+    *mean_error_px = mean;
+    if (same) break;
+  }
+}
+
+}  // namespace
 
 PoseProblem::PoseProblem(const Pose& initial) {
   const Eigen::Quaterniond& q0 = initial.Quaternion();
@@ -37,21 +61,47 @@ std::optional<Pose> PoseProblem::Solve(const PoseRefinementOptions& options) {
   return Pose(qr, tr);
 }
 
-void RefineAndRecount(const std::function<std::optional<Pose>(const std::vector<int>&, const Pose&)>& refine,
-                      const std::function<std::vector<int>(const Pose&, double*)>& inliers_of, int min_inliers,
-                      Pose* pose, std::vector<int>* inliers, double* mean_error_px) {
-  for (int round = 0; round < 3; ++round) {
-    const std::optional<Pose> refined = refine(*inliers, *pose);
-    if (!refined) break;
-    double mean = 0;
-    std::vector<int> in = inliers_of(*refined, &mean);
-    if (static_cast<int>(in.size()) < min_inliers || 10 * in.size() < 9 * inliers->size()) break;
-    const bool same = in == *inliers;
-    *pose = *refined;
-    *inliers = std::move(in);
-    *mean_error_px = mean;
-    if (same) break;
+
+AbsolutePoseResult PoseFailure(std::string why) {
+  AbsolutePoseResult r;
+  r.failure = std::move(why);
+  return r;
+}
+
+AbsolutePoseResult RansacRefineAndCount(const std::function<std::optional<Eigen::Matrix<double, 3, 4>>()>& ransac,
+                                        const InlierCounter& inliers_of, const PoseRefiner& refine,
+                                        const AbsolutePoseOptions& options, std::chrono::steady_clock::time_point t0,
+                                        const std::string& what) {
+  Pose pose;
+  try {
+    const std::optional<Eigen::Matrix<double, 3, 4>> model = ransac();
+    if (!model) {
+      AbsolutePoseResult r = PoseFailure("RANSAC found no " + what);
+      r.ransac_seconds = SecondsSince(t0);
+      return r;
+    }
+    pose = Pose::FromCameraToWorld(*model);
+  } catch (const std::exception& e) {
+    return PoseFailure(std::string("RANSAC failed: ") + e.what());
   }
+  AbsolutePoseResult r;
+  r.inliers = inliers_of(pose, &r.mean_inlier_error_px);
+  r.ransac_inliers = static_cast<int>(r.inliers.size());
+  r.ransac_seconds = SecondsSince(t0);
+  if (r.ransac_inliers < options.min_inliers) {
+    r.failure =
+        "too few inliers (" + std::to_string(r.ransac_inliers) + " < " + std::to_string(options.min_inliers) + ")";
+    r.inliers.clear();
+    return r;
+  }
+  r.pose = pose;
+  if (options.refine) {
+    const auto t1 = std::chrono::steady_clock::now();
+    RefineAndRecount(refine, inliers_of, options.min_inliers, &r.pose, &r.inliers, &r.mean_inlier_error_px);
+    r.refine_seconds = SecondsSince(t1);
+  }
+  r.success = true;
+  return r;
 }
 
 }  // namespace proca

@@ -4,11 +4,13 @@
 // includes OpenGV and Ceres): include only from .cc files.
 #pragma once
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -58,12 +60,24 @@ std::optional<Eigen::Matrix<double, 3, 4>> RunSeededRansac(const std::shared_ptr
   return ransac.model_coefficients_;
 }
 
-// Up to three rounds: the refined pose replaces `pose` unless it lost many
-// inliers (a wrong basin; a few borderline ones may come and go), since a
-// refined pose may gain inliers the RANSAC pose missed. `refine` refines a
-// pose on inliers; `inliers_of` recounts them and their mean error.
-void RefineAndRecount(const std::function<std::optional<Pose>(const std::vector<int>&, const Pose&)>& refine,
-                      const std::function<std::vector<int>(const Pose&, double*)>& inliers_of, int min_inliers,
-                      Pose* pose, std::vector<int>* inliers, double* mean_error_px);
+// Refines a pose on the listed inliers (nullopt: no usable solution).
+using PoseRefiner = std::function<std::optional<Pose>(const std::vector<int>&, const Pose&)>;
+// The inliers of a pose, and their mean reprojection error in pixels.
+using InlierCounter = std::function<std::vector<int>(const Pose&, double*)>;
+
+// What both solvers do once their correspondences are bearings: `ransac`
+// (OpenGV; it may throw) gives the camera or rig to world model, whose
+// inliers are counted; with options.refine, up to three rounds of
+// refinement and recount follow, each kept unless it lost many inliers (a
+// wrong basin; a few borderline ones may come and go), since a refined pose
+// may gain inliers the RANSAC pose missed. Times are measured from `t0`;
+// `what` names the pose in the failure ("pose", "rig pose").
+AbsolutePoseResult RansacRefineAndCount(const std::function<std::optional<Eigen::Matrix<double, 3, 4>>()>& ransac,
+                                        const InlierCounter& inliers_of, const PoseRefiner& refine,
+                                        const AbsolutePoseOptions& options, std::chrono::steady_clock::time_point t0,
+                                        const std::string& what);
+
+// A result that failed before RANSAC, for `why`.
+AbsolutePoseResult PoseFailure(std::string why);
 
 }  // namespace proca

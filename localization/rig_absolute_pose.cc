@@ -2,14 +2,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <memory>
 
 #include <opengv/absolute_pose/NoncentralAbsoluteAdapter.hpp>
 #include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
 
-#include "core/elapsed_time.h"
 #include "geometry/reprojection_cost.h"
 #include "localization/pose_solver_steps.h"
 
@@ -105,45 +102,20 @@ RigPoseResult EstimateRigPose(const std::vector<RigCamera>& rig, const std::vect
   if (bearings.size() < 4) {
     return Failure("fewer than 4 usable correspondences (" + std::to_string(bearings.size()) + ")");
   }
-  Pose pose;
-  try {
+  // OpenGV's model is rig -> world, as a camera's is camera -> world.
+  const auto ransac = [&]() {
     opengv::absolute_pose::NoncentralAbsoluteAdapter adapter(bearings, cameras, points, offsets, rotations);
     const auto problem = std::make_shared<SacProblem>(adapter, SacProblem::GP3P);
-    const std::optional<Eigen::Matrix<double, 3, 4>> model = RunSeededRansac(problem, focal, options);
-    if (!model) {
-      RigPoseResult r = Failure("RANSAC found no rig pose");
-      r.ransac_seconds = SecondsSince(t0);
-      return r;
-    }
-    // The model is rig -> world, as a camera's is camera -> world.
-    pose = Pose::FromCameraToWorld(*model);
-  } catch (const std::exception& e) {
-    return Failure(std::string("RANSAC failed: ") + e.what());
-  }
+    return RunSeededRansac(problem, focal, options);
+  };
   RigPoseResult r;
-  r.inliers = Inliers(rig, pose, corr, options.max_error_px, &r.mean_inlier_error_px);
-  r.ransac_inliers = static_cast<int>(r.inliers.size());
-  r.ransac_seconds = SecondsSince(t0);
-  if (r.ransac_inliers < options.min_inliers) {
-    r.failure =
-        "too few inliers (" + std::to_string(r.ransac_inliers) + " < " + std::to_string(options.min_inliers) + ")";
-    r.inliers.clear();
-    r.inliers_per_camera.assign(rig.size(), 0);
-    return r;
-  }
-  r.rig_from_world = pose;
-  if (options.refine) {
-    const auto t1 = std::chrono::steady_clock::now();
-    RefineAndRecount(
-        [&](const std::vector<int>& use, const Pose& from) {
-          return RefineRigPose(rig, corr, use, from, options.refinement);
-        },
-        [&](const Pose& p, double* mean) { return Inliers(rig, p, corr, options.max_error_px, mean); },
-        options.min_inliers, &r.rig_from_world, &r.inliers, &r.mean_inlier_error_px);
-    r.refine_seconds = SecondsSince(t1);
-  }
+  static_cast<AbsolutePoseResult&>(r) = RansacRefineAndCount(
+      ransac, [&](const Pose& p, double* mean) { return Inliers(rig, p, corr, options.max_error_px, mean); },
+      [&](const std::vector<int>& use, const Pose& from) {
+        return RefineRigPose(rig, corr, use, from, options.refinement);
+      },
+      options, t0, "rig pose");
   r.inliers_per_camera = PerCamera(rig, corr, r.inliers);
-  r.success = true;
   return r;
 }
 

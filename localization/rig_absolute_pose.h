@@ -27,18 +27,12 @@ struct RigCorrespondence {
   Correspondence2d3d observation;
 };
 
-struct RigPoseResult {
-  bool success = false;
-  Pose rig_from_world;                  // identity when !success
-  std::vector<int> inliers;             // indices into the correspondences
+// `pose` is the rig's, world to rig (x_rig = pose * x_world).
+struct RigPoseResult : AbsolutePoseResult {
   std::vector<int> inliers_per_camera;  // counts, one per rig camera
-  int ransac_inliers = 0;               // before refinement
-  double mean_inlier_error_px = 0;
-  std::string failure;  // why, when !success
-  double ransac_seconds = 0, refine_seconds = 0;
 
   // Camera `i`'s own pose, world to camera.
-  Pose CameraPose(const std::vector<RigCamera>& rig, int i) const { return rig.at(i).cam_from_rig * rig_from_world; }
+  Pose CameraPose(const std::vector<RigCamera>& rig, int i) const { return rig.at(i).cam_from_rig * pose; }
 };
 
 // `options` as for one camera: the pixel threshold (converted to an angle

@@ -20,6 +20,7 @@ add_library(proca_pipeline
   option_checks.cc
   progress_bar.cc
   query_candidates.cc
+  query_options.cc
   query_set.cc
   query_shard.cc
   recall_command.cc

@@ -10,6 +10,7 @@
 #include "eval/colmap_registration.h"
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
+#include "pipeline/query_options.h"
 #include "pipeline/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
@@ -106,22 +107,11 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   CLI::App* cmd = base->add_subcommand(
       "colmap", "COLMAP's own way: vocabulary tree from the map, vocab_tree_matcher, image_registrator");
   cmd->add_option("--map", options->map, "Map folder built by proca map from known poses")->required();
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout: queries of --slice");
-  cmd->add_option("--slice", options->slice, "Slice number");
-  cmd->add_option("--queries", options->queries, "Query list, 'name MODEL W H params'");
-  cmd->add_option("--query-images", options->query_images, "Folder of the query list's images");
+  AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
   cmd->add_option("--out", options->out, "Submission file of the registered queries")->required();
   cmd->add_option("--work", options->work, "Working folder (default OUT.colmap)");
   cmd->add_option("--report", options->report, "JSON report: registered count, per-step and per-query seconds");
-  cmd->add_option("--limit", options->limit, "Only the first N queries");
-  cmd->add_option("--query-stride", options->query_stride,
-                  "Only every Nth query name (sorted); eval takes the same option")
-      ->capture_default_str()
-      ->check(Above(0));
-  cmd->add_option_function<std::string>(
-         "--shard", [options](const std::string& text) { options->shard = ParseQueryShard(text); },
-         "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; by name); proca merge joins them")
-      ->check(ShardSpec());
+  AddQuerySelectionOptions(cmd, &options->limit, &options->query_stride, &options->shard, "by name");
   cmd->add_option("--visual-words", options->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
   cmd->add_option("--vocabulary-images", options->colmap.vocabulary_images,
                   "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")

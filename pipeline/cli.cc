@@ -49,19 +49,11 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       ->capture_default_str();
 
   CommandAction action;
-  AddSynthCommand(app, &action);
-  AddMapCommand(app, &action);
-  AddLocalizeCommand(app, &action);
-  AddIndexCommand(app, &action);
-  AddRecallCommand(app, &action);
-  AddEvalCommand(app, &action);
-  AddBaselineCommand(app, &action);
-  AddTrainCommand(app, &action);
-  AddFiguresCommand(app, &action);
-  AddTranslateCommand(app, &action);
-  AddExportCommand(app, &action);
-  AddMergeCommand(app, &action);
-  AddDemoCommand(app, &action);
+  for (const AddCommandFn add : {AddSynthCommand, AddMapCommand, AddLocalizeCommand, AddIndexCommand, AddRecallCommand,
+                                 AddEvalCommand, AddBaselineCommand, AddTrainCommand, AddFiguresCommand,
+                                 AddTranslateCommand, AddExportCommand, AddMergeCommand, AddDemoCommand}) {
+    add(app, &action);
+  }
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));
   try {

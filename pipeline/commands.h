@@ -17,6 +17,7 @@ struct CommandIo {
 };
 
 using CommandAction = std::function<int(const CommandIo&)>;
+using AddCommandFn = void (*)(CLI::App& app, CommandAction* run);
 
 void AddSynthCommand(CLI::App& app, CommandAction* run);
 void AddMapCommand(CLI::App& app, CommandAction* run);

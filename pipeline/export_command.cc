@@ -18,6 +18,7 @@
 #include "mapping/map_export.h"
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
+#include "pipeline/query_options.h"
 #include "pipeline/query_set.h"
 
 namespace proca {
@@ -134,10 +135,7 @@ void AddExportCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--out", options->out, "Export folder (must not exist)")->required();
   cmd->add_option("--poses", options->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)");
   cmd->add_option("--log", options->log, "The localize log of --poses (default: POSES.jsonl), for the filters");
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout the queries come from (with --slice)");
-  cmd->add_option("--slice", options->slice, "Slice number in the dataset");
-  cmd->add_option("--queries", options->queries, "Query list the queries come from, 'name MODEL W H params' per line");
-  cmd->add_option("--query-images", options->query_images, "Folder the query list's names are relative to");
+  AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
   cmd->add_option("--min-inliers", options->min_inliers, "Only queries refined with at least this many inliers")
       ->check(AtLeast(0));
   cmd->add_option("--max-position-std", options->max_position_std_m,

@@ -39,6 +39,7 @@
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_candidates.h"
+#include "pipeline/query_options.h"
 #include "pipeline/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
@@ -491,12 +492,11 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
 
 void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<LocalizeOptions>();
-  CLI::App* cmd = app.add_subcommand("localize", "Localize query images against a reference map, coarse-to-fine: candidates, 2D-3D matching, RANSAC PnP, refinement");
+  CLI::App* cmd = app.add_subcommand("localize",
+                                     "Localize query images against a reference map, coarse-to-fine: candidates, "
+                                     "2D-3D matching, RANSAC PnP, refinement");
   cmd->add_option("--map", options->map, "Map folder (or its map.proca)")->required();
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout: queries of --slice");
-  cmd->add_option("--slice", options->slice, "Slice number in the dataset");
-  cmd->add_option("--queries", options->queries, "Query list, 'name MODEL W H params' per line (hloc style)");
-  cmd->add_option("--query-images", options->query_images, "Folder the query list's names are relative to");
+  AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
   cmd->add_option("--truth", options->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
   cmd->add_option("--retrieval", options->retrieval,
                   "Candidates: index (top-k of --index), oracle (from ground truth) or exhaustive (all)")
@@ -552,16 +552,8 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
                 "submission; OUT.poses.csv marks them either way");
   cmd->add_option("--log", options->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
   cmd->add_option("--report", options->report, "JSON report: status counts, median stage times, accuracy");
-  cmd->add_option("--limit", options->limit, "Only the first N queries");
-  cmd->add_option("--query-stride", options->query_stride,
-                  "Only every Nth query name (sorted); eval takes the same option")
-      ->capture_default_str()
-      ->check(Above(0));
-  cmd->add_option_function<std::string>(
-         "--shard", [options](const std::string& text) { options->shard = ParseQueryShard(text); },
-         "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; whole frames with --rig, whole "
-         "stretches with --sequence); proca merge joins the parts")
-      ->check(ShardSpec());
+  AddQuerySelectionOptions(cmd, &options->limit, &options->query_stride, &options->shard,
+                           "whole frames with --rig, whole stretches with --sequence");
   cmd->add_option("--max-features", options->sift.max_features, "SIFT features per query")
       ->capture_default_str()
       ->check(AtLeast(1));

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <ctime>
+#include <iterator>
 #include <stdexcept>
+#include <string>
 
 #include "core/random.h"
 
@@ -27,69 +29,55 @@ Eigen::Vector3f SunVector(float azimuth_deg, float elevation_deg) {
   return Eigen::Vector3f(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
 }
 
+// How a weather looks. The sun's azimuth is drawn around 160° and, where
+// `azimuth_spread` > 0, again around `azimuth`; its elevation is drawn
+// around `elevation` where `elevation_spread` > 0 (the draws in that order,
+// so a seed gives the same look it always has).
+struct WeatherLook {
+  const char* weather;
+  float elevation, elevation_spread;
+  float azimuth, azimuth_spread;
+  int hour;  // UTC; 16 is 11:00 in Pittsburgh (UTC-5), roughly
+  WeatherLight light;
+};
+
+constexpr Rgb kWhiteCloud{0.92f, 0.93f, 0.95f};
+constexpr Rgb kNeutral{1, 1, 1};
+
+// The last row is the fallback: Overcast. Cloudy keeps faint shadows: the
+// sun is behind broken cloud.
+const WeatherLook kWeatherLooks[] = {
+    {"Sunny", 48, 6, 0, 0, 16, {{1.05f, 0.98f, 0.88f}, {0.30f, 0.34f, 0.42f}, true, {0.25f, 0.45f, 0.85f},
+     {0.70f, 0.80f, 0.95f}, 0.15f, kWhiteCloud, {0.75f, 0.82f, 0.92f}, 0.002f, kNeutral, false, 1.0f}},
+    {"Low Sun", 14, 4, 215, 15, 20, {{1.10f, 0.78f, 0.50f}, {0.26f, 0.27f, 0.36f}, true, {0.30f, 0.42f, 0.75f},
+     {0.95f, 0.78f, 0.60f}, 0.25f, kWhiteCloud, {0.90f, 0.78f, 0.65f}, 0.004f, {1.06f, 0.98f, 0.88f}, false, 1.0f}},
+    {"Cloudy", 40, 0, 0, 0, 16, {{0.32f, 0.32f, 0.32f}, {0.52f, 0.54f, 0.58f}, true, {0.55f, 0.60f, 0.70f},
+     {0.80f, 0.82f, 0.85f}, 0.7f, kWhiteCloud, {0.78f, 0.80f, 0.83f}, 0.006f, {0.97f, 1.0f, 1.04f}, false, 1.0f}},
+    {"Overcast", 40, 0, 0, 0, 16, {{0, 0, 0}, {0.70f, 0.72f, 0.76f}, false, {0.70f, 0.71f, 0.73f},
+     {0.82f, 0.82f, 0.83f}, 1.0f, {0.62f, 0.63f, 0.66f}, {0.75f, 0.76f, 0.78f}, 0.012f, {0.94f, 0.99f, 1.06f}, true,
+     0.95f}},
+};
+
+const WeatherLook& WeatherLookOf(const std::string& weather) {
+  for (const WeatherLook& w : kWeatherLooks) {
+    if (weather == w.weather) return w;
+  }
+  return kWeatherLooks[std::size(kWeatherLooks) - 1];
+}
+
 }  // namespace
 
 Look LookOf(const Condition& c, unsigned seed) {
   Rng rng(seed, static_cast<std::uint64_t>(c.domain));
+  const WeatherLook& w = WeatherLookOf(c.weather);
+  float azimuth = 160 + static_cast<float>(rng.Uniform(-25, 25));
+  float elevation = w.elevation;
+  if (w.elevation_spread > 0) elevation += static_cast<float>(rng.Uniform(-w.elevation_spread, w.elevation_spread));
+  if (w.azimuth_spread > 0) azimuth = w.azimuth + static_cast<float>(rng.Uniform(-w.azimuth_spread, w.azimuth_spread));
   Look look;
+  static_cast<WeatherLight&>(look) = w.light;
   look.foliage = c.foliage;
   look.snow = c.snow ? 0.85f : 0.0f;
-  look.wet_road = false;
-  look.cloud_colour = {0.92f, 0.93f, 0.95f};
-  look.white_balance = {1, 1, 1};
-  look.exposure = 1.0f;
-  float azimuth = 160 + static_cast<float>(rng.Uniform(-25, 25));
-  float elevation = 45;
-  int hour = 16;  // 11:00 in Pittsburgh (UTC-5), roughly
-  if (c.weather == "Sunny") {
-    elevation = 48 + static_cast<float>(rng.Uniform(-6, 6));
-    look.sun = {1.05f, 0.98f, 0.88f};
-    look.ambient = {0.30f, 0.34f, 0.42f};
-    look.shadows = true;
-    look.sky_zenith = {0.25f, 0.45f, 0.85f};
-    look.sky_horizon = {0.70f, 0.80f, 0.95f};
-    look.cloud_cover = 0.15f;
-    look.haze = {0.75f, 0.82f, 0.92f};
-    look.haze_per_metre = 0.002f;
-  } else if (c.weather == "Low Sun") {
-    elevation = 14 + static_cast<float>(rng.Uniform(-4, 4));
-    azimuth = 215 + static_cast<float>(rng.Uniform(-15, 15));
-    hour = 20;
-    look.sun = {1.10f, 0.78f, 0.50f};
-    look.ambient = {0.26f, 0.27f, 0.36f};
-    look.shadows = true;
-    look.sky_zenith = {0.30f, 0.42f, 0.75f};
-    look.sky_horizon = {0.95f, 0.78f, 0.60f};
-    look.cloud_cover = 0.25f;
-    look.haze = {0.90f, 0.78f, 0.65f};
-    look.haze_per_metre = 0.004f;
-    look.white_balance = {1.06f, 0.98f, 0.88f};
-  } else if (c.weather == "Cloudy") {
-    elevation = 40;
-    look.sun = {0.32f, 0.32f, 0.32f};
-    look.ambient = {0.52f, 0.54f, 0.58f};
-    look.shadows = true;  // soft and faint: the sun is behind broken cloud
-    look.sky_zenith = {0.55f, 0.60f, 0.70f};
-    look.sky_horizon = {0.80f, 0.82f, 0.85f};
-    look.cloud_cover = 0.7f;
-    look.haze = {0.78f, 0.80f, 0.83f};
-    look.haze_per_metre = 0.006f;
-    look.white_balance = {0.97f, 1.0f, 1.04f};
-  } else {  // Overcast
-    elevation = 40;
-    look.sun = {0, 0, 0};
-    look.ambient = {0.70f, 0.72f, 0.76f};
-    look.shadows = false;
-    look.sky_zenith = {0.70f, 0.71f, 0.73f};
-    look.sky_horizon = {0.82f, 0.82f, 0.83f};
-    look.cloud_cover = 1.0f;
-    look.cloud_colour = {0.62f, 0.63f, 0.66f};
-    look.haze = {0.75f, 0.76f, 0.78f};
-    look.haze_per_metre = 0.012f;
-    look.white_balance = {0.94f, 0.99f, 1.06f};
-    look.wet_road = true;
-    look.exposure = 0.95f;
-  }
   if (c.snow) {
     look.ambient = look.ambient * 1.15f;  // light bounced off the snow
     look.white_balance = {0.95f, 0.99f, 1.08f};
@@ -98,7 +86,7 @@ Look LookOf(const Condition& c, unsigned seed) {
   }
   look.exposure *= static_cast<float>(rng.Uniform(0.94, 1.06));
   look.towards_sun = SunVector(azimuth, elevation);
-  look.start_time_s = UnixTimeUtc(c.date, hour, rng.Int(0, 50));
+  look.start_time_s = UnixTimeUtc(c.date, w.hour, rng.Int(0, 50));
   return look;
 }
 

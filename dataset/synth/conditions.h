@@ -20,8 +20,8 @@ using proca::Foliage;
 using proca::FoliageName;
 
 // Everything the renderer needs to know about a condition's look.
-struct Look {
-  Eigen::Vector3f towards_sun;  // unit vector, world ENU
+// What the weather decides of a look: the light, the sky and the air.
+struct WeatherLight {
   Rgb sun;                      // direct light colour x intensity
   Rgb ambient;                  // sky light colour x intensity
   bool shadows;
@@ -31,10 +31,14 @@ struct Look {
   Rgb haze;
   float haze_per_metre;
   Rgb white_balance;            // colour temperature
+  bool wet_road;
   float exposure;
+};
+
+struct Look : WeatherLight {
+  Eigen::Vector3f towards_sun;  // unit vector, world ENU
   Foliage foliage;
   float snow;                   // 0..1 coverage of upward-facing ground and roofs
-  bool wet_road;
   // Unix time (UTC) of the traversal's first frame.
   long long start_time_s;
 };

@@ -210,6 +210,15 @@ void PaintShopfront(Canvas& c, const FacadeSpec& spec, float density, Rng& rng, 
   }
 }
 
+// A square of one colour broken up by grain of `feature_m` metres.
+Canvas GrainedSquare(float size_m, float density, Rgb colour, float feature_m, float amount, std::uint32_t seed,
+                     int octaves) {
+  const int N = Px(size_m, density);
+  Canvas c(N, N, colour);
+  c.AddGrain(feature_m * density, amount, seed, octaves);
+  return c;
+}
+
 }  // namespace
 
 Canvas PaintFacade(const FacadeSpec& spec, float density) {
@@ -410,10 +419,7 @@ Canvas PaintRoofTiles(float size_m, float density, Rgb colour, std::uint32_t see
 }
 
 Canvas PaintPlainWall(float size_m, float density, Rgb colour, std::uint32_t seed) {
-  const int N = Px(size_m, density);
-  Canvas c(N, N, colour);
-  c.AddGrain(0.3f * density, 0.25f, seed, 3);
-  return c;
+  return GrainedSquare(size_m, density, colour, 0.3f, 0.25f, seed, 3);
 }
 
 Canvas PaintFence(float size_m, float density, std::uint32_t seed) {
@@ -457,10 +463,7 @@ Canvas PaintSign(float width_m, float height_m, float density, std::uint32_t see
 }
 
 Canvas PaintMetal(float size_m, float density, std::uint32_t seed) {
-  const int N = Px(size_m, density);
-  Canvas c(N, N, {0.45f, 0.47f, 0.5f});
-  c.AddGrain(0.2f * density, 0.3f, seed, 3);
-  return c;
+  return GrainedSquare(size_m, density, {0.45f, 0.47f, 0.5f}, 0.2f, 0.3f, seed, 3);
 }
 
 Canvas PaintVehicleBody(float size_m, float density, std::uint32_t seed) {
@@ -483,10 +486,7 @@ Canvas PaintVehicleBody(float size_m, float density, std::uint32_t seed) {
 }
 
 Canvas PaintVehicleGlass(float size_m, float density, std::uint32_t seed) {
-  const int N = Px(size_m, density);
-  Canvas c(N, N, {0.12f, 0.14f, 0.17f});
-  c.AddGrain(0.8f * density, 0.5f, seed, 2);
-  return c;
+  return GrainedSquare(size_m, density, {0.12f, 0.14f, 0.17f}, 0.8f, 0.5f, seed, 2);
 }
 
 Canvas PaintClothes(float size_m, float density, std::uint32_t seed) {

@@ -1,6 +1,7 @@
 #include "dataset/synth/world.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/parallel_for.h"
@@ -51,6 +52,14 @@ class WorldBuilder {
     return w_.scene.AddMaterial({texture, density > 0 ? density : density_, tint, surface});
   }
   std::uint32_t Seed() { return static_cast<std::uint32_t>(rng_.Next()); }
+  // A colour drawn channel by channel (red first) between `lo` and `hi`.
+  Rgb UniformRgb(const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+    Rgb c;
+    c.r = static_cast<float>(rng_.Uniform(lo[0], hi[0]));
+    c.g = static_cast<float>(rng_.Uniform(lo[1], hi[1]));
+    c.b = static_cast<float>(rng_.Uniform(lo[2], hi[2]));
+    return c;
+  }
 
   void MakePalette() {
     const float d = density_;
@@ -235,11 +244,8 @@ class WorldBuilder {
       spec.floor_height_m = static_cast<float>(rng_.Uniform(3.0, 3.8));
       spec.shopfront = rng_.Chance(0.55);
       spec.door = !spec.shopfront || rng_.Chance(0.5);
-      spec.base = spec.style == FacadeStyle::kBrick
-                      ? Rgb{static_cast<float>(rng_.Uniform(0.45, 0.7)), static_cast<float>(rng_.Uniform(0.2, 0.35)),
-                            static_cast<float>(rng_.Uniform(0.12, 0.25))}
-                      : Rgb{static_cast<float>(rng_.Uniform(0.5, 0.9)), static_cast<float>(rng_.Uniform(0.5, 0.85)),
-                            static_cast<float>(rng_.Uniform(0.4, 0.8))};
+      spec.base = spec.style == FacadeStyle::kBrick ? UniformRgb({0.45, 0.2, 0.12}, {0.7, 0.35, 0.25})
+                                                    : UniformRgb({0.5, 0.5, 0.4}, {0.9, 0.85, 0.8});
       spec.seed = Seed();
       const double lateral = side * (kRoadHalfWidth + 3.6 + rng_.Uniform(0.2, 1.5));
       AddBuilding(s + width / 2, lateral, width, static_cast<float>(rng_.Uniform(10, 16)), height, spec,
@@ -258,10 +264,8 @@ class WorldBuilder {
       spec.width_m = width;
       spec.height_m = static_cast<float>(rng_.Uniform(5.2, 6.8));
       spec.floor_height_m = spec.height_m / 2;
-      spec.base = spec.style == FacadeStyle::kSiding
-                      ? Rgb{static_cast<float>(rng_.Uniform(0.5, 0.95)), static_cast<float>(rng_.Uniform(0.5, 0.92)),
-                            static_cast<float>(rng_.Uniform(0.45, 0.9))}
-                      : Rgb{0.55f, 0.28f, 0.2f};
+      spec.base = spec.style == FacadeStyle::kSiding ? UniformRgb({0.5, 0.5, 0.45}, {0.95, 0.92, 0.9})
+                                                     : Rgb{0.55f, 0.28f, 0.2f};
       spec.seed = Seed();
       const float setback = static_cast<float>(rng_.Uniform(13, 20));
       const double centre = s + lot / 2;

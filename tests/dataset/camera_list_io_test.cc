@@ -63,21 +63,19 @@ TEST(CameraListIoTest, RoundTripForEveryModel) {
 }
 
 TEST(CameraListIoTest, BadLinesNameFileAndLine) {
-  EXPECT_THAT(ErrorOf("c0 FISHEYE 1024 768 1 2 3\n"),
-              HasSubstr(":1: unknown camera model 'FISHEYE' (known: SIMPLE_PINHOLE, PINHOLE, "
-                        "SIMPLE_RADIAL, RADIAL, OPENCV)"));
-  EXPECT_THAT(ErrorOf("# c\nc0 PINHOLE 1024 768 1 2 3\n"),
-              HasSubstr(":2: PINHOLE takes 4 parameters (fx, fy, cx, cy), got 3"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE 1024.5 768 1 2 3 4\n"), HasSubstr(":1: width is not an integer"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE 0 768 1 2 3 4\n"), HasSubstr(":1: image size 0x768 is not valid"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE 10 768 1 x 3 4\n"),
-              HasSubstr(":1: camera parameter is not a number: 'x'"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE 10 768 1 inf 3 4\n"),
-              HasSubstr(":1: camera parameter is not finite"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE 10 768 -1 1 3 4\n"), HasSubstr(":1: focal length must be positive"));
-  EXPECT_THAT(ErrorOf("c0 PINHOLE\n"), HasSubstr(":1: expected at least 4 fields"));
-  EXPECT_THAT(ErrorOf("c0 SIMPLE_PINHOLE 1 1 1 0 0\nc0 SIMPLE_PINHOLE 1 1 1 0 0\n"),
-              HasSubstr(":2: 'c0' listed twice"));
+  const std::pair<std::string, std::string> cases[] = {
+      {"c0 FISHEYE 1024 768 1 2 3\n",
+       ":1: unknown camera model 'FISHEYE' (known: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)"},
+      {"# c\nc0 PINHOLE 1024 768 1 2 3\n", ":2: PINHOLE takes 4 parameters (fx, fy, cx, cy), got 3"},
+      {"c0 PINHOLE 1024.5 768 1 2 3 4\n", ":1: width is not an integer"},
+      {"c0 PINHOLE 0 768 1 2 3 4\n", ":1: image size 0x768 is not valid"},
+      {"c0 PINHOLE 10 768 1 x 3 4\n", ":1: camera parameter is not a number: 'x'"},
+      {"c0 PINHOLE 10 768 1 inf 3 4\n", ":1: camera parameter is not finite"},
+      {"c0 PINHOLE 10 768 -1 1 3 4\n", ":1: focal length must be positive"},
+      {"c0 PINHOLE\n", ":1: expected at least 4 fields"},
+      {"c0 SIMPLE_PINHOLE 1 1 1 0 0\nc0 SIMPLE_PINHOLE 1 1 1 0 0\n", ":2: 'c0' listed twice"},
+  };
+  for (const auto& [text, message] : cases) EXPECT_THAT(ErrorOf(text), HasSubstr(message)) << text;
 }
 
 // Distortion that is no lens is refused where the camera is read, not

@@ -110,19 +110,21 @@ TEST(PoseListIoTest, NonUnitQuaternionIsNormalised) {
 }
 
 TEST(PoseListIoTest, BadLinesNameFileAndLine) {
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1 2 3\nb.jpg 1 0 0 0 1 2\n"),
-              HasSubstr(":2: expected 8 fields (name qw qx qy qz cx cy cz), got 7"));
-  EXPECT_THAT(ErrorOf("# header\na.jpg 1 0 0 zero 1 2 3\n"),
-              HasSubstr(":2: qz is not a number: 'zero'"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 nan 2 3\n"), HasSubstr(":1: cx is not finite: 'nan'"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1 inf 3\n", PoseListKind::kTranslation),
-              HasSubstr(":1: ty is not finite: 'inf'"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1 2 3\n\nb.jpg 0 0 0 0 1 2 3\n"),
-              HasSubstr(":3: zero quaternion"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1 2 3\na.jpg 1 0 0 0 1 2 3\n"),
-              HasSubstr(":2: image 'a.jpg' listed twice"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1 2 3 4\n"), HasSubstr(":1: expected 8 fields"));
-  EXPECT_THAT(ErrorOf("a.jpg 1 0 0 0 1.5.2 2 3\n"), HasSubstr(":1: cx is not a number"));
+  struct Case {
+    std::string text, message;
+    PoseListKind kind = PoseListKind::kCameraCenter;
+  };
+  const Case cases[] = {
+      {"a.jpg 1 0 0 0 1 2 3\nb.jpg 1 0 0 0 1 2\n", ":2: expected 8 fields (name qw qx qy qz cx cy cz), got 7"},
+      {"# header\na.jpg 1 0 0 zero 1 2 3\n", ":2: qz is not a number: 'zero'"},
+      {"a.jpg 1 0 0 0 nan 2 3\n", ":1: cx is not finite: 'nan'"},
+      {"a.jpg 1 0 0 0 1 inf 3\n", ":1: ty is not finite: 'inf'", PoseListKind::kTranslation},
+      {"a.jpg 1 0 0 0 1 2 3\n\nb.jpg 0 0 0 0 1 2 3\n", ":3: zero quaternion"},
+      {"a.jpg 1 0 0 0 1 2 3\na.jpg 1 0 0 0 1 2 3\n", ":2: image 'a.jpg' listed twice"},
+      {"a.jpg 1 0 0 0 1 2 3 4\n", ":1: expected 8 fields"},
+      {"a.jpg 1 0 0 0 1.5.2 2 3\n", ":1: cx is not a number"},
+  };
+  for (const Case& c : cases) EXPECT_THAT(ErrorOf(c.text, c.kind), HasSubstr(c.message)) << c.text;
 }
 
 TEST(PoseListIoTest, MissingFileIsNamed) {

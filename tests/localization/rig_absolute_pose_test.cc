@@ -65,7 +65,7 @@ TEST(RigAbsolutePoseTest, TheRigLocalizesWhereEachCameraAloneHasTooFewInliers) {
     for (int c = 0; c < 2; ++c) single_good += EstimateAbsolutePose(kCamera, s.per_camera[c], options).success;
     const RigPoseResult r = EstimateRigPose(rig, s.corr, options);
     if (!r.success) continue;
-    const PoseError e = ComputePoseError(r.rig_from_world, s.truth);
+    const PoseError e = ComputePoseError(r.pose, s.truth);
     EXPECT_LT(e.position_m, 0.1) << trial;
     EXPECT_LT(e.rotation_deg, 0.2) << trial;
     // Both cameras contribute, and each camera's pose follows from the rig's.
@@ -84,7 +84,7 @@ TEST(RigAbsolutePoseTest, ManyInliersGiveAnAccuratePose) {
   const RigScene s = MakeRigScene(7, rig, 100, 100);  // half outliers
   const RigPoseResult r = EstimateRigPose(rig, s.corr);
   ASSERT_TRUE(r.success) << r.failure;
-  const PoseError e = ComputePoseError(r.rig_from_world, s.truth);
+  const PoseError e = ComputePoseError(r.pose, s.truth);
   EXPECT_LT(e.position_m, 0.02);
   EXPECT_LT(e.rotation_deg, 0.05);
   EXPECT_GE(static_cast<int>(r.inliers.size()), 190);
@@ -103,7 +103,7 @@ TEST(RigAbsolutePoseTest, DegenerateInputFailsWithAReason) {
   EXPECT_EQ(EstimateRigPose(rig, s.corr).failure, "fewer than 4 usable correspondences (2)");
   const RigPoseResult pure_noise = EstimateRigPose(rig, MakeRigScene(4, rig, 0, 40).corr);
   EXPECT_FALSE(pure_noise.success);
-  EXPECT_TRUE(pure_noise.rig_from_world.Translation().allFinite());
+  EXPECT_TRUE(pure_noise.pose.Translation().allFinite());
 }
 
 }  // namespace

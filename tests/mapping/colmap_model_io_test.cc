@@ -134,21 +134,23 @@ TEST(ColmapModelIoTest, PoseOnlyModelWithEmptyPointsLines) {
 TEST(ColmapModelIoTest, TextErrorsNameFileAndLine) {
   testing::TempDir dir;
   dir.Write("m/cameras.txt", "1 PINHOLE 640 480 500 500 320 240\n");
-  dir.Write("m/images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n");
-  EXPECT_THAT([&] { ReadColmapModel(dir / "m"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("images.txt:1: image 1 has no POINTS2D")));
-  dir.Write("m/images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20\n");
-  EXPECT_THAT([&] { ReadColmapModel(dir / "m"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("images.txt:2: POINTS2D line")));
-  dir.Write("m/images.txt", "1 1 0 0 0 0 0 0 2 a.jpg\n\n");
-  EXPECT_THAT([&] { ReadColmapModel(dir / "m"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("refers to missing camera 2")));
-  dir.Write("m/images.txt", "1 1 0 0 0 0 0 0 1 a b.jpg\n\n");
-  EXPECT_THAT([&] { ReadColmapModel(dir / "m"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("images.txt:1: expected 10 fields")));
-  dir.Write("m/cameras.txt", "1 OPENCV_FISHEYE 640 480 500 500 320 240 0 0 0 0\n");
-  EXPECT_THAT([&] { ReadColmapModel(dir / "m"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("cameras.txt:1: unknown camera model")));
+  // Each step rewrites one file of the model, the others as the steps before left them.
+  const struct {
+    const char* file;
+    const char* content;
+    const char* message;
+  } steps[] = {
+      {"images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n", "images.txt:1: image 1 has no POINTS2D"},
+      {"images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20\n", "images.txt:2: POINTS2D line"},
+      {"images.txt", "1 1 0 0 0 0 0 0 2 a.jpg\n\n", "refers to missing camera 2"},
+      {"images.txt", "1 1 0 0 0 0 0 0 1 a b.jpg\n\n", "images.txt:1: expected 10 fields"},
+      {"cameras.txt", "1 OPENCV_FISHEYE 640 480 500 500 320 240 0 0 0 0\n", "cameras.txt:1: unknown camera model"},
+  };
+  for (const auto& step : steps) {
+    dir.Write(std::string("m/") + step.file, step.content);
+    EXPECT_THAT([&] { ReadColmapModel(dir / "m"); }, ::testing::ThrowsMessage<InputError>(HasSubstr(step.message)))
+        << step.file << ": " << step.content;
+  }
 }
 
 TEST(ColmapModelIoTest, TruncatedOrCorruptBinaryIsRefused) {

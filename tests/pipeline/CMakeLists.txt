@@ -1,5 +1,5 @@
 proca_add_test_suite(pipeline_tests
-  SOURCES cli_test.cc query_shard_test.cc
+  SOURCES cli_test.cc cli_map_checks.cc query_shard_test.cc
   LIBS proca_pipeline
 )
 

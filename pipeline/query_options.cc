@@ -1,0 +1,28 @@
+#include "pipeline/query_options.h"
+
+#include "pipeline/option_checks.h"
+
+namespace proca {
+
+void AddQuerySourceOptions(CLI::App* cmd, std::filesystem::path* dataset, int* slice, std::filesystem::path* queries,
+                           std::filesystem::path* query_images) {
+  cmd->add_option("--dataset", *dataset, "CMU-Seasons layout the queries come from (with --slice)");
+  cmd->add_option("--slice", *slice, "Slice number in the dataset");
+  cmd->add_option("--queries", *queries, "Query list, 'name MODEL W H params' per line (hloc style)");
+  cmd->add_option("--query-images", *query_images, "Folder the query list's names are relative to");
+}
+
+void AddQuerySelectionOptions(CLI::App* cmd, std::size_t* limit, int* query_stride, QueryShard* shard,
+                              const std::string& shard_unit) {
+  cmd->add_option("--limit", *limit, "Only the first N queries");
+  cmd->add_option("--query-stride", *query_stride, "Only every Nth query name (sorted); eval takes the same option")
+      ->capture_default_str()
+      ->check(Above(0));
+  cmd->add_option_function<std::string>(
+         "--shard", [shard](const std::string& text) { *shard = ParseQueryShard(text); },
+         "Only the I-th of N disjoint parts of the selected queries (I/N, from 0; " + shard_unit +
+             "); proca merge joins the parts")
+      ->check(ShardSpec());
+}
+
+}  // namespace proca

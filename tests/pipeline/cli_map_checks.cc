@@ -1,0 +1,490 @@
+#include "cli_map_checks.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/output_lock.h"
+#include "dataset/synth/image_files.h"
+#include "pipeline/cli.h"
+#include "support/proca_cli.h"
+
+namespace proca::testing {
+
+using ::testing::HasSubstr;
+
+// The index and recall commands on a built map: what they refuse to write
+// over, bad descriptor parameters, output locks.
+void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  // proca index replaces only an index of this map: never unrelated files,
+  // a regular file or the map itself.
+  dir.Write("unrelated/notes.txt", "mine");
+  const CliRun over = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "unrelated").string()});
+  EXPECT_EQ(over.code, kExitError);
+  EXPECT_THAT(over.err, HasSubstr("is not a proca index"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "unrelated" / "notes.txt"));
+  const CliRun onto_map = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", map});
+  EXPECT_EQ(onto_map.code, kExitError);
+  EXPECT_TRUE(std::filesystem::exists(dir / "m" / "map.proca"));
+  dir.Write("file.txt", "x");
+  EXPECT_THAT(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "file.txt").string()}).err,
+              HasSubstr("exists and is not a folder"));
+  // An --out that cannot be written is the user's error, named, and leaves nothing half-written.
+  const CliRun unwritable = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "file.txt/idx").string()});
+  EXPECT_EQ(unwritable.code, kExitError);
+  EXPECT_THAT(unwritable.err, HasSubstr("proca: error: " + (dir / "file.txt/idx").string()));
+  EXPECT_THAT(unwritable.err, HasSubstr("Not a directory"));
+  EXPECT_THAT(unwritable.err, ::testing::Not(HasSubstr("internal error")));
+  // And so is a map store given as a folder.
+  std::filesystem::create_directories(dir / "fake" / "map.proca");
+  EXPECT_THAT(Proca({"localize", "--map", (dir / "fake").string(), "--dataset", data, "--slice", "3", "--out",
+                     (dir / "fake.txt").string()}).err,
+              HasSubstr("is a folder, not a map store file"));
+  const std::string idx = (dir / "idx").string();
+  ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx}).code, kExitOk);
+  const CliRun reindexed = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx + "/"});
+  EXPECT_EQ(reindexed.code, kExitOk) << reindexed.err;
+  // Descriptor parameters that mean nothing are refused, on the command line
+  // and in a saved descriptor.json (a zero patch used to loop forever).
+  for (const char* bad : {"--tiny-patch=0", "--tiny-patch=-3", "--tiny-width=0", "--tiny-height=100000"}) {
+    const CliRun r = Proca({"index", "--map", map, "--retrieval", "tiny", bad, "--out", (dir / "bad").string()});
+    EXPECT_EQ(r.code, kExitError) << bad;
+    EXPECT_THAT(r.err, HasSubstr("is out of range")) << bad;
+  }
+  {
+    std::ifstream in(dir / "idx" / "descriptor" / "descriptor.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string json = text.str();
+    const std::size_t at = json.find("\"tiny_patch\": 8");
+    ASSERT_NE(at, std::string::npos) << json;
+    json.replace(at, 15, "\"tiny_patch\": 0");
+    dir.Write("idx/descriptor/descriptor.json", json);
+  }
+  const CliRun saved_bad = Proca({"recall", "--index", idx, "--map", map, "--dataset", data, "--slice", "3"});
+  EXPECT_EQ(saved_bad.code, kExitError);
+  EXPECT_THAT(saved_bad.err, HasSubstr("descriptor.json: --tiny-patch 0 is out of range"));
+  // Recall without an index: the slice's references encoded in memory.
+  const CliRun posed = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "tiny", "--report",
+                              (dir / "recall.json").string(), "--curve", (dir / "recall.png").string()});
+  EXPECT_EQ(posed.code, kExitOk) << posed.err;
+  EXPECT_THAT(posed.out, HasSubstr("All | "));
+  // The Recall@K curve, K = 1..50, agrees with the table's R@K.
+  EXPECT_TRUE(std::filesystem::exists(dir / "recall.png"));
+  {
+    std::ifstream in(dir / "recall.json");
+    const nlohmann::json report = nlohmann::json::parse(in);
+    const std::vector<double> all = report.at("recall_curve").at("groups").at("All").get<std::vector<double>>();
+    ASSERT_EQ(all.size(), 50u);
+    EXPECT_TRUE(std::is_sorted(all.begin(), all.end()));
+    const nlohmann::json& row = report.at("rows").back();
+    ASSERT_EQ(row.at("group"), "All");
+    EXPECT_DOUBLE_EQ(all[0], row.at("recall").at("R@1").get<double>());
+    EXPECT_DOUBLE_EQ(all[19], row.at("recall").at("R@20").get<double>());
+  }
+  // A second run on an output being written is refused, not mixed in.
+  {
+    const OutputLock held(LockFileBeside(dir / "locked"), "a test");
+    const CliRun second = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", (dir / "locked").string()});
+    EXPECT_EQ(second.code, kExitError);
+    EXPECT_THAT(second.err, HasSubstr("is being written by another proca run"));
+    const CliRun loc2 = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                               "--out", (dir / "locked").string(), "--limit", "1"});
+    EXPECT_EQ(loc2.code, kExitError);
+    EXPECT_THAT(loc2.err, HasSubstr("is being written by another proca run"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "locked"));
+}
+
+// Localize against the map with one query image broken: the log, resuming,
+// refusing other settings, copy mode. Returns the refine poses' file.
+void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,
+                        std::string* poses_file) {
+  // Localize the slice's queries against it; one query image is broken.
+  const std::string poses = (dir / "poses.txt").string();
+  *poses_file = poses;
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::string broken;
+  std::getline(list, broken);
+  std::filesystem::copy_file(dir / "d/slice3/query" / broken, dir / "saved.jpg");
+  dir.Write("d/slice3/query/" + broken, "garbage");
+  const std::vector<std::string> localize = {"localize", "--map", map, "--dataset", data, "--slice", "3",
+                                             "--retrieval", "oracle", "--out", poses, "--limit", "6"};
+  const CliRun loc = Proca(localize);
+  ASSERT_EQ(loc.code, kExitOk) << loc.err;
+  EXPECT_THAT(loc.err, HasSubstr("localize: 6 queries: 1 failed"));
+  EXPECT_THAT(loc.err, HasSubstr("within (0.25 m, 2°)"));
+  EXPECT_THAT(loc.out, HasSubstr("wrote 5 poses to " + poses));
+  std::ifstream jsonl(poses + ".jsonl");
+  std::string first;
+  std::getline(jsonl, first);
+  EXPECT_THAT(first, HasSubstr("\"status\":\"failed\""));
+  EXPECT_THAT(first, HasSubstr("cannot read the query image"));
+  // Every refined pose carries its uncertainty, in the log and in the
+  // per-query table beside the submission; the failed query's row is marked.
+  int lines = 0, refined = 0, with_std = 0;
+  {
+    std::ifstream log(poses + ".jsonl");
+    for (std::string text; std::getline(log, text);) {
+      const nlohmann::json line = nlohmann::json::parse(text);
+      ++lines;
+      refined += line["status"] == "refined";
+      with_std += line.contains("position_std_m");
+    }
+  }
+  EXPECT_EQ(lines, 6);
+  ASSERT_GE(refined, 1);
+  EXPECT_EQ(with_std, refined);  // fallbacks have none
+  EXPECT_THAT(loc.err, HasSubstr("localize: covariance of " + std::to_string(refined) +
+                                 " refined poses: true centre within 1/2/3 sigma of"));
+  std::ifstream table(poses + ".poses.csv");
+  std::vector<std::string> rows;
+  for (std::string row; std::getline(table, row);) rows.push_back(row);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_THAT(rows[0], HasSubstr("name,status,qw,"));
+  EXPECT_THAT(rows[1], HasSubstr(broken + ",failed" + std::string(18, ',')));
+  // A refined row has every field but the last six (a map from known poses
+  // has no place on the globe); a fallback row has no uncertainty.
+  int refined_rows = 0;
+  for (std::size_t k = 2; k < rows.size(); ++k) {
+    const std::string& row = rows[k];
+    ASSERT_GE(row.size(), 6u);
+    EXPECT_EQ(row.substr(row.size() - 6), ",,,,,,") << row;
+    if (row.find(",refined,") != std::string::npos) {
+      ++refined_rows;
+      EXPECT_THAT(row.substr(0, row.size() - 6), ::testing::Not(HasSubstr(",,"))) << row;
+    } else {
+      EXPECT_THAT(row, HasSubstr(",fallback,")) << row;
+      EXPECT_THAT(row, HasSubstr(",,,,,")) << row;
+    }
+  }
+  EXPECT_EQ(refined_rows, refined);
+  // The map and these poses exported for other tools: kapture (read back
+  // by the command itself) and a pose list filtered by inliers.
+  const CliRun kapture = Proca({"export", "--map", map, "--poses", poses, "--dataset", data, "--slice", "3",
+                                "--format", "kapture", "--out", (dir / "kapture").string()});
+  ASSERT_EQ(kapture.code, kExitOk) << kapture.err;
+  EXPECT_THAT(kapture.out, HasSubstr("exported 16 reference images"));
+  EXPECT_THAT(kapture.out, HasSubstr("and 5 localized queries as kapture"));
+  const std::string exported_query = rows[2].substr(0, rows[2].find(','));  // any query with a pose
+  EXPECT_TRUE(std::filesystem::exists(dir / "kapture/sensors/records_data/query" / exported_query));
+  const CliRun listed = Proca({"export", "--map", map, "--poses", poses, "--dataset", data, "--slice", "3", "--format",
+                               "list", "--min-inliers", "1000000", "--out", (dir / "list").string()});
+  ASSERT_EQ(listed.code, kExitOk) << listed.err;
+  EXPECT_THAT(listed.out, HasSubstr("and 0 localized queries as list"));
+  const CliRun again_export = Proca({"export", "--map", map, "--format", "list", "--out", (dir / "list").string()});
+  EXPECT_EQ(again_export.code, kExitError);
+  EXPECT_THAT(again_export.err, HasSubstr("exists; export into a new folder"));
+  // A re-run resumes: nothing is localized again, the same poses come out.
+  const CliRun again_loc = Proca(localize);
+  EXPECT_THAT(again_loc.err, HasSubstr("resuming, 6 queries done earlier"));
+  EXPECT_THAT(again_loc.out, HasSubstr("wrote 5 poses"));
+  // Resuming with other settings is refused rather than mixing two runs.
+  std::vector<std::string> other = localize;
+  other.insert(other.end(), {"--top-k", "3"});
+  const CliRun mixed = Proca(other);
+  EXPECT_EQ(mixed.code, kExitError);
+  EXPECT_THAT(mixed.err, HasSubstr("was written by a run with other settings: top_k 10 (now 3)"));
+  // So is any other setting the poses depend on, and a log without its settings record.
+  other = localize;
+  other.insert(other.end(), {"--ransac-px", "4", "--max-features", "1000"});
+  const CliRun mixed2 = Proca(other);
+  EXPECT_EQ(mixed2.code, kExitError);
+  EXPECT_THAT(mixed2.err, HasSubstr("pose.max_error_px 8.0 (now 4.0), sift.max_features 2048 (now 1000)"));
+  std::filesystem::copy_file(poses + ".jsonl", dir / "old.jsonl");
+  other = localize;
+  other.insert(other.end(), {"--log", (dir / "old.jsonl").string()});
+  const CliRun unrecorded = Proca(other);
+  EXPECT_EQ(unrecorded.code, kExitError);
+  EXPECT_THAT(unrecorded.err, HasSubstr("has no readable settings record"));
+  // Copy mode: the top-1 reference pose for every query, broken ones too.
+  const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                             "--mode", "copy", "--out", (dir / "copy.txt").string(), "--limit", "6"});
+  EXPECT_EQ(copy.code, kExitOk) << copy.err;
+  EXPECT_THAT(copy.err, HasSubstr("6 copied"));
+  // --no-fallback leaves the copied top-1 poses of unrefined queries out of
+  // the submission; the table still lists them as fallbacks.
+  const std::string strict = (dir / "strict.txt").string();
+  const CliRun no_fallback = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval",
+                                    "oracle", "--min-inliers", "100000", "--no-fallback", "--out", strict, "--limit",
+                                    "3"});
+  EXPECT_EQ(no_fallback.code, kExitOk) << no_fallback.err;
+  EXPECT_THAT(no_fallback.err, HasSubstr("1 failed, 2 fallback"));
+  EXPECT_THAT(no_fallback.out, HasSubstr("wrote 0 poses"));
+  std::ifstream strict_table(strict + ".poses.csv");
+  const std::string strict_rows((std::istreambuf_iterator<char>(strict_table)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(strict_rows, HasSubstr(",fallback,"));
+}
+
+// --sequence: queries in time order, each one's candidates near where the
+// ones before it put the vehicle. A blank frame in the middle of a
+// traversal, which no retrieval or matching can place, gets the pose the
+// motion predicts; a re-run resumes with the same poses.
+// The sixth c1 frame of the earliest traversal (names carry the time).
+namespace {
+
+std::string BlankFrame(const testing::TempDir& dir) {
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::string blank;
+  for (std::string name; std::getline(list, name);) {
+    if (name.rfind("img_00005_c1_", 0) == 0 && (blank.empty() || name < blank)) blank = name;
+  }
+  return blank;
+}
+
+// The log line of `name` in a localize log; null when it has none.
+nlohmann::json LogLine(const std::string& log, const std::string& name, int* lines = nullptr, int* with = nullptr,
+                       const std::string& field = "") {
+  std::ifstream in(log);
+  nlohmann::json found;
+  for (std::string text; std::getline(in, text);) {
+    const nlohmann::json line = nlohmann::json::parse(text);
+    if (lines != nullptr) ++*lines;
+    if (with != nullptr) *with += line.contains(field);
+    if (line["name"] == name) found = line;
+  }
+  return found;
+}
+
+}  // namespace
+
+// --provided-model: a slice laid out as CMU-Seasons distributes it, its
+// own COLMAP model (here the map's triangulation, converted to text by
+// COLMAP, its image names under a folder) and database<N>.db, read into a
+// map without COLMAP; the same queries localize exactly as on the map.
+void CheckProvidedModel(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  namespace fs = std::filesystem;
+  const fs::path slice = dir / "d/slice3";
+  fs::create_directories(slice / "sparse");
+  const std::string convert = "colmap model_converter --input_path " + (fs::path(map) / "colmap/sparse").string() +
+                              " --output_path " + (slice / "sparse").string() + " --output_type TXT > /dev/null 2>&1";
+  ASSERT_EQ(std::system(convert.c_str()), 0) << convert;
+  {
+    std::ifstream in(slice / "sparse/images.txt");
+    std::string text, line;
+    bool image_line = true;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') {
+        text += line + "\n";
+        continue;
+      }
+      if (image_line) {
+        const std::size_t name = line.rfind(' ');
+        line = line.substr(0, name + 1) + "database/" + line.substr(name + 1);
+      }
+      text += line + "\n";
+      image_line = !image_line;
+    }
+    dir.Write("d/slice3/sparse/images.txt", text);
+  }
+  fs::copy_file(fs::path(map) / "colmap/database.db", slice / "database3.db");
+  const std::string provided = (dir / "provided").string();
+  const CliRun built = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out", provided});
+  ASSERT_EQ(built.code, kExitOk) << built.err;
+  EXPECT_THAT(built.err, HasSubstr("map [1/1] store"));
+  const CliRun a = Proca({"map", "--stats", map}), b = Proca({"map", "--stats", provided});
+  EXPECT_EQ(a.out.substr(a.out.find(": ")), b.out.substr(b.out.find(": ")));  // images, points, tracks, errors
+  const auto summary = [&](const std::string& m, const std::string& out) {
+    const CliRun r = Proca({"localize", "--map", m, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                            "--limit", "8", "--out", (dir / out).string()});
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    return r.err.substr(r.err.find("localize: All ("));
+  };
+  EXPECT_EQ(summary(map, "on-map.txt").substr(0, 80), summary(provided, "on-provided.txt").substr(0, 80));
+  // A model image that is not a reference image of the slice is refused.
+  dir.Write("d/slice3/sparse/images.txt", "1 1 0 0 0 0 0 0 1 elsewhere.jpg\n\n");
+  const CliRun stranger = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
+                                 (dir / "stranger").string()});
+  EXPECT_EQ(stranger.code, kExitError);
+  EXPECT_THAT(stranger.err, HasSubstr("elsewhere.jpg, which is not a reference image"));
+  fs::remove(slice / "database3.db");
+  const CliRun no_db = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
+                              (dir / "no-db").string()});
+  EXPECT_EQ(no_db.code, kExitError);
+  EXPECT_THAT(no_db.err, HasSubstr("database3.db: provided COLMAP database not found"));
+  EXPECT_FALSE(fs::exists(dir / "no-db"));  // refused before the map folder is made
+}
+
+// --prior FILE: each query's candidates within the radius of its prior
+// (here the oracle's ranking, so the candidates are the right ones when the
+// circle holds them). Priors at the true centres take their candidates
+// from the prior; a
+// prior where nothing is mapped falls back to the whole map; a bad line is
+// refused with its line; WGS84 priors need a geo-referenced map.
+void CheckPriorsOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  std::string priors, first;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "d/slice3/camera-poses")) {
+    std::ifstream in(entry.path());
+    for (std::string name, qw, qx, qy, qz, x, y, z; in >> name >> qw >> qx >> qy >> qz >> x >> y >> z;) {
+      priors += name + " " + x + " " + y + " " + z + "\n";
+    }
+  }
+  std::ifstream list(dir / "d/slice3/test-images-slice3.txt");
+  std::getline(list, first);
+  priors += "# the first query's prior is 300 m up, where no reference camera is\n";
+  dir.Write("priors.txt", "some/folder/" + first + " 0 0 300 5\n" + priors);
+  const std::string out = (dir / "priors-poses.txt").string();
+  const std::vector<std::string> localize = {"localize",   "--map",  map,      "--dataset", data, "--slice",
+                                             "3",          "--retrieval", "oracle", "--limit",   "4",  "--prior",
+                                             (dir / "priors.txt").string(), "--prior-radius", "15", "--out", out};
+  // A name given twice is refused.
+  const CliRun twice = Proca(localize);
+  EXPECT_EQ(twice.code, kExitError);
+  EXPECT_THAT(twice.err, HasSubstr("a second prior for " + first));
+  dir.Write("priors.txt", "some/folder/" + first + " 0 0 300 5\n" + [&] {
+    std::string rest;
+    std::istringstream lines(priors);
+    for (std::string l; std::getline(lines, l);) {
+      if (l.rfind(first + " ", 0) != 0) rest += l + "\n";
+    }
+    return rest;
+  }());
+  const CliRun run = Proca(localize);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("position priors for 4 of 4 queries"));
+  int lines = 0, from_prior = 0;
+  std::ifstream log(out + ".jsonl");
+  for (std::string text; std::getline(log, text);) {
+    const nlohmann::json line = nlohmann::json::parse(text);
+    ++lines;
+    ASSERT_TRUE(line.contains("prior")) << text;
+    EXPECT_EQ(line["prior"]["from"], "file");
+    if (line["name"] == first) {
+      EXPECT_EQ(line["candidates_from"], "global") << text;  // nothing mapped near it
+      continue;
+    }
+    ++from_prior;
+    EXPECT_EQ(line["candidates_from"], "prior") << text;
+    EXPECT_DOUBLE_EQ(line["prior"]["radius_m"].get<double>(), 15.0);
+    // The traversal's first frames: the circle holds fewer reference
+    // images than the oracle's top 10 (the tiny map has 8 frames). They
+    // are hard queries (one sees little but sky), so no status is asked.
+    EXPECT_GE(line["candidates"].size(), 1u);
+    EXPECT_LT(line["candidates"].size(), 10u) << text;
+  }
+  EXPECT_EQ(lines, 4);
+  EXPECT_EQ(from_prior, 3);
+  dir.Write("bad-priors.txt", first + " 1 2\n");
+  const CliRun bad = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--prior", (dir / "bad-priors.txt").string(), "--out", (dir / "bad.txt").string()});
+  EXPECT_EQ(bad.code, kExitError);
+  EXPECT_THAT(bad.err, HasSubstr((dir / "bad-priors.txt").string() + ":1:"));
+  const CliRun unplaced =
+      Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive", "--prior",
+             (dir / "priors.txt").string(), "--prior-wgs84", "--out", (dir / "bad.txt").string()});
+  EXPECT_EQ(unplaced.code, kExitError);
+  EXPECT_THAT(unplaced.err, HasSubstr("WGS84 priors need a geo-referenced map"));
+}
+
+void CheckSequenceOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  const std::string blank = BlankFrame(dir);
+  ASSERT_FALSE(blank.empty());
+  synth::WriteGrayImage(dir / "d/slice3/query" / blank, 256, 192, std::vector<std::uint8_t>(256 * 192, 128));
+  const std::string out = (dir / "sequence.txt").string();
+  const std::vector<std::string> sequence = {"localize", "--map",      map,          "--dataset", data, "--slice", "3",
+                                             "--retrieval", "exhaustive", "--sequence", "--out",     out};
+  const CliRun run = Proca(sequence);
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  int with_prior = 0, lines = 0;
+  const nlohmann::json blank_line = LogLine(out + ".jsonl", blank, &lines, &with_prior, "prior");
+  EXPECT_EQ(lines, 60);
+  EXPECT_GT(with_prior, 40);  // all but each traversal's first frame, give or take a failure
+  ASSERT_TRUE(blank_line.is_object());
+  EXPECT_EQ(blank_line["status"], "predicted") << blank_line.dump();
+  EXPECT_EQ(blank_line["candidates_from"], "motion");
+  EXPECT_LT(blank_line["position_error_m"].get<double>(), 2.0);
+  EXPECT_LT(blank_line["rotation_error_deg"].get<double>(), 5.0);
+  const CliRun again = Proca(sequence);
+  EXPECT_THAT(again.err, HasSubstr("resuming, 60 queries done earlier"));
+  // Names without a time cannot be put in order.
+  dir.Write("list.txt", "frame1.jpg PINHOLE 256 192 200 200 128 96\n");
+  const CliRun untimed = Proca({"localize", "--map", map, "--queries", (dir / "list.txt").string(), "--query-images",
+                                (dir / "d/slice3/query").string(), "--retrieval", "exhaustive", "--sequence", "--out",
+                                (dir / "untimed.txt").string()});
+  EXPECT_EQ(untimed.code, kExitError);
+  EXPECT_THAT(untimed.err, HasSubstr("frame1.jpg has none"));
+}
+
+// --rig: the cameras of a frame together. The blank c1 frame above takes
+// its pose from its c0 partner's matches through the rig measured on the
+// map; a rig file with a broken line is refused with the line.
+void CheckRigOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  const std::string blank = BlankFrame(dir);
+  const std::string out = (dir / "rig.txt").string();
+  const CliRun run = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--sequence", "--rig", "--out", out});
+  ASSERT_EQ(run.code, kExitOk) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("localize: rig of c0, c1 (measured on 8 map frames)"));
+  int lines = 0, with_rig = 0;
+  const nlohmann::json blank_line = LogLine(out + ".jsonl", blank, &lines, &with_rig, "rig");
+  EXPECT_EQ(lines, 60);
+  EXPECT_GE(with_rig, 1);
+  EXPECT_EQ(blank_line["status"], "rig") << blank_line.dump();
+  EXPECT_LT(blank_line["position_error_m"].get<double>(), 0.5);
+  EXPECT_LT(blank_line["rotation_error_deg"].get<double>(), 2.0);
+  EXPECT_EQ(blank_line["rig"]["inliers_per_camera"][blank], 0);
+  const std::string rig_file = dir.Write("rig-file.txt", "c0 1 0 0 0 0 0 0\nc1 1 0 0 0 0.7 0\n").string();
+  const CliRun bad = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "exhaustive",
+                            "--rig-file", rig_file, "--out", (dir / "bad-rig.txt").string()});
+  EXPECT_EQ(bad.code, kExitError);
+  EXPECT_THAT(bad.err, HasSubstr(rig_file + ":2: expected 8 fields"));
+  const CliRun copy = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                             "--mode", "copy", "--rig", "--out", (dir / "copy-rig.txt").string()});
+  EXPECT_EQ(copy.code, kExitError);
+  EXPECT_THAT(copy.err, HasSubstr("--rig needs --mode refine"));
+}
+
+// The COLMAP peer on the same queries, then every pose file in one table.
+void CheckPeerAndEvalOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,
+                           const std::string& poses) {
+  // The COLMAP peer on the same queries (its own tree, matching, registrator).
+  const std::string peer = (dir / "colmap.txt").string();
+  const CliRun colmap = Proca({"baseline", "colmap", "--map", map, "--dataset", data, "--slice", "3", "--out", peer,
+                               "--limit", "6", "--visual-words", "256", "--report", (dir / "colmap.json").string()});
+  ASSERT_EQ(colmap.code, kExitOk) << colmap.err << colmap.out;
+  EXPECT_THAT(colmap.err, HasSubstr("of 6 queries registered"));
+  EXPECT_TRUE(std::filesystem::exists(peer));
+  EXPECT_TRUE(std::filesystem::exists(dir / "colmap.txt.colmap/logs/registration.log"));
+
+  // Both pose files side by side; the queries not localized count as failures.
+  const CliRun eval = Proca({"eval", "--poses", poses, "--poses", (dir / "copy.txt").string(), "--poses", peer,
+                             "--label", "refine", "--label", "copy", "--label", "colmap", "--dataset", data, "--out",
+                             (dir / "tables").string()});
+  ASSERT_EQ(eval.code, kExitOk) << eval.err;
+  EXPECT_THAT(eval.out, HasSubstr("### Table I: by condition"));
+  EXPECT_THAT(eval.out, HasSubstr("| refine |"));
+  EXPECT_THAT(eval.out, HasSubstr("| copy |"));
+  EXPECT_THAT(eval.out, HasSubstr("| colmap |"));
+  EXPECT_THAT(eval.out, HasSubstr("| Urban |"));
+  for (const char* ext : {".md", ".csv", ".json"}) EXPECT_TRUE(std::filesystem::exists(dir / ("tables" + std::string(ext))));
+  // The cumulative position curves: one figure for all queries and one per
+  // area with queries (the tiny preset has an urban and a park slice, no
+  // suburban one), the points in the JSON, non-decreasing.
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-all.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-urban.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "tables-curve-park.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "tables-curve-suburban.png"));
+  std::ifstream tables_json(dir / "tables.json");
+  const nlohmann::json curves = nlohmann::json::parse(tables_json).at("position_curve");
+  EXPECT_EQ(curves.at("thresholds_m").size(), 84u);
+  ASSERT_EQ(curves.at("methods").size(), 3u);
+  for (const nlohmann::json& m : curves.at("methods")) {
+    const std::vector<double> all = m.at("groups").at("All").get<std::vector<double>>();
+    ASSERT_EQ(all.size(), 84u);
+    EXPECT_TRUE(std::is_sorted(all.begin(), all.end())) << m.at("method");
+  }
+  EXPECT_EQ(curves.at("figures").size(), 3u);
+  const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});
+  EXPECT_EQ(bad_labels.code, kExitError);
+  EXPECT_THAT(bad_labels.err, HasSubstr("--label must be given once per --poses"));
+}
+
+}  // namespace proca::testing
