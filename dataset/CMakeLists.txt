@@ -6,6 +6,7 @@ add_library(proca_dataset
   cmu_conditions.cc
   cmu_dataset.cc
   image_header.cc
+  nvm_model_io.cc
   pose_list_io.cc
   synth/benchmark_files.cc
   synth/benchmark_plan.cc

@@ -58,10 +58,12 @@ CmuImageName ParseCmuImageName(std::string_view name) {
   const std::string_view base = slash == std::string_view::npos ? name : name.substr(slash + 1);
   const auto fail = [&]() -> InputError {
     return InputError("image name '" + std::string(name) +
-                      "' is not of the form img_<index>_c<k>_<timestamp>us.<ext>");
+                      "' is not of the form img_<index>_c<k>_<timestamp>us[_rect].<ext>");
   };
   const std::vector<std::string_view> parts = SplitUnderscore(base);
-  if (parts.size() != 4 || parts[0] != "img") throw fail();
+  // The original, rectified CMU-Seasons names its images ..._<timestamp>us_rect.<ext>.
+  const bool rect = parts.size() == 5 && parts[4].substr(0, 5) == "rect.";
+  if ((parts.size() != 4 && !rect) || parts[0] != "img") throw fail();
   CmuImageName out;
   if (!ParseInt64(parts[1], &out.index) || out.index < 0) throw fail();
   if (parts[2].size() < 2 || parts[2][0] != 'c') throw fail();
@@ -69,7 +71,8 @@ CmuImageName ParseCmuImageName(std::string_view name) {
   if (!ParseInt64(parts[2].substr(1), &cam)) throw fail();
   out.camera_id = std::string(parts[2]);
   const std::size_t us = parts[3].find("us");
-  if (us == std::string_view::npos || us == 0 || parts[3].find('.', us) != us + 2) throw fail();
+  if (us == std::string_view::npos || us == 0) throw fail();
+  if (rect ? us + 2 != parts[3].size() : parts[3].find('.', us) != us + 2) throw fail();
   if (!ParseInt64(parts[3].substr(0, us), &out.timestamp_us)) throw fail();
   return out;
 }

@@ -41,7 +41,8 @@ struct CmuImageName {
   std::string camera_id;        // "c0" or "c1"
   std::int64_t timestamp_us = 0;
 };
-// Parses img_<index>_c<k>_<timestamp>us.<ext>; folders in `name` are ignored.
+// Parses img_<index>_c<k>_<timestamp>us.<ext> (and the original CMU-Seasons'
+// img_<index>_c<k>_<timestamp>us_rect.<ext>); folders in `name` are ignored.
 // Throws InputError naming the image.
 CmuImageName ParseCmuImageName(std::string_view name);
 // The camera id, the third '_'-separated token ("c0").

@@ -1,5 +1,6 @@
 #include "mapping/map_input.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <set>
@@ -9,6 +10,7 @@
 #include "dataset/camera_list_io.h"
 #include "dataset/cmu_dataset.h"
 #include "dataset/image_header.h"
+#include "dataset/nvm_model_io.h"
 #include "mapping/colmap_model.h"
 
 namespace fs = std::filesystem;
@@ -20,6 +22,67 @@ bool IsImageFile(const fs::path& p) {
   std::string ext = p.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".jpg" || ext == ".jpeg" || ext == ".png";
+}
+
+// The images below `image_dir` by file name, each as its path relative to
+// the folder: lists that name bare files (or paths of another machine)
+// find them.
+std::map<std::string, std::string> ImagesByFileName(const fs::path& image_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(image_dir, ec)) throw InputError::InFile(image_dir.string(), "image folder does not exist");
+  std::map<std::string, std::string> by_name;
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(image_dir)) {
+    if (e.is_regular_file() && IsImageFile(e.path())) {
+      by_name.emplace(e.path().filename().string(), fs::relative(e.path(), image_dir).string());
+    }
+  }
+  return by_name;
+}
+
+// The cameras of an intrinsics list (`key MODEL W H params`) into `in`.
+std::vector<NamedCamera> AddListedCameras(const fs::path& intrinsics, MapInput* in) {
+  std::vector<NamedCamera> cameras = ReadCameraList(intrinsics);
+  if (cameras.empty()) throw InputError::InFile(intrinsics.string(), "no cameras listed");
+  for (const NamedCamera& c : cameras) in->cameras.emplace(c.name, c.camera);
+  return cameras;
+}
+
+// The key of image `name`'s camera among `cameras` (one for all, or CMU
+// camera ids from the names); `fail` reports a name without an id.
+template <typename Fail>
+std::string ListedCameraOf(const std::vector<NamedCamera>& cameras, const fs::path& intrinsics,
+                           const std::string& name, const Fail& fail) {
+  if (cameras.size() == 1) return cameras.front().name;
+  try {
+    return CameraIdOfImage(name);
+  } catch (const InputError& e) {
+    fail(std::string(e.what()) + " (with several cameras in " + intrinsics.string() +
+         ", the camera id comes from CMU-style names)");
+  }
+  return {};
+}
+
+// The camera VisualSfM assumes for an NVM image: its focal length (or the
+// header's FixedK) and the principal point at the image centre.
+std::string AddNvmCamera(const NvmModel& model, const NvmCamera& c, const fs::path& nvm, const fs::path& image,
+                         MapInput* in) {
+  if (c.radial != 0) {
+    throw InputError::InFile(nvm.string(), "image '" + c.name + "' has radial distortion " + FormatDouble(c.radial) +
+                                               "; VisualSfM's model is not COLMAP's: give --intrinsics");
+  }
+  const std::optional<ImageSize> size = CheckImageFile(image).size;
+  if (!size) throw InputError::InFile(image.string(), "not a readable JPEG or PNG image");
+  const std::string dims = std::to_string(size->width) + "x" + std::to_string(size->height);
+  if (model.fixed_k) {
+    const std::array<double, 4>& k = *model.fixed_k;  // fx cx fy cy
+    in->cameras.emplace("fixed-k-" + dims, Camera(CameraModel::kPinhole, size->width, size->height,
+                                                  {k[0], k[2], k[1], k[3]}));
+    return "fixed-k-" + dims;
+  }
+  const std::string key = "f" + FormatDouble(c.focal_px) + "-" + dims;
+  in->cameras.emplace(key, Camera(CameraModel::kSimplePinhole, size->width, size->height,
+                                  {c.focal_px, 0.5 * size->width, 0.5 * size->height}));
+  return key;
 }
 
 }  // namespace
@@ -83,21 +146,42 @@ MapInput MapInputFromColmapModel(const fs::path& image_dir, const fs::path& mode
   return in;
 }
 
+MapInput MapInputFromNvm(const fs::path& image_dir, const fs::path& nvm, const fs::path& intrinsics) {
+  const NvmModel model = ReadNvmModel(nvm);
+  MapInput in;
+  in.image_dir = image_dir;
+  std::vector<NamedCamera> cameras;
+  if (!intrinsics.empty()) cameras = AddListedCameras(intrinsics, &in);
+  const std::map<std::string, std::string> by_file_name = ImagesByFileName(image_dir);
+  std::set<std::string> seen;
+  std::error_code ec;
+  for (const NvmCamera& c : model.cameras) {
+    std::string name = c.name;
+    std::replace(name.begin(), name.end(), '\\', '/');
+    if (!fs::is_regular_file(image_dir / name, ec)) {
+      const auto it = by_file_name.find(fs::path(name).filename().string());
+      if (it == by_file_name.end()) {
+        throw InputError::InFile(nvm.string(), "no image '" + c.name + "' in " + image_dir.string());
+      }
+      name = it->second;
+    }
+    if (!seen.insert(name).second) throw InputError::InFile(nvm.string(), "image '" + name + "' listed twice");
+    const std::string camera =
+        cameras.empty() ? AddNvmCamera(model, c, nvm, image_dir / name, &in)
+                        : ListedCameraOf(cameras, intrinsics, name,
+                                         [&](const std::string& why) { throw InputError::InFile(nvm.string(), why); });
+    in.images.push_back({name, camera, c.pose});
+  }
+  CheckMapInputImages(in);
+  return in;
+}
+
 MapInput MapInputFromGps(const fs::path& image_dir, const fs::path& gps_file, const fs::path& intrinsics) {
   MapInput in;
   in.image_dir = image_dir;
-  const std::vector<NamedCamera> cameras = ReadCameraList(intrinsics);
-  if (cameras.empty()) throw InputError::InFile(intrinsics.string(), "no cameras listed");
-  for (const NamedCamera& c : cameras) in.cameras.emplace(c.name, c.camera);
-  // Bare file names are looked up among the images in the folder.
-  std::map<std::string, std::string> by_basename;
+  const std::vector<NamedCamera> cameras = AddListedCameras(intrinsics, &in);
+  const std::map<std::string, std::string> by_basename = ImagesByFileName(image_dir);
   std::error_code ec;
-  if (!fs::is_directory(image_dir, ec)) throw InputError::InFile(image_dir.string(), "image folder does not exist");
-  for (const fs::directory_entry& e : fs::recursive_directory_iterator(image_dir)) {
-    if (e.is_regular_file() && IsImageFile(e.path())) {
-      by_basename.emplace(e.path().filename().string(), fs::relative(e.path(), image_dir).string());
-    }
-  }
   TextRecordReader r(gps_file);
   std::optional<LocalEnuFrame> enu;
   std::set<std::string> seen;
@@ -116,17 +200,8 @@ MapInput MapInputFromGps(const fs::path& image_dir, const fs::path& gps_file, co
       in.gps_origin = g;
       enu.emplace(g);
     }
-    std::string camera;
-    if (cameras.size() == 1) {
-      camera = cameras.front().name;
-    } else {
-      try {
-        camera = CameraIdOfImage(name);
-      } catch (const InputError& e) {
-        r.Fail(std::string(e.what()) + " (with several cameras in " + intrinsics.string() +
-               ", the camera id comes from CMU-style names)");
-      }
-    }
+    const std::string camera =
+        ListedCameraOf(cameras, intrinsics, name, [&](const std::string& why) { r.Fail(why); });
     in.images.push_back({name, camera, Pose(), enu->ToEnu(g)});
   }
   if (in.images.size() < 3) {

@@ -39,6 +39,17 @@ MapInput MapInputFromCmuSlice(const std::filesystem::path& dataset, int slice);
 // A generic traversal: images in `image_dir` with poses from a COLMAP text
 // or binary model (cameras, images; points3D may be absent or empty).
 MapInput MapInputFromColmapModel(const std::filesystem::path& image_dir, const std::filesystem::path& model);
+// An NVM_V3 model (VisualSfM; the original, rectified CMU-Seasons ships
+// one per slice in 3D-models/): images in `image_dir` — the names as the
+// model lists them (backslashes read as folders), or bare file names found
+// in it — with the model's poses. Cameras from `intrinsics` when given, as
+// for GPS below; without it each image's camera is a SIMPLE_PINHOLE of the
+// model's focal length with the principal point at the image centre (the
+// header's FixedK, a PINHOLE, where it has one), which VisualSfM assumes,
+// and a model with radial distortion is refused (VisualSfM's distortion is
+// not COLMAP's). Throws InputError naming the file.
+MapInput MapInputFromNvm(const std::filesystem::path& image_dir, const std::filesystem::path& nvm,
+                         const std::filesystem::path& intrinsics);
 // GPS only: `gps` lines `name latitude longitude altitude` ('#' comments;
 // names relative to image_dir, or bare file names found in it), cameras
 // from `intrinsics` (`key MODEL W H params`: one line for all images, or

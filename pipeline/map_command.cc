@@ -74,6 +74,28 @@ void PrintCentreDistances(std::ostream& out, const ReferenceMap& map, const std:
   out << buf;
 }
 
+// The images and their cameras and poses (or GPS) that the options name.
+MapInput ReadMapInput(const MapCommandOptions& options) {
+  if (!options.gps.empty()) {
+    if (options.images.empty() || options.intrinsics.empty()) {
+      throw InputError("--gps needs --images DIR and --intrinsics FILE");
+    }
+    return MapInputFromGps(options.images, options.gps, options.intrinsics);
+  }
+  if (!options.dataset.empty()) {
+    if (options.slice < 0) throw InputError("--dataset needs --slice N");
+    return MapInputFromCmuSlice(options.dataset, options.slice);
+  }
+  if (options.images.empty() || options.model.empty()) {
+    throw InputError(
+        "give --dataset DIR --slice N, --images DIR --model POSES, or --images DIR --gps FILE --intrinsics FILE "
+        "(or --stats MAP)");
+  }
+  // A file ending .nvm is VisualSfM's model; anything else a COLMAP model folder.
+  if (options.model.extension() == ".nvm") return MapInputFromNvm(options.images, options.model, options.intrinsics);
+  return MapInputFromColmapModel(options.images, options.model);
+}
+
 int Run(const MapCommandOptions& options, const CommandIo& io) {
   if (!options.stats.empty()) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -123,20 +145,7 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
     return kExitOk;
   }
   if (options.out.empty()) throw InputError("--out MAP is required to build a map");
-  MapInput input;
-  if (!options.gps.empty()) {
-    if (options.images.empty() || options.intrinsics.empty()) {
-      throw InputError("--gps needs --images DIR and --intrinsics FILE");
-    }
-    input = MapInputFromGps(options.images, options.gps, options.intrinsics);
-  } else if (!options.dataset.empty()) {
-    if (options.slice < 0) throw InputError("--dataset needs --slice N");
-    input = MapInputFromCmuSlice(options.dataset, options.slice);
-  } else if (!options.images.empty() && !options.model.empty()) {
-    input = MapInputFromColmapModel(options.images, options.model);
-  } else {
-    throw InputError("give --dataset DIR --slice N, --images DIR --model POSES, or --images DIR --gps FILE --intrinsics FILE (or --stats MAP)");
-  }
+  const MapInput input = ReadMapInput(options);
   MapBuildOptions build = options.build;
   build.out = options.out;
   if (options.provided_model) {
@@ -198,9 +207,12 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--dataset", options->dataset, "Extended CMU-Seasons folder (with --slice)");
   cmd->add_option("--slice", options->slice, "Slice number in the dataset");
   cmd->add_option("--images", options->images, "Folder of reference images (with --model)");
-  cmd->add_option("--model", options->model, "COLMAP model with the reference poses (cameras, images)");
+  cmd->add_option("--model", options->model,
+                  "Reference poses: a COLMAP model folder (cameras, images) or an NVM_V3 file (VisualSfM's; the "
+                  "original CMU-Seasons' 3D-models/sliceN.nvm)");
   cmd->add_option("--gps", options->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)");
-  cmd->add_option("--intrinsics", options->intrinsics, "GPS-only mode: cameras as 'key MODEL W H params'");
+  cmd->add_option("--intrinsics", options->intrinsics,
+                  "GPS-only mode and NVM models: cameras as 'key MODEL W H params'");
   cmd->add_option("--alignment-max-error", options->build.alignment_max_error_m,
                   "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
       ->capture_default_str();

@@ -6,7 +6,8 @@
 #     SLICE         default 4 (urban)
 #     QUERY_STRIDE  localize and eval every Nth query (default 1: all)
 #     PROCA_RUN     a trained run to also index with (train is reused, not rerun)
-# Writes OUT_DIR/full-slice.json and prints one line per stage. Stages that
+# Writes OUT_DIR/full-slice.json, prints one line per stage and then the
+# whole benchmark extrapolated to 1, 8 and 24 workers (scale-estimate.sh). Stages that
 # finished earlier are skipped (each command resumes), their numbers kept.
 set -euo pipefail
 out="$1"
@@ -69,3 +70,5 @@ kb() { du -sk "$1" | cut -f1; }
   echo "}"
 } > "$out/full-slice.json"
 cat "$out/full-slice.json"
+echo
+bash "$(dirname "$0")/scale-estimate.sh" "$out"

@@ -54,9 +54,15 @@ TEST(CmuDatasetTest, ParsesImageNames) {
   EXPECT_EQ(n.camera_id, "c1");
   EXPECT_EQ(n.timestamp_us, 1303398474779439);
   EXPECT_EQ(CameraIdOfImage("img_00001_c0_1301925321000000us.png"), "c0");
+  const CmuImageName rect = ParseCmuImageName("query/img_01555_c1_1283347879534213us_rect.jpg");
+  EXPECT_EQ(rect.index, 1555);
+  EXPECT_EQ(rect.camera_id, "c1");
+  EXPECT_EQ(rect.timestamp_us, 1283347879534213);
   for (const char* bad : {"image_00122_c1_1303398474779439us.jpg", "img_00122_c1.jpg",
                           "img_00122_x1_1303398474779439us.jpg", "img_00122_c1_13033984us",
-                          "img_0a122_c1_1303398474779439us.jpg", "img_00122_c1_us.jpg"}) {
+                          "img_0a122_c1_1303398474779439us.jpg", "img_00122_c1_us.jpg",
+                          "img_00122_c1_1303398474779439us_rect", "img_00122_c1_1303398474779439us.jpg_rect.jpg",
+                          "img_00122_c1_1303398474779439us_left.jpg"}) {
     EXPECT_THROW(ParseCmuImageName(bad), InputError) << bad;
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <iostream>
 #include <sstream>
@@ -307,18 +308,63 @@ TEST(GpsMapTest, TooFewPositionsAreRefused) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("gps2.txt:1: no image 'b.jpg'")));
 }
 
-TEST(MapInputTest, ImageWithoutPoseIsNamed) {
-  testing::TempDir dir;
+// The tiny preset with three reference frames: a slice to read, not to map.
+void RenderThreeFrames(const fs::path& out) {
   SynthOptions s;
   s.preset = "tiny";
-  s.out = dir / "d";
+  s.out = out;
   s.reference_frames = 3;
   s.train_frames = 2;
   RenderSyntheticBenchmark(s);
+}
+
+TEST(MapInputTest, ImageWithoutPoseIsNamed) {
+  testing::TempDir dir;
+  RenderThreeFrames(dir / "d");
   fs::copy_file(dir / "d/slice3/database" / fs::directory_iterator(dir / "d/slice3/database")->path().filename(),
                 dir / "d/slice3/database/img_00777_c0_1301925321000000us.jpg");
   EXPECT_THAT([&] { MapInputFromCmuSlice(dir / "d", 3); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("no pose for image img_00777_c0_1301925321000000us.jpg")));
+}
+
+// The original CMU-Seasons' NVM models: the same images, cameras and poses
+// as the slice's own ground truth, whether the names carry another
+// machine's folders or not; without intrinsics, VisualSfM's camera.
+TEST(MapInputTest, AnNvmModelGivesTheSlicesPosesAndCameras) {
+  testing::TempDir dir;
+  RenderThreeFrames(dir / "d");
+  const MapInput truth = MapInputFromCmuSlice(dir / "d", 3);
+  std::ostringstream nvm;
+  nvm << "NVM_V3\n\n" << truth.images.size() << "\n";
+  for (std::size_t i = 0; i < truth.images.size(); ++i) {
+    const MapInputImage& im = truth.images[i];
+    const Eigen::Quaterniond& q = im.pose.Quaternion();
+    const Eigen::Vector3d c = im.pose.Center();
+    nvm << (i % 2 ? "D:\\cmu\\slice3\\database\\" : "") << im.name << " 436.5 " << std::setprecision(17) << q.w()
+        << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << c.x() << ' ' << c.y() << ' ' << c.z() << " 0 0\n";
+  }
+  nvm << "0\n\n0\n";
+  const fs::path model = dir.Write("slice3.nvm", nvm.str());
+  const MapInput in = MapInputFromNvm(dir / "d/slice3/database", model, dir / "d/intrinsics.txt");
+  ASSERT_EQ(in.images.size(), truth.images.size());
+  for (std::size_t i = 0; i < in.images.size(); ++i) {
+    EXPECT_EQ(in.images[i].name, truth.images[i].name);
+    EXPECT_EQ(in.images[i].camera, truth.images[i].camera);
+    EXPECT_LT(in.images[i].pose.Quaternion().angularDistance(truth.images[i].pose.Quaternion()), 1e-12);
+    EXPECT_LT((in.images[i].pose.Center() - truth.images[i].pose.Center()).norm(), 1e-9);
+  }
+  for (const auto& [key, camera] : truth.cameras) EXPECT_EQ(in.cameras.at(key), camera) << key;
+
+  const MapInput plain = MapInputFromNvm(dir / "d/slice3/database", model, "");
+  const Camera& first = plain.cameras.at(plain.images.front().camera);
+  EXPECT_EQ(first.model(), CameraModel::kSimplePinhole);
+  EXPECT_EQ(first.params(), (std::vector<double>{436.5, 0.5 * first.width(), 0.5 * first.height()}));
+  std::string distorted = nvm.str();
+  distorted.replace(distorted.find(" 0 0\n"), 5, " 0.1 0\n");
+  EXPECT_THAT([&] { MapInputFromNvm(dir / "d/slice3/database", dir.Write("r.nvm", distorted), ""); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("has radial distortion 0.1")));
+  EXPECT_THAT([&] { MapInputFromNvm(dir / "d/slice3/query", model, ""); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("slice3.nvm: no image '")));
 }
 
 // A measurement on a dataset you rendered, e.g. the small preset:

@@ -190,6 +190,14 @@ TEST(CliTest, MapBadInputIsOneLine) {
   const CliRun gps = Proca({"map", "--gps", "g.txt", "--out", (dir / "m").string()});
   EXPECT_EQ(gps.code, kExitError);
   EXPECT_THAT(gps.err, HasSubstr("--gps needs --images DIR and --intrinsics FILE"));
+  // --model FILE.nvm reads VisualSfM's model; a bad line is named.
+  dir.Write("imgs/a.jpg", "x");
+  const auto nvm = dir.Write("slice2.nvm", "NVM_V3\n1\na.jpg 868.99 1 0 0 0 1 2\n");
+  const CliRun bad_nvm = Proca({"map", "--images", (dir / "imgs").string(), "--model", nvm.string(), "--out",
+                                (dir / "m").string()});
+  EXPECT_EQ(bad_nvm.code, kExitError);
+  EXPECT_EQ(bad_nvm.err, "proca: error: " + nvm.string() +
+                             ":3: expected 11 fields (name focal qw qx qy qz cx cy cz radial 0), got 8\n");
 }
 
 TEST(CliTest, TrainRunsAndResumesAndRefusesBadInput) {
