@@ -10,6 +10,7 @@ set(fuzzers
   pose_list:proca_dataset
   camera_list:proca_dataset
   image_header:proca_dataset
+  nvm_model:proca_dataset
   gps_list:proca_mapping
   colmap_text:proca_mapping
   colmap_binary:proca_mapping

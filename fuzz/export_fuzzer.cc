@@ -6,12 +6,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace proca;
-  fuzz::ClearWorkDir();
-  const auto parts = fuzz::SplitParts(data, size, 3);
-  fuzz::WriteFile("kapture/sensors/trajectories.txt", parts[0]);
-  fuzz::WriteFile("kapture/sensors/records_camera.txt", parts[1]);
-  const auto list = fuzz::WriteFile("list/reference.txt", parts[2]);
+  const auto files = fuzz::WriteParts(
+      data, size, {"kapture/sensors/trajectories.txt", "kapture/sensors/records_camera.txt", "list/reference.txt"});
   fuzz::ExpectOnlyInputError([&] { ReadKaptureImagePoses(fuzz::WorkDir() / "kapture"); });
-  fuzz::ExpectOnlyInputError([&] { ReadPoseList(list); });
+  fuzz::ExpectOnlyInputError([&] { ReadPoseList(files[2]); });
   return 0;
 }

@@ -69,6 +69,17 @@ inline std::vector<std::string_view> SplitParts(const std::uint8_t* data, std::s
   return out;
 }
 
+// A fresh work folder holding the input's parts (SplitParts) as the files
+// `names`, in order; returns their paths.
+inline std::vector<std::filesystem::path> WriteParts(const std::uint8_t* data, std::size_t size,
+                                                     const std::vector<std::string>& names) {
+  ClearWorkDir();
+  const std::vector<std::string_view> parts = SplitParts(data, size, names.size());
+  std::vector<std::filesystem::path> paths;
+  for (std::size_t i = 0; i < names.size(); ++i) paths.push_back(WriteFile(names[i], parts[i]));
+  return paths;
+}
+
 // Checksummed formats: a mutation almost never keeps the checksum right,
 // so half of the inputs (odd first byte, which is dropped) get theirs
 // recomputed and reach the parser behind it; the other half test the

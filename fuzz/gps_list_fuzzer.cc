@@ -5,13 +5,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace proca;
-  fuzz::ClearWorkDir();
-  const auto parts = fuzz::SplitParts(data, size, 2);
-  const auto gps = fuzz::WriteFile("gps.txt", parts[0]);
-  const auto intrinsics = fuzz::WriteFile("intrinsics.txt", parts[1]);
+  const auto files = fuzz::WriteParts(data, size, {"gps.txt", "intrinsics.txt"});
   // Two images the list may name (the reader checks they exist).
   fuzz::WriteFile("images/img_00001_c0_1.jpg", "x");
   fuzz::WriteFile("images/img_00002_c1_2.jpg", "x");
-  fuzz::ExpectOnlyInputError([&] { MapInputFromGps(fuzz::WorkDir() / "images", gps, intrinsics); });
+  fuzz::ExpectOnlyInputError([&] { MapInputFromGps(fuzz::WorkDir() / "images", files[0], files[1]); });
   return 0;
 }

@@ -8,10 +8,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace proca;
-  fuzz::ClearWorkDir();
-  const auto parts = fuzz::SplitParts(data, size, 2);
-  fuzz::WriteFile("training/labels.json", parts[0]);
-  fuzz::WriteFile(std::string("training/") + kTrainingPosesFile, parts[1]);
+  fuzz::WriteParts(data, size, {"training/labels.json", std::string("training/") + kTrainingPosesFile});
   // Images the labels of the seed corpus name (existence is what is read).
   for (const char* d : {"trainA", "trainAO", "trainB"}) {
     fuzz::WriteFile(std::string("training/CMU_urban/") + d + "/img_00001_c0_1.jpg", "x");
