@@ -4,9 +4,7 @@
 #include "fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace proca;
-  fuzz::ClearWorkDir();
-  const auto path = fuzz::WriteFile("model.nvm", {reinterpret_cast<const char*>(data), size});
-  fuzz::ExpectOnlyInputError([&] { ReadNvmModel(path); });
+  const auto files = proca::fuzz::WriteParts(data, size, {"model.nvm"});  // one part: the whole input
+  proca::fuzz::ExpectOnlyInputError([&] { proca::ReadNvmModel(files[0]); });
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -20,14 +21,7 @@ constexpr const char* kCmuIntrinsics =
     "0.000176 -0.000579\n";
 
 std::string ErrorOf(const std::string& content) {
-  testing::TempDir dir;
-  const auto path = dir.Write("cams.txt", content);
-  try {
-    ReadCameraList(path);
-  } catch (const InputError& e) {
-    return std::string(e.what()).substr(path.string().size());
-  }
-  return "no error";
+  return testing::FileErrorOf("cams.txt", content, [](const std::filesystem::path& p) { ReadCameraList(p); });
 }
 
 TEST(CameraListIoTest, ReadsCmuIntrinsics) {

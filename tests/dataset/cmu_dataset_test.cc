@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -113,22 +114,20 @@ TEST(CmuDatasetTest, SliceOutsideCmuRangeIsAnError) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("slice 30 is outside")));
 }
 
-TEST(CmuDatasetTest, QueryPoseInTwoFilesIsAnError) {
-  testing::TempDir dir;
-  MakeDataset(dir);
-  dir.Write("slice2/camera-poses/c.txt", "img_00100_c1_1283347879534213us.jpg 1 0 0 0 4 5 6\n");
-  const CmuDataset ds = CmuDataset::Open(dir.path());
-  EXPECT_THAT([&] { ds.QueryPoses(2); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("c.txt: image")));
-}
-
-TEST(CmuDatasetTest, AnEmptyQueryPoseFileIsAnError) {
-  testing::TempDir dir;
-  MakeDataset(dir);
-  dir.Write("slice2/camera-poses/query-20110421.txt", "# no poses\n");
-  const CmuDataset ds = CmuDataset::Open(dir.path());
-  EXPECT_THAT([&] { ds.QueryPoses(2); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("query-20110421.txt: holds no poses")));
+// A query's pose in two files (MakeDataset's b.txt has this one), and a
+// pose file without poses (its queries would drop out of the benchmark).
+TEST(CmuDatasetTest, BadQueryPoseFilesAreErrors) {
+  const testing::FileCase cases[] = {
+      {"c.txt", "img_00100_c1_1283347879534213us.jpg 1 0 0 0 4 5 6\n", "c.txt: image"},
+      {"query-20110421.txt", "# no poses\n", "query-20110421.txt: holds no poses"},
+  };
+  for (const auto& c : cases) {
+    testing::TempDir dir;
+    MakeDataset(dir);
+    dir.Write(std::string("slice2/camera-poses/") + c.file, c.content);
+    const CmuDataset ds = CmuDataset::Open(dir.path());
+    EXPECT_THAT([&] { ds.QueryPoses(2); }, ::testing::ThrowsMessage<InputError>(HasSubstr(c.message))) << c.file;
+  }
 }
 
 // Editors on Windows start text files with a byte order mark; it is not part

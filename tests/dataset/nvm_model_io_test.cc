@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -23,17 +24,6 @@ constexpr const char* kModel =
     "1 2 3 255 0 0 2 0 5 10.5 -3.25 1 7 -1 2\n"
     "\n"
     "0\n";
-
-std::string ErrorOf(const std::string& content) {
-  testing::TempDir dir;
-  const auto path = dir.Write("m.nvm", content);
-  try {
-    ReadNvmModel(path);
-  } catch (const InputError& e) {
-    return std::string(e.what()).substr(path.string().size());
-  }
-  return "no error";
-}
 
 TEST(NvmModelIoTest, ReadsNamesFocalLengthsAndWorldToCameraPosesFromCentres) {
   testing::TempDir dir;
@@ -78,7 +68,8 @@ TEST(NvmModelIoTest, BadModelsNameFileAndLine) {
       {"NVM_V3\n1\na.jpg 500 1 0 0 0 0 nan 0 0 0\n", ":3: cy is not finite"},
       {"NVM_V3\n2\na.jpg 500 1 0 0 0 0 0 0 0 0\na.jpg 500 1 0 0 0 0 0 0 0 0\n", ":4: image 'a.jpg' listed twice"},
   };
-  for (const auto& [text, message] : cases) EXPECT_THAT(ErrorOf(text), HasSubstr(message)) << text;
+  const auto read = [](const std::filesystem::path& p) { ReadNvmModel(p); };
+  for (const auto& [text, message] : cases) EXPECT_THAT(testing::FileErrorOf("m.nvm", text, read), HasSubstr(message));
 }
 
 }  // namespace

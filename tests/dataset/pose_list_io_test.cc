@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -37,14 +38,7 @@ void ExpectSame(const std::vector<NamedPose>& a, const std::vector<NamedPose>& b
 
 // Reads `content` as a pose list and returns the error message.
 std::string ErrorOf(const std::string& content, PoseListKind kind = PoseListKind::kCameraCenter) {
-  testing::TempDir dir;
-  const auto path = dir.Write("poses.txt", content);
-  try {
-    ReadPoseList(path, kind);
-  } catch (const InputError& e) {
-    return std::string(e.what()).substr(path.string().size());
-  }
-  return "no error";
+  return testing::FileErrorOf("poses.txt", content, [&](const std::filesystem::path& p) { ReadPoseList(p, kind); });
 }
 
 TEST(PoseListIoTest, CmuGroundTruthRoundTrip) {

@@ -128,19 +128,10 @@ TEST(TranslationCheckTest, RefusesAnUntranslatingVariantAndOtherDomains) {
   TranslationCheckOptions o;
   o.data = dir / "data";
   o.model = dir / "all";
-  try {
-    CheckTranslations(o);
-    ADD_FAILURE() << "the all variant was checked";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("does not translate"));
-  }
-  o.model = dir / "seasons-run";
-  try {
-    CheckTranslations(o);
-    ADD_FAILURE() << "a run was checked on other domains";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("are not the run's (summer,winter)"));
-  }
+  EXPECT_THAT([&] { CheckTranslations(o); }, ::testing::ThrowsMessage<InputError>(HasSubstr("does not translate")));
+  o.model = dir / "seasons-run";  // a run checked on other domains
+  EXPECT_THAT([&] { CheckTranslations(o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("are not the run's (summer,winter)")));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
@@ -135,11 +136,7 @@ TEST(ColmapModelIoTest, TextErrorsNameFileAndLine) {
   testing::TempDir dir;
   dir.Write("m/cameras.txt", "1 PINHOLE 640 480 500 500 320 240\n");
   // Each step rewrites one file of the model, the others as the steps before left them.
-  const struct {
-    const char* file;
-    const char* content;
-    const char* message;
-  } steps[] = {
+  const testing::FileCase steps[] = {
       {"images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n", "images.txt:1: image 1 has no POINTS2D"},
       {"images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n10 20\n", "images.txt:2: POINTS2D line"},
       {"images.txt", "1 1 0 0 0 0 0 0 2 a.jpg\n\n", "refers to missing camera 2"},
