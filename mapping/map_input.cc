@@ -158,7 +158,8 @@ MapInput MapInputFromNvm(const fs::path& image_dir, const fs::path& nvm, const f
   for (const NvmCamera& c : model.cameras) {
     std::string name = c.name;
     std::replace(name.begin(), name.end(), '\\', '/');
-    if (!fs::is_regular_file(image_dir / name, ec)) {
+    // An absolute name is another machine's path (or outside the folder): found by file name.
+    if (fs::path(name).is_absolute() || !fs::is_regular_file(image_dir / name, ec)) {
       const auto it = by_file_name.find(fs::path(name).filename().string());
       if (it == by_file_name.end()) {
         throw InputError::InFile(nvm.string(), "no image '" + c.name + "' in " + image_dir.string());

@@ -37,7 +37,7 @@ awk -v S="$slices" -v Q="$queries" -v map="$(seconds map)" -v idx="$index_s" -v 
     -v nloc="$logged" -v ev="$(seconds eval)" -v mmap="$(peak_mb map)" -v mindex="$(peak_mb index_densevlad)" \
     -v mloc="$(peak_mb localize)" -v workers="${workers[*]}" '
 function ceil(x) { return x == int(x) ? x : int(x) + 1 }
-function hm(s) { return sprintf("%d h %02d min", int(s / 3600), int((s % 3600) / 60 + 0.5)) }
+function hm(s,  m) { m = int(s / 60 + 0.5); return sprintf("%d h %02d min", int(m / 60), m % 60) }
 BEGIN {
   per_query = loc / nloc
   printf "Per slice: map %.0f s, indexes %.0f s, localization %.2f s per query x %d queries = %.0f s\n",
@@ -51,7 +51,7 @@ BEGIN {
     W = w[i]; r = ceil(S / W)
     m = r * map; x = r * idx; l = S * Q * per_query / W
     mem = mmap; if (mindex > mem) mem = mindex; if (mloc > mem) mem = mloc
-    printf "| %d | %d x %.0f s = %s | %d x %.0f s = %s | %.0f s = %s | %.0f s | **%s** | %.1f GB |\n",
-           W, r, map, hm(m), r, idx, hm(x), l, hm(l), ev, hm(m + x + l + ev), mem / 1024
+    printf "| %d | %d x %.0f s = %s | %d x %.0f s = %s | %.0f s = %s | %.0f s | **%s** | %d MB |\n",
+           W, r, map, hm(m), r, idx, hm(x), l, hm(l), ev, hm(m + x + l + ev), mem
   }
 }'

@@ -19,7 +19,6 @@ using proca::ConditionByDate;
 using proca::Foliage;
 using proca::FoliageName;
 
-// Everything the renderer needs to know about a condition's look.
 // What the weather decides of a look: the light, the sky and the air.
 struct WeatherLight {
   Rgb sun;                      // direct light colour x intensity
@@ -35,6 +34,7 @@ struct WeatherLight {
   float exposure;
 };
 
+// Everything the renderer needs to know about a condition's look.
 struct Look : WeatherLight {
   Eigen::Vector3f towards_sun;  // unit vector, world ENU
   Foliage foliage;

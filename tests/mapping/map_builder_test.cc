@@ -329,18 +329,20 @@ TEST(MapInputTest, ImageWithoutPoseIsNamed) {
 
 // The original CMU-Seasons' NVM models: the same images, cameras and poses
 // as the slice's own ground truth, whether the names carry another
-// machine's folders or not; without intrinsics, VisualSfM's camera.
+// machine's folders (Windows or absolute) or not; without intrinsics,
+// VisualSfM's camera.
 TEST(MapInputTest, AnNvmModelGivesTheSlicesPosesAndCameras) {
   testing::TempDir dir;
   RenderThreeFrames(dir / "d");
   const MapInput truth = MapInputFromCmuSlice(dir / "d", 3);
+  const char* const folder[] = {"", "D:\\cmu\\slice3\\database\\", "/elsewhere/slice3/database/"};
   std::ostringstream nvm;
   nvm << "NVM_V3\n\n" << truth.images.size() << "\n";
   for (std::size_t i = 0; i < truth.images.size(); ++i) {
     const MapInputImage& im = truth.images[i];
     const Eigen::Quaterniond& q = im.pose.Quaternion();
     const Eigen::Vector3d c = im.pose.Center();
-    nvm << (i % 2 ? "D:\\cmu\\slice3\\database\\" : "") << im.name << " 436.5 " << std::setprecision(17) << q.w()
+    nvm << folder[i % 3] << im.name << " 436.5 " << std::setprecision(17) << q.w()
         << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << c.x() << ' ' << c.y() << ' ' << c.z() << " 0 0\n";
   }
   nvm << "0\n\n0\n";
