@@ -70,7 +70,8 @@ std::string AddNvmCamera(const NvmModel& model, const NvmCamera& c, const fs::pa
     throw InputError::InFile(nvm.string(), "image '" + c.name + "' has radial distortion " + FormatDouble(c.radial) +
                                                "; VisualSfM's model is not COLMAP's: give --intrinsics");
   }
-  const std::optional<ImageSize> size = CheckImageFile(image).size;
+  // The header is enough here; CheckMapInputImages reads every image whole afterwards.
+  const std::optional<ImageSize> size = ReadImageSize(image);
   if (!size) throw InputError::InFile(image.string(), "not a readable JPEG or PNG image");
   const std::string dims = std::to_string(size->width) + "x" + std::to_string(size->height);
   if (model.fixed_k) {
