@@ -13,25 +13,44 @@ namespace proca {
 
 namespace fs = std::filesystem;
 
-int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule) {
+namespace {
+
+// The pair's distance and angle in units of the rule (u, v); false when the
+// two labels cannot be compared. Aligned frames have no angle (v = 0); a
+// rule of 0 frames makes any gap infinitely far.
+bool RuleUnits(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double* u, double* v) {
   if (a.posed && b.posed) {
     double d2 = 0, dot = 0;
     for (int k = 0; k < 3; ++k) {
       d2 += (a.centre[k] - b.centre[k]) * (a.centre[k] - b.centre[k]);
       dot += a.axis[k] * b.axis[k];
     }
-    const double d = std::sqrt(d2);
-    const double angle = std::acos(std::clamp(dot, -1.0, 1.0)) * 180.0 / M_PI;
-    if (d <= rule.max_distance_m && angle <= rule.max_angle_deg) return 1;
-    if (d > 2 * rule.max_distance_m || angle > 2 * rule.max_angle_deg) return -1;
-    return 0;
+    *u = std::sqrt(d2) / rule.max_distance_m;
+    *v = std::acos(std::clamp(dot, -1.0, 1.0)) * 180.0 / M_PI / rule.max_angle_deg;
+    return true;
   }
   if (a.frame >= 0 && b.frame >= 0) {
     const int gap = std::abs(a.frame - b.frame);
-    if (gap <= rule.frames) return 1;
-    return gap > 2 * rule.frames ? -1 : 0;
+    *u = gap == 0 ? 0 : rule.frames > 0 ? static_cast<double>(gap) / rule.frames : HUGE_VAL;
+    *v = 0;
+    return true;
   }
-  return 0;
+  return false;
+}
+
+}  // namespace
+
+int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule) {
+  double u = 0, v = 0;
+  if (!RuleUnits(a, b, rule, &u, &v)) return 0;
+  if (u <= 1 && v <= 1) return 1;
+  return u > 2 || v > 2 ? -1 : 0;
+}
+
+double PlaceTarget(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule) {
+  double u = 0, v = 0;
+  if (rule.grading <= 0 || !RuleUnits(a, b, rule, &u, &v) || u > 2 || v > 2) return 0;
+  return std::exp(-(u * u + v * v) / (2 * rule.grading * rule.grading));
 }
 
 bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double scale) {
@@ -115,13 +134,17 @@ PlaceSampler::PlaceSampler(const TrainingSet& set, int load_size, int crop_size,
     positives_.push_back(std::move(pos));
   }
   if (mining_.share <= 0) return;
+  PlaceRule wide = rule_;
+  wide.max_distance_m *= mining_.scale;
+  wide.frames = static_cast<int>(std::lround(rule_.frames * mining_.scale));
   hard_negatives_.resize(anchors_.size());
   for (std::size_t i = 0; i < anchors_.size(); ++i) {
     const PlaceLabel& a = set.places[anchors_[i].first][anchors_[i].second];
     for (std::size_t j = 0; j < anchors_.size(); ++j) {
-      if (IsHardNegative(a, set.places[anchors_[j].first][anchors_[j].second], rule_, mining_.scale)) {
-        hard_negatives_[i].push_back(j);
-      }
+      const PlaceLabel& b = set.places[anchors_[j].first][anchors_[j].second];
+      const bool near = rule_.grading > 0 ? j != i && PlaceRelation(a, b, wide) == 1
+                                          : IsHardNegative(a, b, rule_, mining_.scale);
+      if (near) hard_negatives_[i].push_back(j);
     }
   }
 }
@@ -156,13 +179,16 @@ PlaceBatch PlaceSampler::Next(int places) {
   }
   const std::size_t n = b.samples.size();
   b.relation.assign(n * n, 0);
+  if (rule_.grading > 0) b.target.assign(n * n, 0.f);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (i == j) continue;
       const TrainingSample& x = b.samples[i];
       const TrainingSample& y = b.samples[j];
-      b.relation[i * n + j] = static_cast<std::int8_t>(
-          PlaceRelation(set_.places[x.domain][x.index], set_.places[y.domain][y.index], rule_));
+      const PlaceLabel& px = set_.places[x.domain][x.index];
+      const PlaceLabel& py = set_.places[y.domain][y.index];
+      b.relation[i * n + j] = static_cast<std::int8_t>(PlaceRelation(px, py, rule_));
+      if (rule_.grading > 0) b.target[i * n + j] = static_cast<float>(PlaceTarget(px, py, rule_));
     }
   }
   return b;

@@ -34,10 +34,21 @@ namespace proca {
 struct PlaceRule {
   double max_distance_m = 1, max_angle_deg = 10;  // posed labels
   int frames = 2;                                  // aligned frames
+  // > 0: graded targets (PlaceTarget) of this width, in units of the rule;
+  // 0: every positive counts alike and pairs in between are left out.
+  double grading = 0;
 };
 
 // +1 same place, -1 another place, 0 neither (or unlabelled).
 int PlaceRelation(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule);
+
+// The graded target of a pair that is not a negative: exp(-(u^2 + v^2) /
+// (2 g^2)) with u the distance over max_distance_m (or the frame gap over
+// frames), v the angle over max_angle_deg and g = rule.grading; 0 for
+// negatives and unlabelled pairs. A positive 0.2 m away then outweighs one
+// 0.9 m away, so the code learns to order the frames of one place, which
+// is what the copy protocol's tight thresholds ask of it.
+double PlaceTarget(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule);
 
 // Another place that looks most like this one: within `scale` times the
 // rule's distance (or frames), viewing the same way, yet a negative.
@@ -47,7 +58,9 @@ bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& r
 // first is, with probability `share`, a hard negative of an anchor already
 // drawn (IsHardNegative at `scale`) instead of a uniform draw — places a
 // few metres on along the route are what retrieval confuses, and uniform
-// batches almost never hold two of them.
+// batches almost never hold two of them. With a graded rule the draw is
+// any other place within `scale` times the rule, positives included: the
+// graded targets then rank them.
 struct PlaceMining {
   double share = 0;
   double scale = 4;
@@ -70,10 +83,12 @@ void LoadPlaceLabels(const PlaceLabelOptions& options, TrainingSet* set);
 
 // The images of one contrastive batch: `places` anchors, each followed by
 // one image of the same place from another domain, and the relation of
-// every pair (row-major, 2P x 2P, diagonal 0).
+// every pair (row-major, 2P x 2P, diagonal 0); with a graded rule also
+// every pair's PlaceTarget (same layout; empty otherwise).
 struct PlaceBatch {
   std::vector<TrainingSample> samples;
   std::vector<std::int8_t> relation;
+  std::vector<float> target;
 };
 
 // Draws PlaceBatches. Crops are random as in PairSampler; no flips (a

@@ -161,6 +161,7 @@ json OptionsJson(const ProcaTrainOptions& options) {
             {"max_distance_m", options.place_rule.max_distance_m},
             {"max_angle_deg", options.place_rule.max_angle_deg},
             {"frames", options.place_rule.frames},
+            {"grading", options.place_rule.grading},
             {"places", options.place.places},
             {"temperature", options.place.temperature},
             {"head_channels", options.place.head_channels},
@@ -291,8 +292,13 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   ProcaTrainer trainer(spec, options.weights, options.optimiser, device, options.place);
   PairSampler sampler(set, spec.profile, options.seed);
   // Its own stream, so that runs without labels draw exactly what they did.
-  if (!(options.place_mining.share >= 0 && options.place_mining.share <= 1) || !(options.place_mining.scale > 2)) {
-    throw InputError("--hard-negatives must be in [0, 1] and --hard-negative-scale above 2 (the negatives begin at 2)");
+  // Graded mining draws any place within the scale; binary mining only
+  // negatives, which begin at twice the rule.
+  const double least_scale = options.place_rule.grading > 0 ? 0 : 2;
+  if (!(options.place_mining.share >= 0 && options.place_mining.share <= 1) ||
+      !(options.place_mining.scale > least_scale) || !(options.place_rule.grading >= 0)) {
+    throw InputError("--hard-negatives must be in [0, 1], --hard-negative-scale above 2 (the negatives begin at 2; "
+                     "above 0 with --place-grading) and --place-grading at least 0");
   }
   PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), options.place_rule,
                              options.seed ^ 0x9e3779b97f4a7c15ull, options.place_mining);

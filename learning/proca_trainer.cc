@@ -13,7 +13,8 @@ ProcaBatch ProcaBatch::To(const torch::Device& d) const {
   const auto to = [&](const Tensor& t) { return t.defined() ? t.to(d) : t; };
   return {x.to(d),           y.to(d),           x_domain.to(d),      y_domain.to(d),
           x_appearance.to(d), y_appearance.to(d), x_occluded.to(d),   y_occluded.to(d),
-          x_place_class.to(d), y_place_class.to(d), to(places),       to(place_relation)};
+          x_place_class.to(d), y_place_class.to(d), to(places),       to(place_relation),
+          to(place_target)};
 }
 
 namespace {
@@ -76,6 +77,19 @@ torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& optimiser) {
 
 }  // namespace
 
+// The pairs in between (relation 0, target > 0) are counted too, so a
+// nearer partner must come out more similar than a farther one.
+Tensor GradedContrastiveLoss(const Tensor& embedding, const Tensor& relation, const Tensor& target,
+                             double temperature) {
+  const Tensor logits = embedding.matmul(embedding.t()) / temperature;
+  const Tensor counted = (relation != 0).logical_or(target > 0);
+  const Tensor masked = logits.masked_fill(counted.logical_not(), -1e9);
+  const Tensor log_prob = logits - torch::logsumexp(masked, 1, true);
+  const Tensor has = (relation > 0).any(1);
+  const Tensor per_image = -(log_prob * target).sum(1) / target.sum(1).clamp_min(1e-12);
+  return per_image.masked_select(has).mean();
+}
+
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
                      const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
                      const PlaceBatch& places, const std::vector<std::vector<RgbImage>>* place_images) {
@@ -116,6 +130,7 @@ ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
     const int64_t n = static_cast<int64_t>(places.samples.size());
     std::vector<float> rel(places.relation.begin(), places.relation.end());
     b.place_relation = torch::tensor(rel, torch::kFloat32).view({n, n});
+    if (!places.target.empty()) b.place_target = torch::tensor(places.target, torch::kFloat32).view({n, n});
   }
   return b;
 }
@@ -135,7 +150,7 @@ struct ProcaTrainer::Forward {
   Tensor cycle;                      // x̂, ŷ
   Tensor prior, prior_image, prior_regressed;  // appearance latent regression
   Tensor rotated, fake_rotated, cycle_rotated; // geometry: f(inputs), ȳ' x̄', x̂' ŷ'
-  Tensor place_embedding, place_relation;       // the contrastive place term
+  Tensor place_embedding, place_relation, place_target;  // the contrastive place term
 };
 
 ProcaTrainer::ProcaTrainer(const ProcaModelSpec& spec, const ProcaLossWeights& weights,
@@ -191,6 +206,7 @@ ProcaTrainer::Forward ProcaTrainer::Run(const ProcaBatch& in) {
     if (n.place_head) code = n.place_head->forward(code);
     f.place_embedding = F::normalize(code.flatten(1), F::NormalizeFuncOptions().dim(1));
     f.place_relation = b.place_relation;
+    f.place_target = b.place_target;
   }
   if (parts.appearance) {
     f.appearance = n.appearance->forward(f.images, f.domains);
@@ -238,7 +254,10 @@ std::map<std::string, Tensor> ProcaTrainer::Losses(const Forward& f) {
   std::map<std::string, Tensor> l;
   l["self_reconstruction"] = L1PerSample(f.self, f.images).mean();
   if (f.place_embedding.defined()) {
-    l["place_contrastive"] = SupervisedContrastiveLoss(f.place_embedding, f.place_relation, supervision_.temperature);
+    l["place_contrastive"] =
+        f.place_target.defined()
+            ? GradedContrastiveLoss(f.place_embedding, f.place_relation, f.place_target, supervision_.temperature)
+            : SupervisedContrastiveLoss(f.place_embedding, f.place_relation, supervision_.temperature);
   }
   if (parts.translation) {
     l["cross_cycle"] = L1PerSample(f.cycle, f.images).mean();

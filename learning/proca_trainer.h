@@ -21,7 +21,8 @@ struct ProcaBatch {
   torch::Tensor x_place_class, y_place_class;  // N, int64: D_p's class
   // The contrastive place term's images (2P x 3 x S x S) and their relation
   // (2P x 2P: +1 same place, -1 another, 0 neither); undefined without labels.
-  torch::Tensor places, place_relation;
+  // place_target: the graded targets (2P x 2P), undefined for a binary rule.
+  torch::Tensor places, place_relation, place_target;
 
   ProcaBatch To(const torch::Device& device) const;
 };
@@ -32,6 +33,13 @@ struct ProcaBatch {
 ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
                      const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
                      const PlaceBatch& places = {}, const std::vector<std::vector<RgbImage>>* place_images = nullptr);
+
+// The contrastive place term with graded targets (`target`, 2P x 2P, as
+// PlaceTarget gives them): per image with a same-place partner (relation
+// +1), the cross-entropy of the normalised targets against the softmax of
+// its similarities (embedding rows are unit vectors) to every labelled image.
+torch::Tensor GradedContrastiveLoss(const torch::Tensor& embedding, const torch::Tensor& relation,
+                                    const torch::Tensor& target, double temperature);
 
 // What one iteration produced, for the PNG grid (first pair, detached).
 struct ProcaTranslations {

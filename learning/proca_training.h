@@ -43,7 +43,10 @@ struct ProcaTrainOptions {
   // Place labels for the contrastive place term (weights.place_contrastive);
   // labels.enabled = false is the paper's training.
   PlaceLabelOptions labels;
-  PlaceRule place_rule;
+  // 1 m / 10 deg (2 frames), graded at half the rule: over two worlds' six
+  // slices, mean R@1 83.3 -> 84.6 and the copied top-1 within (0.5 m, 5 deg)
+  // 15.0 -> 15.6 against every positive alike (docs/commands/train.md).
+  PlaceRule place_rule = {1, 10, 2, 0.5};
   PlaceMining place_mining;
   ProcaPlaceSupervision place;
 };

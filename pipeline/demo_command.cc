@@ -65,6 +65,10 @@ struct Variant {
 constexpr Variant kVariants[] = {
     {"full", "PROCA", false}, {"A", "PROCA-A", true}, {"O", "PROCA-O", true}, {"all", "PROCA-all", false}};
 
+// PROCA's candidates re-ranked by the aligned place maps: the top 5, those
+// within localize's default radius (2 m) of the top-1.
+constexpr int kDemoRerank = 5;
+
 double Seconds(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -116,6 +120,7 @@ class Demo {
     std::string id, label;
     std::vector<std::string> index_args;  // proca index's retrieval options
     bool sequence = false;                // also localized with --sequence --rig
+    std::vector<std::string> localize_args = {};  // proca localize's extra options
   };
   void Synthesize();
   void BuildMaps();
@@ -321,7 +326,8 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : Variants()) {
     methods.push_back({std::string("proca-") + v.id, v.label,
-                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, !v.ablation});
+                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, !v.ablation,
+                       {"--rerank", std::to_string(kDemoRerank)}});
   }
   methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}, true});
   for (const Method& m : methods) {
@@ -359,6 +365,7 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
                                          "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses),
                                          "--report", Str(report)};
         if (sequence) args.insert(args.end(), {"--sequence", "--rig"});
+        args.insert(args.end(), m.localize_args.begin(), m.localize_args.end());
         Stage("localize", "localize " + m.label + label + " slice " + sn, report, args);
         return std::pair{poses, ReadJson(report)["median_seconds"]};
       };

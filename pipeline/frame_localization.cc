@@ -145,7 +145,12 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   std::optional<PositionPrior> prior = given     ? std::optional<PositionPrior>(*given)
                                        : sequence ? sequence->Predict(time_s)
                                                   : std::nullopt;
-  CandidateChoice choice = ChooseCandidates(ranked, scores, prior ? &*prior : nullptr, spatial, options);
+  const auto choose = [&](const PositionPrior* p) {
+    CandidateChoice c = ChooseCandidates(ranked, scores, p, spatial, options);
+    source->Rerank(q, &c, &seconds);
+    return c;
+  };
+  CandidateChoice choice = choose(prior ? &*prior : nullptr);
   json used = "global";
   if (prior) {
     line["prior"] = {{"centre", {prior->centre.x(), prior->centre.y(), prior->centre.z()}},
@@ -153,7 +158,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
                      {"from", prior->last_fix},
                      {"constant_velocity", prior->constant_velocity}};
     if (choice.images.empty()) {
-      choice = ChooseCandidates(ranked, scores, nullptr, spatial, options);  // nothing mapped there
+      choice = choose(nullptr);  // nothing mapped there
     } else {
       used = "prior";
     }
@@ -183,7 +188,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   }
   if (!accepted && used == "prior" && options.mode == "refine") {
     // Off the prior (a wrong fix, a gap): the query's own top-k, kept if it localizes.
-    CandidateChoice global = ChooseCandidates(ranked, scores, nullptr, spatial, options);
+    CandidateChoice global = choose(nullptr);
     json retry_line = line, retry_seconds;
     retry_line.erase("message");
     retry_line.erase("rejected");

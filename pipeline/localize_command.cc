@@ -62,6 +62,7 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
             {"mode", options.mode},
             {"top_k", options.top_k},
             {"same_camera", options.same_camera}};
+  if (options.rerank.k > 0) s["rerank"] = {{"k", options.rerank.k}, {"radius_m", options.rerank.radius_m}};
   if (options.sequence) {
     s["sequence"] = {{"radius_m", options.prior.radius_m},
                      {"growth_m_per_s", options.prior.growth_m_per_s},
@@ -360,6 +361,9 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
 void CheckOptionCombinations(const LocalizeOptions& options) {
   if (options.map.empty() || options.out.empty()) throw InputError("give --map MAP and --out POSES");
   if (options.retrieval == "index" && options.index.empty()) throw InputError("--retrieval index needs --index INDEX");
+  if (options.rerank.k > 0 && options.retrieval != "index") {
+    throw InputError("--rerank re-ranks a retrieval index's candidates; it needs --retrieval index");
+  }
   if (options.same_camera && options.dataset.empty()) {
     throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
   }
@@ -508,6 +512,15 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
   cmd->add_flag("--same-camera", options->same_camera, "Index and oracle: only reference images of the query's camera");
+  cmd->add_option("--rerank", options->rerank.k,
+                  "A PROCA index: re-rank the top K candidates by their place maps aligned sideways to the query's "
+                  "(0: off)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
+  cmd->add_option("--rerank-radius", options->rerank.radius_m,
+                  "... only those whose camera lies within this many metres of the top-1's")
+      ->capture_default_str()
+      ->check(Above(0));
   cmd->add_flag("--sequence", options->sequence,
                 "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
   cmd->add_flag("--rig", options->rig,

@@ -9,6 +9,7 @@
 #include "localization/query_localizer.h"
 #include "localization/sequence_prior.h"
 #include "pipeline/query_shard.h"
+#include "retrieval/view_shift.h"
 
 namespace proca {
 
@@ -19,6 +20,7 @@ struct LocalizeOptions {
   std::string mode = "refine";       // refine or copy
   int top_k = 10;
   bool same_camera = false;
+  ShiftRerankOptions rerank;  // --rerank K: a proca index's candidates re-ranked by the aligned place maps
   bool no_fallback = false;  // leave copied top-1 poses out of the submission
   double oracle_max_angle_deg = 60;
   std::size_t limit = 0;

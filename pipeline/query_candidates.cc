@@ -6,9 +6,11 @@
 #include "core/elapsed_time.h"
 #include "core/input_error.h"
 #include "localization/map_candidates.h"
+#include "mapping/map_builder.h"
 
 namespace proca {
 
+namespace fs = std::filesystem;
 using nlohmann::json;
 
 CandidateSource::CandidateSource(const LocalizeOptions& options, const ReferenceMap& map)
@@ -17,6 +19,33 @@ CandidateSource::CandidateSource(const LocalizeOptions& options, const Reference
   index_ = RetrievalIndex::Load(options.index);
   index_->CheckBuiltFor(map, "index " + options.index.string());
   for (std::uint32_t i = 0; i < map.images.size(); ++i) image_of_name_.emplace(map.images[i].name, i);
+  if (options.rerank.k > 0) {
+    if (!index_->descriptor().MeasuresViewShift()) {
+      throw InputError("--rerank needs an index of PROCA place codes; " + options.index.string() + " holds " +
+                       index_->method());
+    }
+    image_dir_ = MapImageDir(options.map);
+  }
+}
+
+void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* seconds) const {
+  if (options_.rerank.k <= 0 || !index_ || choice->images.size() < 2) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<fs::path> images;
+  std::vector<Eigen::Vector3d> centres;
+  for (std::size_t i = 0; i < choice->images.size() && i < static_cast<std::size_t>(options_.rerank.k); ++i) {
+    const MapImage& im = map_.images[choice->images[i]];
+    images.push_back(image_dir_ / im.name);
+    centres.push_back(im.pose.Center());
+  }
+  const std::vector<std::size_t> order =
+      ShiftAlignedOrder(index_->descriptor(), q.image, images, centres, options_.rerank);
+  const CandidateChoice before = *choice;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    choice->images[i] = before.images[order[i]];
+    if (order[i] < before.scores.size()) choice->scores[i] = before.scores[order[i]];
+  }
+  (*seconds)["retrieval"] = seconds->value("retrieval", 0.0) + SecondsSince(t0);
 }
 
 std::vector<std::uint32_t> CandidateSource::For(const QueryItem& q, bool all, std::vector<float>* scores, json* line,

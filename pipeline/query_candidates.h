@@ -33,11 +33,17 @@ class CandidateSource {
   std::vector<std::uint32_t> For(const QueryItem& q, bool all, std::vector<float>* scores, nlohmann::json* line,
                                  nlohmann::json* seconds);
 
+  // With --rerank, re-orders a choice of candidates by the aligned place
+  // maps (ShiftAlignedOrder; the references' images from the map's image
+  // folder), its time added to the retrieval's.
+  void Rerank(const QueryItem& q, struct CandidateChoice* choice, nlohmann::json* seconds) const;
+
  private:
   const LocalizeOptions& options_;
   const ReferenceMap& map_;
   std::optional<RetrievalIndex> index_;
   std::map<std::string, std::uint32_t> image_of_name_;
+  std::filesystem::path image_dir_;  // --rerank: the map's reference images
 };
 
 // A query's candidates: the first top-k of the ranking, or with a prior

@@ -24,10 +24,12 @@
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
 #include "pipeline/frame_range.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
 #include "retrieval/place_index.h"
 #include "retrieval/retrieval_index.h"
+#include "retrieval/view_shift.h"
 
 namespace proca {
 namespace {
@@ -43,6 +45,7 @@ struct RecallOptions {
   std::string frames;  // frame-aligned mode: FIRST:LAST
   fs::path curve;      // PNG of Recall@K over K = 1..kCurveDepth
   bool same_camera = false;
+  ShiftRerankOptions rerank;  // proca: --rerank K, --rerank-radius M
   DescriptorOptions descriptor;
   PlaceIndexOptions search;  // frame-aligned mode; an index folder keeps its own
 };
@@ -205,7 +208,8 @@ std::vector<QueryRanking> RankSliceQueries(
     const RecallOptions& options, const std::vector<Pose>& ref_poses, const std::string& label,
     const std::function<std::vector<float>(const fs::path&)>& encode,
     const std::function<std::vector<RetrievalHit>(const std::vector<float>&, int, const std::string&)>& search,
-    const CommandIo& io, QueryTimes* times) {
+    const CommandIo& io, QueryTimes* times,
+    const std::function<void(const fs::path&, std::vector<std::size_t>*)>& rerank = {}) {
   const std::vector<QueryItem> queries = QueriesFromCmuSlice(options.dataset, options.slice);
   const int kmax = RankingDepth(options);
   std::vector<QueryRanking> rankings;
@@ -223,6 +227,7 @@ std::vector<QueryRanking> RankSliceQueries(
     for (const RetrievalHit& h : search(d, kmax, options.same_camera ? q.camera_key : "")) {
       r.ranked.push_back(h.reference);
     }
+    if (rerank) rerank(q.image, &r.ranked);
     if (!r.ranked.empty()) r.top_error = ComputePoseError(ref_poses[r.ranked.front()], *q.truth);
     times->search_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
     times->encode_s.push_back(std::chrono::duration<double>(t1 - t0).count());
@@ -232,6 +237,30 @@ std::vector<QueryRanking> RankSliceQueries(
   bar.Finish();
   if (rankings.empty()) throw InputError("slice " + std::to_string(options.slice) + " has no query ground truth");
   return rankings;
+}
+
+// --rerank: a ranking's first candidates re-ordered by the aligned place
+// maps (ShiftAlignedOrder); `paths` and `poses` are the references' in
+// the order the search numbers them. Empty without --rerank.
+std::function<void(const fs::path&, std::vector<std::size_t>*)> ShiftReranking(const RecallOptions& options,
+                                                                                const GlobalDescriptor& d,
+                                                                                const std::vector<fs::path>& paths,
+                                                                                const std::vector<Pose>& poses) {
+  if (options.rerank.k <= 0) return {};
+  if (!d.MeasuresViewShift()) {
+    throw InputError("--rerank needs --retrieval proca (" + d.Method() + " keeps no image layout)");
+  }
+  return [&options, &d, &paths, &poses](const fs::path& query, std::vector<std::size_t>* ranked) {
+    std::vector<fs::path> images;
+    std::vector<Eigen::Vector3d> centres;
+    for (std::size_t r = 0; r < ranked->size() && r < static_cast<std::size_t>(options.rerank.k); ++r) {
+      images.push_back(paths[(*ranked)[r]]);
+      centres.push_back(poses[(*ranked)[r]].Center());
+    }
+    const std::vector<std::size_t> order = ShiftAlignedOrder(d, query, images, centres, options.rerank);
+    const std::vector<std::size_t> first(ranked->begin(), ranked->begin() + order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) (*ranked)[i] = first[order[i]];
+  };
 }
 
 int RunMapped(const RecallOptions& options, const CommandIo& io) {
@@ -244,11 +273,14 @@ int RunMapped(const RecallOptions& options, const CommandIo& io) {
   for (const MapImage& im : map.images) pose_of[im.name] = &im.pose;
   std::vector<Pose> ref_poses;
   for (const std::string& name : index.names()) ref_poses.push_back(*pose_of.at(name));
+  std::vector<fs::path> ref_paths;
+  for (const std::string& name : index.names()) ref_paths.push_back(MapImageDir(options.map) / name);
   QueryTimes t;
+  const auto rerank = ShiftReranking(options, index.descriptor(), ref_paths, ref_poses);
   const std::vector<QueryRanking> rankings = RankSliceQueries(
       options, ref_poses, "recall", [&](const fs::path& image) { return index.descriptor().Encode(image); },
       [&](const std::vector<float>& d, int k, const std::string& camera) { return index.Search(d, k, camera); }, io,
-      &t);
+      &t, rerank);
   const std::vector<double>& encode_s = t.encode_s;
   const std::vector<double>& search_s = t.search_s;
   const nlohmann::json extra = {{"method", index.method()},
@@ -288,10 +320,11 @@ int RunPosed(const RecallOptions& options, const CommandIo& io) {
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(db[i].name, CameraIdOfImage(db[i].name), ref_desc[i].data());
   index.Finish();
   QueryTimes t;
+  const auto rerank = ShiftReranking(options, *d, refs, ref_poses);
   const std::vector<QueryRanking> rankings = RankSliceQueries(
       options, ref_poses, "recall: queries", [&](const fs::path& image) { return d->Encode(image); },
       [&](const std::vector<float>& q, int k, const std::string& camera) { return index.Search(q.data(), k, camera); },
-      io, &t);
+      io, &t, rerank);
   const std::vector<double>& encode_s = t.encode_s;
   io.err << "recall: " << d->Method() << " (no index), " << refs.size() << " references, " << rankings.size()
          << " queries, median encode " << static_cast<int>(Median(encode_s) * 1000 + 0.5) << " ms\n";
@@ -306,6 +339,7 @@ int RunPosed(const RecallOptions& options, const CommandIo& io) {
 }
 
 int RunAligned(const RecallOptions& options, const CommandIo& io) {
+  if (options.rerank.k > 0) throw InputError("--rerank needs posed references (--dataset), not frame-aligned folders");
   // Both folders cut to the same positions: frame k still shows reference k.
   const FrameRange range = options.frames.empty() ? FrameRange{} : FrameRange::Parse(options.frames, "--frames");
   const std::vector<fs::path> refs = range.Apply(ImagesIn(options.reference)),
@@ -393,6 +427,14 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
                   "frames held out of proca train --frames)");
   cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")
       ->capture_default_str();
+  cmd->add_option("--rerank", options->rerank.k,
+                  "proca: re-rank the top K by their place maps aligned sideways to the query's (0: off)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
+  cmd->add_option("--rerank-radius", options->rerank.radius_m,
+                  "... only those whose camera lies within this many metres of the top-1's")
+      ->capture_default_str()
+      ->check(Above(0));
   cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
   cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)");
   cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group");

@@ -196,6 +196,11 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--place-angle", t.place_rule.max_angle_deg, "Same place: viewing directions within this angle (deg)")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option("--place-grading", t.place_rule.grading,
+                  "Graded contrastive targets of this width (in units of the place rule): nearer same-place "
+                  "images must come out more similar (0: every positive alike)")
+      ->capture_default_str()
+      ->check(AtLeast(0.0));
   cmd->add_option("--place-batch", t.place.places, "Places per contrastive batch (two images each)")
       ->capture_default_str()
       ->check(Above(0));
@@ -215,7 +220,8 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->check(AtLeast(0));
   cmd->add_option("--hard-negatives", t.place_mining.share,
                   "Share of the contrastive batch's anchors drawn as hard negatives of another anchor: a place "
-                  "just beyond the negative distance, viewing the same way (0: uniform anchors)")
+                  "just beyond the negative distance, viewing the same way; with --place-grading any place within "
+                  "the scale (0: uniform anchors)")
       ->capture_default_str()
       ->check(Within(0.0, 1.0));
   cmd->add_option("--hard-negative-scale", t.place_mining.scale,

@@ -14,6 +14,7 @@ add_library(proca_retrieval
   proca_descriptor.cc
   retrieval_index.cc
   tiny_descriptor.cc
+  view_shift.cc
 )
 # Without errno, sqrt is one instruction and dense SIFT's per-pixel and
 # per-descriptor loops vectorise (no value changes: sqrt is exact either way).

@@ -73,6 +73,11 @@ void CheckDescriptorOptions(const DescriptorOptions& options, const std::string&
   }
 }
 
+std::vector<ViewShift> GlobalDescriptor::ViewShifts(const std::filesystem::path&,
+                                                   const std::vector<std::filesystem::path>&) const {
+  return {};
+}
+
 std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& options,
                                                         const std::vector<std::filesystem::path>& refs,
                                                         std::vector<std::vector<float>>* out,

@@ -66,6 +66,16 @@ struct DescriptorOptions {
   int threads = 2;
 };
 
+// The horizontal offset, in image widths, at which a candidate's place map
+// best matches the query's (positive: the candidate's scene lies further
+// right), and the mean cosine of the overlapping columns there. Two frames
+// of one street a metre apart, seen by a side-looking camera, differ by such
+// a shift, which a pooled global code does not measure.
+struct ViewShift {
+  double shift = 0;
+  double correlation = 0;
+};
+
 class GlobalDescriptor {
  public:
   virtual ~GlobalDescriptor() = default;
@@ -76,6 +86,13 @@ class GlobalDescriptor {
   virtual std::vector<float> Encode(const std::filesystem::path& image) const = 0;
   // Writes the method and its learned parameters into `dir` (created).
   virtual void Save(const std::filesystem::path& dir) const = 0;
+
+  // How far each candidate's view is shifted sideways against the query's
+  // (ViewShift), for methods whose descriptor keeps an image layout (proca);
+  // empty for the others. Reference maps are cached by path.
+  virtual bool MeasuresViewShift() const { return false; }
+  virtual std::vector<struct ViewShift> ViewShifts(const std::filesystem::path& query,
+                                                   const std::vector<std::filesystem::path>& candidates) const;
 };
 
 // progress(done, total) while the references are encoded.

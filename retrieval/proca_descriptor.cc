@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <mutex>
 
 #include <nlohmann/json.hpp>
 
@@ -26,6 +28,7 @@
 #include "retrieval/descriptor_methods.h"
 #include "retrieval/float_matrix_io.h"
 #include "retrieval/pca_whitening.h"
+#include "retrieval/view_shift.h"
 
 namespace proca {
 namespace {
@@ -146,6 +149,32 @@ class ProcaDescriptor : public GlobalDescriptor {
     return Finish(Raw({Prepare(image)}).front());
   }
 
+  // The place map of the newest snapshot as columns of kShiftBands bands;
+  // a shift is searched up to a third of the width either way (a metre
+  // along a street moves a side-looking view by a few percent of it).
+  bool MeasuresViewShift() const override { return true; }
+  std::vector<ViewShift> ViewShifts(const fs::path& query, const std::vector<fs::path>& candidates) const override {
+    const std::vector<float> q = Columns(query, false);
+    std::vector<ViewShift> out;
+    for (const fs::path& c : candidates) out.push_back(MatchViewShift(q, Columns(c, true), Cells(), Cells() / 3));
+    return out;
+  }
+  std::vector<float> Columns(const fs::path& image, bool cache) const {
+    constexpr int kShiftBands = 8;
+    if (cache) {
+      std::lock_guard<std::mutex> lock(columns_mutex_);
+      const auto it = columns_.find(image);
+      if (it != columns_.end()) return it->second;
+    }
+    std::vector<float> columns =
+        BandColumns(encoder_->Encode({Prepare(image)}).front(), encoder_->Channels(), Cells(), kShiftBands);
+    if (cache) {
+      std::lock_guard<std::mutex> lock(columns_mutex_);
+      columns_.emplace(image, columns);
+    }
+    return columns;
+  }
+
   void Save(const fs::path& dir) const override {
     fs::create_directories(dir);
     const fs::path ckpt = fs::absolute(encoder_->Checkpoint());
@@ -182,6 +211,8 @@ class ProcaDescriptor : public GlobalDescriptor {
   std::shared_ptr<PlaceEncoder> encoder_;                // encoders_.front(): the run's spec
   int input_;
   PcaWhitening pca_;
+  mutable std::mutex columns_mutex_;
+  mutable std::map<fs::path, std::vector<float>> columns_;  // reference images' band columns
 };
 
 void CheckProcaOptions(const DescriptorOptions& options) {

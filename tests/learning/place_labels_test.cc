@@ -1,5 +1,6 @@
 #include "learning/place_labels.h"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 
@@ -47,6 +48,26 @@ TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
   EXPECT_EQ(PlaceRelation(a, PlaceLabel{}, rule), 0);  // unlabelled
 }
 
+TEST(PlaceLabelsTest, GradedTargetsFallWithDistanceAndAngleAndAreZeroForNegatives) {
+  PlaceRule rule;  // 1 m, 10 deg, 2 frames
+  EXPECT_EQ(PlaceTarget(Posed(0, 0), Posed(0.2, 0), rule), 0);  // not graded
+  rule.grading = 0.5;
+  EXPECT_DOUBLE_EQ(PlaceTarget(Posed(0, 0), Posed(0, 0), rule), 1);
+  EXPECT_NEAR(PlaceTarget(Posed(0, 0), Posed(0.5, 0), rule), std::exp(-0.5), 1e-12);  // u = 0.5 = g
+  EXPECT_GT(PlaceTarget(Posed(0, 0), Posed(0.2, 0), rule), PlaceTarget(Posed(0, 0), Posed(0.9, 0), rule));
+  EXPECT_GT(PlaceTarget(Posed(0, 0), Posed(0.2, 0), rule), PlaceTarget(Posed(0, 0), Posed(0.2, 8), rule));
+  EXPECT_GT(PlaceTarget(Posed(0, 0), Posed(1.5, 0), rule), 0);  // in between: counted, weakly
+  EXPECT_EQ(PlaceTarget(Posed(0, 0), Posed(2.5, 0), rule), 0);  // a negative
+  EXPECT_EQ(PlaceTarget(Posed(0, 0), Posed(0, 25), rule), 0);
+  PlaceLabel a, b;
+  a.frame = 10;
+  b.frame = 11;
+  EXPECT_NEAR(PlaceTarget(a, b, rule), std::exp(-0.5), 1e-12);  // 1 frame of 2 = 0.5 rules
+  b.frame = 15;
+  EXPECT_EQ(PlaceTarget(a, b, rule), 0);
+  EXPECT_EQ(PlaceTarget(a, PlaceLabel{}, rule), 0);
+}
+
 TEST(PlaceLabelsTest, HardNegativesAreNearbyNegativesViewingTheSameWay) {
   PlaceRule rule;
   rule.max_distance_m = 5, rule.max_angle_deg = 30;  // negatives beyond 10 m
@@ -86,6 +107,48 @@ TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUncha
   // A share of 0 draws exactly what a sampler without mining draws.
   PlaceSampler plain(set, 72, 64, rule, 3), off(set, 72, 64, rule, 3, PlaceMining{});
   for (int round = 0; round < 3; ++round) EXPECT_EQ(plain.Next(4).relation, off.Next(4).relation);
+}
+
+TEST(PlaceLabelsTest, AGradedRuleMinesNearPlacesAndGivesEveryPairItsTarget) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir.path(), 60);
+  TrainingSet set = LoadTrainingSet(dir.path());
+  PlaceLabelOptions o;
+  o.aligned_frames = 2;
+  LoadPlaceLabels(o, &set);
+  PlaceRule rule;
+  rule.frames = 2;
+  rule.grading = 0.5;
+  PlaceMining near;
+  near.share = 1;
+  near.scale = 1;  // within the rule itself: positives, which binary mining never draws
+  PlaceSampler sampler(set, 72, 64, rule, 5, near);
+  for (int round = 0; round < 5; ++round) {
+    const PlaceBatch b = sampler.Next(4);
+    const std::size_t n = b.samples.size();
+    ASSERT_EQ(b.target.size(), n * n);
+    const int first = set.places[b.samples[0].domain][b.samples[0].index].frame;
+    for (std::size_t p = 1; p < 4; ++p) {
+      const TrainingSample& s = b.samples[2 * p];
+      EXPECT_LE(std::abs(set.places[s.domain][s.index].frame - first), 2 * static_cast<int>(p));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        const TrainingSample& x = b.samples[i];
+        const TrainingSample& y = b.samples[j];
+        const double t = i == j ? 0 : PlaceTarget(set.places[x.domain][x.index], set.places[y.domain][y.index], rule);
+        EXPECT_FLOAT_EQ(b.target[i * n + j], static_cast<float>(t));
+        if (b.relation[i * n + j] == 1) {
+          EXPECT_GT(b.target[i * n + j], 0);
+        }
+        if (b.relation[i * n + j] == -1) {
+          EXPECT_EQ(b.target[i * n + j], 0);
+        }
+      }
+    }
+  }
+  rule.grading = 0;
+  EXPECT_TRUE(PlaceSampler(set, 72, 64, rule, 5).Next(4).target.empty());
 }
 
 TEST(PlaceLabelsTest, AlignedFramesLabelByPositionAndTheSamplerPairsAcrossDomains) {

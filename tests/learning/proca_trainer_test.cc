@@ -154,6 +154,34 @@ std::map<std::string, torch::Tensor> Weights(const std::filesystem::path& checkp
   return out;
 }
 
+TEST(ProcaTrainerTest, TheGradedPlaceTermWantsTheNearerPartnerMoreSimilar) {
+  // Image 0 has two partners, 1 nearer than 2, and a negative, 3.
+  const torch::Tensor relation = torch::tensor({0.f, 1.f, 1.f, -1.f, 1.f, 0.f, 1.f, -1.f,  //
+                                                1.f, 1.f, 0.f, -1.f, -1.f, -1.f, -1.f, 0.f})
+                                     .view({4, 4});
+  const torch::Tensor target = torch::tensor({0.f, .9f, .3f, 0.f, .9f, 0.f, .4f, 0.f,  //
+                                              .3f, .4f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f})
+                                   .view({4, 4});
+  const auto embedding = [](double near, double far) {
+    // Unit vectors at angles 0, near, far and 90 degrees.
+    std::vector<float> v;
+    for (double deg : {0.0, near, far, 90.0}) {
+      v.push_back(static_cast<float>(std::cos(deg * M_PI / 180)));
+      v.push_back(static_cast<float>(std::sin(deg * M_PI / 180)));
+    }
+    return torch::tensor(v).view({4, 2});
+  };
+  const double ordered = GradedContrastiveLoss(embedding(10, 30), relation, target, 0.1).item<double>();
+  const double swapped = GradedContrastiveLoss(embedding(30, 10), relation, target, 0.1).item<double>();
+  EXPECT_TRUE(std::isfinite(ordered));
+  EXPECT_LT(ordered, swapped);
+  // A pair in between (relation 0) with a target is counted as well.
+  torch::Tensor between = relation.clone();
+  between[0][2] = 0;
+  between[2][0] = 0;
+  EXPECT_TRUE(std::isfinite(GradedContrastiveLoss(embedding(10, 30), between, target, 0.1).item<double>()));
+}
+
 TEST(ProcaTrainingTest, LearningRatesDecayLinearlyFromTheGivenIteration) {
   ProcaOptimiser o;
   EXPECT_EQ(LearningRateScale(o, 1, 100), 1.0);
