@@ -1,5 +1,7 @@
 #include "pipeline/descriptor_cli.h"
 
+#include "pipeline/option_checks.h"
+
 namespace proca {
 
 void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
@@ -56,6 +58,17 @@ void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options) {
   cmd->add_option("--ivf-lists", options->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->capture_default_str();
   cmd->add_option("--ivf-probes", options->ivf_probes, "ivfpq: lists visited per query")->capture_default_str();
   cmd->add_option("--pq-bytes", options->pq_bytes, "ivfpq: bytes per code (0: automatic)")->capture_default_str();
+}
+
+void AddRerankOptions(CLI::App* cmd, ShiftRerankOptions* options) {
+  cmd->add_option("--rerank", options->k,
+                  "PROCA: re-rank the top K candidates by their place maps aligned sideways to the query's (0: off)")
+      ->capture_default_str()
+      ->check(AtLeast(0));
+  cmd->add_option("--rerank-radius", options->radius_m,
+                  "... only those whose camera lies within this many metres of the top-1's")
+      ->capture_default_str()
+      ->check(Above(0));
 }
 
 }  // namespace proca

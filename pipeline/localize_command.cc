@@ -33,6 +33,7 @@
 #include "mapping/map_builder.h"
 #include "mapping/point_cloud.h"
 #include "pipeline/commands.h"
+#include "pipeline/descriptor_cli.h"
 #include "pipeline/frame_localization.h"
 #include "pipeline/localize_log.h"
 #include "pipeline/localize_options.h"
@@ -512,15 +513,7 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::IsMember({"refine", "copy"}));
   cmd->add_flag("--same-camera", options->same_camera, "Index and oracle: only reference images of the query's camera");
-  cmd->add_option("--rerank", options->rerank.k,
-                  "A PROCA index: re-rank the top K candidates by their place maps aligned sideways to the query's "
-                  "(0: off)")
-      ->capture_default_str()
-      ->check(AtLeast(0));
-  cmd->add_option("--rerank-radius", options->rerank.radius_m,
-                  "... only those whose camera lies within this many metres of the top-1's")
-      ->capture_default_str()
-      ->check(Above(0));
+  AddRerankOptions(cmd, &options->rerank);
   cmd->add_flag("--sequence", options->sequence,
                 "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
   cmd->add_flag("--rig", options->rig,

@@ -21,6 +21,12 @@
 
 namespace proca {
 
+// The candidates chosen for a query, with their retrieval scores.
+struct CandidateChoice {
+  std::vector<std::uint32_t> images;
+  nlohmann::json scores = nlohmann::json::array();
+};
+
 class CandidateSource {
  public:
   // Loads and checks the index for --retrieval index.
@@ -36,7 +42,7 @@ class CandidateSource {
   // With --rerank, re-orders a choice of candidates by the aligned place
   // maps (ShiftAlignedOrder; the references' images from the map's image
   // folder), its time added to the retrieval's.
-  void Rerank(const QueryItem& q, struct CandidateChoice* choice, nlohmann::json* seconds) const;
+  void Rerank(const QueryItem& q, CandidateChoice* choice, nlohmann::json* seconds) const;
 
  private:
   const LocalizeOptions& options_;
@@ -49,10 +55,6 @@ class CandidateSource {
 // A query's candidates: the first top-k of the ranking, or with a prior
 // the first top-k of those whose camera centre lies in the prior's circle
 // (for an unranked exhaustive list: all, or all in the circle nearest first).
-struct CandidateChoice {
-  std::vector<std::uint32_t> images;
-  nlohmann::json scores = nlohmann::json::array();
-};
 CandidateChoice ChooseCandidates(const std::vector<std::uint32_t>& ranked, const std::vector<float>& scores,
                                  const PositionPrior* prior, const MapSpatialIndex* spatial,
                                  const LocalizeOptions& options);

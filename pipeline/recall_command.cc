@@ -24,7 +24,6 @@
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
 #include "pipeline/frame_range.h"
-#include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
 #include "retrieval/place_index.h"
@@ -273,8 +272,9 @@ int RunMapped(const RecallOptions& options, const CommandIo& io) {
   for (const MapImage& im : map.images) pose_of[im.name] = &im.pose;
   std::vector<Pose> ref_poses;
   for (const std::string& name : index.names()) ref_poses.push_back(*pose_of.at(name));
+  const fs::path images = MapImageDir(options.map);
   std::vector<fs::path> ref_paths;
-  for (const std::string& name : index.names()) ref_paths.push_back(MapImageDir(options.map) / name);
+  for (const std::string& name : index.names()) ref_paths.push_back(images / name);
   QueryTimes t;
   const auto rerank = ShiftReranking(options, index.descriptor(), ref_paths, ref_poses);
   const std::vector<QueryRanking> rankings = RankSliceQueries(
@@ -427,14 +427,7 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
                   "frames held out of proca train --frames)");
   cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")
       ->capture_default_str();
-  cmd->add_option("--rerank", options->rerank.k,
-                  "proca: re-rank the top K by their place maps aligned sideways to the query's (0: off)")
-      ->capture_default_str()
-      ->check(AtLeast(0));
-  cmd->add_option("--rerank-radius", options->rerank.radius_m,
-                  "... only those whose camera lies within this many metres of the top-1's")
-      ->capture_default_str()
-      ->check(Above(0));
+  AddRerankOptions(cmd, &options->rerank);
   cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
   cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)");
   cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group");

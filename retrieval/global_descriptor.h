@@ -91,8 +91,8 @@ class GlobalDescriptor {
   // (ViewShift), for methods whose descriptor keeps an image layout (proca);
   // empty for the others. Reference maps are cached by path.
   virtual bool MeasuresViewShift() const { return false; }
-  virtual std::vector<struct ViewShift> ViewShifts(const std::filesystem::path& query,
-                                                   const std::vector<std::filesystem::path>& candidates) const;
+  virtual std::vector<ViewShift> ViewShifts(const std::filesystem::path& query,
+                                            const std::vector<std::filesystem::path>& candidates) const;
 };
 
 // progress(done, total) while the references are encoded.

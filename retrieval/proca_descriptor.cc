@@ -169,7 +169,11 @@ class ProcaDescriptor : public GlobalDescriptor {
     std::vector<float> columns =
         BandColumns(encoder_->Encode({Prepare(image)}).front(), encoder_->Channels(), Cells(), kShiftBands);
     if (cache) {
+      // A bounded cache (about 200 KB a map at 384 px): a big map's
+      // candidates would otherwise pile up over a long run.
+      constexpr std::size_t kCachedMaps = 2048;
       std::lock_guard<std::mutex> lock(columns_mutex_);
+      if (columns_.size() >= kCachedMaps) columns_.clear();
       columns_.emplace(image, columns);
     }
     return columns;

@@ -90,6 +90,20 @@ void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& da
     EXPECT_DOUBLE_EQ(all[0], row.at("recall").at("R@1").get<double>());
     EXPECT_DOUBLE_EQ(all[19], row.at("recall").at("R@20").get<double>());
   }
+  // Re-ranking needs place maps: a thumbnail index, the oracle and a thumbnail recall have none.
+  const std::string tiny_idx = (dir / "tiny-idx").string();
+  ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", tiny_idx}).code, kExitOk);
+  const CliRun rerank_tiny = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "index",
+                                    "--index", tiny_idx, "--rerank", "5", "--out", (dir / "rr.txt").string()});
+  EXPECT_EQ(rerank_tiny.code, kExitError);
+  EXPECT_THAT(rerank_tiny.err, HasSubstr("--rerank needs an index of PROCA place codes; " + tiny_idx + " holds tiny"));
+  const CliRun rerank_oracle = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval",
+                                      "oracle", "--rerank", "5", "--out", (dir / "rr.txt").string()});
+  EXPECT_EQ(rerank_oracle.code, kExitError);
+  EXPECT_THAT(rerank_oracle.err, HasSubstr("--rerank re-ranks a retrieval index's candidates"));
+  EXPECT_THAT(Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "tiny", "--rerank", "5"}).err,
+              HasSubstr("--rerank needs --retrieval proca (tiny keeps no image layout)"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "rr.txt"));
   // A second run on an output being written is refused, not mixed in.
   {
     const OutputLock held(LockFileBeside(dir / "locked"), "a test");

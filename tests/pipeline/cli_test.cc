@@ -286,6 +286,14 @@ TEST(CliTest, TrainedPlaceCodesRetrieveWellAboveChance) {
   // within 2 m, so chance is about 7 % at R@1 and 30 % at R@5.
   EXPECT_GT(RecallAt(report, "R@1"), 30.0);
   EXPECT_GT(RecallAt(report, "R@5"), 55.0);
+  // Re-ranked by the aligned place maps, the top 5 stay the top 5 (only
+  // their order changes) and the first stays a place near the query.
+  const std::string reranked = (dir / "rr.json").string();
+  const CliRun rr = Proca({"recall", "--dataset", data, "--slice", "3", "--retrieval", "proca", "--model", run,
+                           "--max-distance", "2", "--ks", "1,5", "--rerank", "5", "--report", reranked});
+  ASSERT_EQ(rr.code, kExitOk) << rr.err;
+  EXPECT_DOUBLE_EQ(RecallAt(reranked, "R@5"), RecallAt(report, "R@5"));
+  EXPECT_GT(RecallAt(reranked, "R@1"), 30.0);
 }
 
 TEST(CliTest, LogLevelIsAccepted) {
