@@ -53,12 +53,21 @@ double PlaceTarget(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& ru
   return std::exp(-(u * u + v * v) / (2 * rule.grading * rule.grading));
 }
 
-bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double scale) {
-  if (PlaceRelation(a, b, rule) != -1) return false;
+namespace {
+
+// The rule's distance and frames `scale` times wider (the angle as it is).
+PlaceRule Widened(const PlaceRule& rule, double scale) {
   PlaceRule wide = rule;
   wide.max_distance_m *= scale;
   wide.frames = static_cast<int>(std::lround(rule.frames * scale));
-  return PlaceRelation(a, b, wide) == 1;
+  return wide;
+}
+
+}  // namespace
+
+bool IsHardNegative(const PlaceLabel& a, const PlaceLabel& b, const PlaceRule& rule, double scale) {
+  if (PlaceRelation(a, b, rule) != -1) return false;
+  return PlaceRelation(a, b, Widened(rule, scale)) == 1;
 }
 
 void LoadPlaceLabels(const PlaceLabelOptions& options, TrainingSet* set) {
@@ -134,9 +143,7 @@ PlaceSampler::PlaceSampler(const TrainingSet& set, int load_size, int crop_size,
     positives_.push_back(std::move(pos));
   }
   if (mining_.share <= 0) return;
-  PlaceRule wide = rule_;
-  wide.max_distance_m *= mining_.scale;
-  wide.frames = static_cast<int>(std::lround(rule_.frames * mining_.scale));
+  const PlaceRule wide = Widened(rule_, mining_.scale);
   hard_negatives_.resize(anchors_.size());
   for (std::size_t i = 0; i < anchors_.size(); ++i) {
     const PlaceLabel& a = set.places[anchors_[i].first][anchors_[i].second];

@@ -55,30 +55,17 @@ Tensor MultiScaleGan(const std::vector<Tensor>& scales, bool real) {
   return sum;
 }
 
-// Supervised contrastive loss (Khosla et al.) over the place batch: for each
-// image with a same-place partner, the mean over its partners of
-// -log softmax of their similarity against every partner and every image of
-// another place; pairs that are neither are left out of both.
-Tensor SupervisedContrastiveLoss(const Tensor& embedding, const Tensor& relation, double temperature) {
-  const Tensor logits = embedding.matmul(embedding.t()) / temperature;
-  const Tensor positive = (relation > 0).to(logits.dtype());
-  const Tensor counted = relation != 0;
-  const Tensor masked = logits.masked_fill(counted.logical_not(), -1e9);
-  const Tensor log_prob = logits - torch::logsumexp(masked, 1, true);
-  const Tensor partners = positive.sum(1);
-  const Tensor has = partners > 0;
-  const Tensor per_image = -(log_prob * positive).sum(1) / partners.clamp_min(1);
-  return per_image.masked_select(has).mean();
-}
-
 torch::optim::AdamOptions Adam(double lr, const ProcaOptimiser& optimiser) {
   return torch::optim::AdamOptions(lr).betas({optimiser.beta1, optimiser.beta2}).weight_decay(optimiser.weight_decay);
 }
 
 }  // namespace
 
-// The pairs in between (relation 0, target > 0) are counted too, so a
-// nearer partner must come out more similar than a farther one.
+// Supervised contrastive loss (Khosla et al.) with weighted partners. With
+// every positive at weight 1 (a binary rule) it is Khosla's: pairs that are
+// neither are left out of both sides. Graded, the pairs in between
+// (relation 0, target > 0) are counted too, so a nearer partner must come
+// out more similar than a farther one.
 Tensor GradedContrastiveLoss(const Tensor& embedding, const Tensor& relation, const Tensor& target,
                              double temperature) {
   const Tensor logits = embedding.matmul(embedding.t()) / temperature;
@@ -254,10 +241,10 @@ std::map<std::string, Tensor> ProcaTrainer::Losses(const Forward& f) {
   std::map<std::string, Tensor> l;
   l["self_reconstruction"] = L1PerSample(f.self, f.images).mean();
   if (f.place_embedding.defined()) {
+    const Tensor target =
+        f.place_target.defined() ? f.place_target : (f.place_relation > 0).to(f.place_embedding.dtype());
     l["place_contrastive"] =
-        f.place_target.defined()
-            ? GradedContrastiveLoss(f.place_embedding, f.place_relation, f.place_target, supervision_.temperature)
-            : SupervisedContrastiveLoss(f.place_embedding, f.place_relation, supervision_.temperature);
+        GradedContrastiveLoss(f.place_embedding, f.place_relation, target, supervision_.temperature);
   }
   if (parts.translation) {
     l["cross_cycle"] = L1PerSample(f.cycle, f.images).mean();

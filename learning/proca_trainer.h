@@ -34,10 +34,11 @@ ProcaBatch MakeBatch(const ProcaModelSpec& spec, const TrainingSet& set,
                      const std::vector<std::vector<RgbImage>>& images, const std::vector<TrainingPair>& pairs,
                      const PlaceBatch& places = {}, const std::vector<std::vector<RgbImage>>* place_images = nullptr);
 
-// The contrastive place term with graded targets (`target`, 2P x 2P, as
-// PlaceTarget gives them): per image with a same-place partner (relation
-// +1), the cross-entropy of the normalised targets against the softmax of
-// its similarities (embedding rows are unit vectors) to every labelled image.
+// The contrastive place term with target weights (`target`, 2P x 2P: as
+// PlaceTarget gives them, or 1 for each positive of a binary rule): per
+// image with a same-place partner (relation +1), the cross-entropy of the
+// normalised targets against the softmax of its similarities (embedding
+// rows are unit vectors) to every labelled image.
 torch::Tensor GradedContrastiveLoss(const torch::Tensor& embedding, const torch::Tensor& relation,
                                     const torch::Tensor& target, double temperature);
 

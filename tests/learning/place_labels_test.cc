@@ -29,6 +29,16 @@ PlaceLabel Posed(double x, double heading_deg) {
   return l;
 }
 
+// Every anchor p of a fully mined batch lies within p * `step` frames of
+// the first: each was drawn near an anchor before it.
+void ExpectAnchorsNearTheFirst(const TrainingSet& set, const PlaceBatch& b, int step) {
+  const int first = set.places[b.samples[0].domain][b.samples[0].index].frame;
+  for (std::size_t p = 1; 2 * p < b.samples.size(); ++p) {
+    const TrainingSample& s = b.samples[2 * p];
+    EXPECT_LE(std::abs(set.places[s.domain][s.index].frame - first), step * static_cast<int>(p));
+  }
+}
+
 TEST(PlaceLabelsTest, RelationIsSamePlaceWithinTheRuleAnotherBeyondTwiceIt) {
   PlaceRule rule;
   rule.max_distance_m = 5, rule.max_angle_deg = 30;  // the recall positives; 2 frames
@@ -96,14 +106,7 @@ TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUncha
   PlaceMining all;
   all.share = 1;
   PlaceSampler mined(set, 72, 64, rule, 3, all);
-  for (int round = 0; round < 5; ++round) {
-    const PlaceBatch b = mined.Next(4);
-    const int first = set.places[b.samples[0].domain][b.samples[0].index].frame;
-    for (std::size_t p = 1; p < 4; ++p) {
-      const TrainingSample& s = b.samples[2 * p];
-      EXPECT_LE(std::abs(set.places[s.domain][s.index].frame - first), 4 * static_cast<int>(p));
-    }
-  }
+  for (int round = 0; round < 5; ++round) ExpectAnchorsNearTheFirst(set, mined.Next(4), 4);
   // A share of 0 draws exactly what a sampler without mining draws.
   PlaceSampler plain(set, 72, 64, rule, 3), off(set, 72, 64, rule, 3, PlaceMining{});
   for (int round = 0; round < 3; ++round) EXPECT_EQ(plain.Next(4).relation, off.Next(4).relation);
@@ -127,11 +130,7 @@ TEST(PlaceLabelsTest, AGradedRuleMinesNearPlacesAndGivesEveryPairItsTarget) {
     const PlaceBatch b = sampler.Next(4);
     const std::size_t n = b.samples.size();
     ASSERT_EQ(b.target.size(), n * n);
-    const int first = set.places[b.samples[0].domain][b.samples[0].index].frame;
-    for (std::size_t p = 1; p < 4; ++p) {
-      const TrainingSample& s = b.samples[2 * p];
-      EXPECT_LE(std::abs(set.places[s.domain][s.index].frame - first), 2 * static_cast<int>(p));
-    }
+    ExpectAnchorsNearTheFirst(set, b, 2);
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = 0; j < n; ++j) {
         const TrainingSample& x = b.samples[i];
