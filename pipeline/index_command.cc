@@ -26,6 +26,9 @@ int Run(const IndexOptions& options, const CommandIo& io) {
   // One run per output: two would share OUT.partial.
   const OutputLock lock(LockFileBeside(options.out), "the index " + options.out.string());
   RetrievalIndex::CheckOutput(options.out, MapFingerprint(map));  // before the encoding, not after
+  if (options.descriptor.proca.rerank_maps && options.descriptor.method != "proca") {
+    throw InputError("--rerank-maps keeps PROCA place maps; --retrieval " + options.descriptor.method + " has none");
+  }
   const std::filesystem::path images = options.images.empty() ? MapImageDir(options.map) : options.images;
   spdlog::info("index: {} reference images from {}, method {}", map.images.size(), images.string(),
                options.descriptor.method);
@@ -40,6 +43,7 @@ int Run(const IndexOptions& options, const CommandIo& io) {
                 index.size(), index.descriptor().Dimension(), index.BytesPerImage(), options.search.type.c_str(),
                 index.IndexBytesPerImage(), index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
   io.err << line;
+  if (index.descriptor().KeepsRerankMaps()) io.err << "index: re-ranking maps kept (--rerank-maps)\n";
   io.out << "wrote " << options.out.string() << '\n';
   return 0;
 }
@@ -53,6 +57,9 @@ void AddIndexCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--images", options->images, "Reference image folder (default: the one the map was built from)");
   cmd->add_option("--out", options->out, "Index folder")->required();
   AddDescriptorOptions(cmd, &options->descriptor);
+  cmd->add_flag("--rerank-maps", options->descriptor.proca.rerank_maps,
+                "proca: keep every reference's re-ranking map in the index (about 98 KB an image at 384 px), so that "
+                "localize/recall --rerank read a candidate's instead of encoding its image again");
   AddIndexTypeOptions(cmd, &options->search);
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }

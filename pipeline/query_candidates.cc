@@ -3,6 +3,8 @@
 #include <chrono>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "core/elapsed_time.h"
 #include "core/input_error.h"
 #include "localization/map_candidates.h"
@@ -25,17 +27,27 @@ CandidateSource::CandidateSource(const LocalizeOptions& options, const Reference
                        index_->method());
     }
     image_dir_ = MapImageDir(options.map);
+    // The index numbers its references in its own order.
+    std::map<std::string, std::ptrdiff_t> row_of_name;
+    for (std::size_t r = 0; r < index_->names().size(); ++r) row_of_name.emplace(index_->names()[r], r);
+    for (const MapImage& im : map.images) index_row_.push_back(row_of_name.at(im.name));
+    spdlog::info("localize: re-ranking the top {} within {} m by aligned place maps, {}", options.rerank.k,
+                 options.rerank.radius_m,
+                 index_->descriptor().KeepsRerankMaps()
+                     ? "the references' read from the index"
+                     : "each reference's computed from its image when first a candidate (proca index --rerank-maps "
+                       "keeps them)");
   }
 }
 
 void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* seconds) const {
   if (options_.rerank.k <= 0 || !index_ || choice->images.size() < 2) return;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<fs::path> images;
+  std::vector<ShiftCandidate> images;
   std::vector<Eigen::Vector3d> centres;
   for (std::size_t i = 0; i < choice->images.size() && i < static_cast<std::size_t>(options_.rerank.k); ++i) {
     const MapImage& im = map_.images[choice->images[i]];
-    images.push_back(image_dir_ / im.name);
+    images.push_back({image_dir_ / im.name, index_row_[choice->images[i]]});
     centres.push_back(im.pose.Center());
   }
   const std::vector<std::size_t> order =

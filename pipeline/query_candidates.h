@@ -49,7 +49,8 @@ class CandidateSource {
   const ReferenceMap& map_;
   std::optional<RetrievalIndex> index_;
   std::map<std::string, std::uint32_t> image_of_name_;
-  std::filesystem::path image_dir_;  // --rerank: the map's reference images
+  std::filesystem::path image_dir_;   // --rerank: the map's reference images
+  std::vector<std::ptrdiff_t> index_row_;  // --rerank: each map image's row in the index
 };
 
 // A query's candidates: the first top-k of the ranking, or with a prior

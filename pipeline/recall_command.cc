@@ -240,7 +240,8 @@ std::vector<QueryRanking> RankSliceQueries(
 
 // --rerank: a ranking's first candidates re-ordered by the aligned place
 // maps (ShiftAlignedOrder); `paths` and `poses` are the references' in
-// the order the search numbers them. Empty without --rerank.
+// the order the search numbers them, which is the descriptor's order of
+// its references. Empty without --rerank.
 std::function<void(const fs::path&, std::vector<std::size_t>*)> ShiftReranking(const RecallOptions& options,
                                                                                 const GlobalDescriptor& d,
                                                                                 const std::vector<fs::path>& paths,
@@ -250,10 +251,11 @@ std::function<void(const fs::path&, std::vector<std::size_t>*)> ShiftReranking(c
     throw InputError("--rerank needs --retrieval proca (" + d.Method() + " keeps no image layout)");
   }
   return [&options, &d, &paths, &poses](const fs::path& query, std::vector<std::size_t>* ranked) {
-    std::vector<fs::path> images;
+    std::vector<ShiftCandidate> images;
     std::vector<Eigen::Vector3d> centres;
     for (std::size_t r = 0; r < ranked->size() && r < static_cast<std::size_t>(options.rerank.k); ++r) {
-      images.push_back(paths[(*ranked)[r]]);
+      const std::size_t row = (*ranked)[r];
+      images.push_back({paths[row], static_cast<std::ptrdiff_t>(row)});
       centres.push_back(poses[(*ranked)[r]].Center());
     }
     const std::vector<std::size_t> order = ShiftAlignedOrder(d, query, images, centres, options.rerank);
@@ -313,8 +315,10 @@ int RunPosed(const RecallOptions& options, const CommandIo& io) {
   if (refs.empty()) throw InputError("slice " + std::to_string(options.slice) + " has no reference images");
   std::vector<std::vector<float>> ref_desc;
   ProgressBar bar(io.err, "recall: references", "images", io.interactive);
+  DescriptorOptions descriptor = options.descriptor;
+  descriptor.proca.rerank_maps = options.rerank.k > 0;  // computed with the codes, not again per candidate
   const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(
-      options.descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
+      descriptor, refs, &ref_desc, [&](std::size_t a, std::size_t n) { bar.Update(a, n); });
   bar.Finish();
   PlaceIndex index(d->Dimension(), options.search);
   for (std::size_t i = 0; i < refs.size(); ++i) index.Add(db[i].name, CameraIdOfImage(db[i].name), ref_desc[i].data());

@@ -12,6 +12,7 @@ add_library(proca_retrieval
   pca_whitening.cc
   place_index.cc
   proca_descriptor.cc
+  rerank_map_store.cc
   retrieval_index.cc
   tiny_descriptor.cc
   view_shift.cc

@@ -74,7 +74,7 @@ void CheckDescriptorOptions(const DescriptorOptions& options, const std::string&
 }
 
 std::vector<ViewShift> GlobalDescriptor::ViewShifts(const std::filesystem::path&,
-                                                   const std::vector<std::filesystem::path>&) const {
+                                                   const std::vector<ShiftCandidate>&) const {
   return {};
 }
 

@@ -12,6 +12,7 @@
 // reference images.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -48,6 +49,9 @@ struct ProcaCodeOptions {
   // uncentred principal directions (keeps the full code's ranking when
   // pca_dimension >= references), "whiten" centres and PCA-whitens.
   std::string projection = "span";
+  // Keep every reference's re-ranking map (view_shift.h) with the index
+  // (`proca index --rerank-maps`; `recall --rerank` keeps them for its run).
+  bool rerank_maps = false;
   // Codes of this many of the run's checkpoints (`model` and the ones
   // before it, every --checkpoint-every iterations), each normalised and
   // concatenated: a snapshot ensemble. 1: `model` alone.
@@ -76,6 +80,14 @@ struct ViewShift {
   double correlation = 0;
 };
 
+// A candidate whose view shift is measured: its image and, when it is one
+// of the references the descriptor was built from, its row among them (an
+// index's row), by which a map kept with the index is found (-1: none).
+struct ShiftCandidate {
+  std::filesystem::path image;
+  std::ptrdiff_t reference = -1;
+};
+
 class GlobalDescriptor {
  public:
   virtual ~GlobalDescriptor() = default;
@@ -89,10 +101,15 @@ class GlobalDescriptor {
 
   // How far each candidate's view is shifted sideways against the query's
   // (ViewShift), for methods whose descriptor keeps an image layout (proca);
-  // empty for the others. Reference maps are cached by path.
+  // empty for the others. A candidate's map is read from the index when it
+  // keeps them (--rerank-maps), else computed and cached by path; the
+  // query's is the one its last Encode computed.
   virtual bool MeasuresViewShift() const { return false; }
+  // Whether the references' maps are at hand (--rerank-maps), not computed
+  // from their images when first asked for.
+  virtual bool KeepsRerankMaps() const { return false; }
   virtual std::vector<ViewShift> ViewShifts(const std::filesystem::path& query,
-                                            const std::vector<std::filesystem::path>& candidates) const;
+                                            const std::vector<ShiftCandidate>& candidates) const;
 };
 
 // progress(done, total) while the references are encoded.

@@ -15,8 +15,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <atomic>
+#include <deque>
 #include <map>
 #include <mutex>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -28,12 +32,15 @@
 #include "retrieval/descriptor_methods.h"
 #include "retrieval/float_matrix_io.h"
 #include "retrieval/pca_whitening.h"
+#include "retrieval/rerank_map_store.h"
 #include "retrieval/view_shift.h"
 
 namespace proca {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr char kRerankMapFile[] = "rerank-maps.f16";
 
 void Normalise(std::vector<float>* v) {
   double s = 0;
@@ -93,6 +100,11 @@ class ProcaDescriptor : public GlobalDescriptor {
       throw InputError("--proca-snapshots: a run with a place head codes with the head of one checkpoint only");
     }
   }
+  ~ProcaDescriptor() override {
+    maps_.reset();
+    std::error_code ec;
+    if (!owned_maps_file_.empty()) fs::remove(owned_maps_file_, ec);
+  }
 
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
@@ -116,13 +128,24 @@ class ProcaDescriptor : public GlobalDescriptor {
   RgbImage Prepare(const fs::path& image) const { return ReadTrainingImage(image, input_); }
 
   // Before PCA: the head's output, the normalised full code or the
-  // normalised pooled code.
-  std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images) const {
-    if (UsesHead()) return encoder_->EncodeHead(images);
+  // normalised pooled code. `columns`, when given, receives each image's
+  // re-ranking columns (ShiftColumns of the newest snapshot's place map).
+  std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images,
+                                      std::vector<std::vector<float>>* columns = nullptr) const {
+    if (columns) columns->clear();
+    if (UsesHead()) {
+      if (columns) {
+        for (const std::vector<float>& map : encoder_->Encode(images)) columns->push_back(ShiftColumns(map));
+      }
+      return encoder_->EncodeHead(images);
+    }
     std::vector<std::vector<float>> out(images.size());
     const float share = static_cast<float>(1.0 / std::sqrt(static_cast<double>(Snapshots())));
     for (const std::shared_ptr<PlaceEncoder>& encoder : encoders_) {
       std::vector<std::vector<float>> codes = encoder->Encode(images);
+      if (columns && encoder == encoder_) {
+        for (const std::vector<float>& map : codes) columns->push_back(ShiftColumns(map));
+      }
       for (std::size_t i = 0; i < codes.size(); ++i) {
         std::vector<float>& c = codes[i];
         if (options_.proca.descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder->Channels(), Cells(), Grid());
@@ -145,37 +168,65 @@ class ProcaDescriptor : public GlobalDescriptor {
     const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, input_);
     return Finish(Raw({square}).front());
   }
+  // Once re-ranking has asked for a query's columns, every query encoded
+  // keeps its own for the ViewShifts that follows (one encoding, not two).
   std::vector<float> Encode(const fs::path& image) const override {
-    return Finish(Raw({Prepare(image)}).front());
+    if (!shifts_asked_) return Finish(Raw({Prepare(image)}).front());
+    std::vector<std::vector<float>> columns;
+    std::vector<float> raw = std::move(Raw({Prepare(image)}, &columns).front());
+    std::lock_guard<std::mutex> lock(columns_mutex_);
+    recent_queries_.emplace_back(image, std::move(columns.front()));
+    constexpr std::size_t kRecentQueries = 8;  // a query per thread, and some
+    if (recent_queries_.size() > kRecentQueries) recent_queries_.pop_front();
+    return Finish(std::move(raw));
   }
 
   // The place map of the newest snapshot as columns of kShiftBands bands;
   // a shift is searched up to a third of the width either way (a metre
   // along a street moves a side-looking view by a few percent of it).
+  static constexpr int kShiftBands = 8;
+  std::vector<float> ShiftColumns(const std::vector<float>& map) const {
+    return BandColumns(map, encoder_->Channels(), Cells(), kShiftBands);
+  }
+  std::size_t ShiftColumnFloats() const {
+    return static_cast<std::size_t>(encoder_->Channels()) * kShiftBands * Cells();
+  }
   bool MeasuresViewShift() const override { return true; }
-  std::vector<ViewShift> ViewShifts(const fs::path& query, const std::vector<fs::path>& candidates) const override {
-    const std::vector<float> q = Columns(query, false);
+  bool KeepsRerankMaps() const override { return maps_ != nullptr; }
+  std::vector<ViewShift> ViewShifts(const fs::path& query, const std::vector<ShiftCandidate>& candidates) const override {
+    shifts_asked_ = true;
+    const std::vector<float> q = QueryColumns(query);
     std::vector<ViewShift> out;
-    for (const fs::path& c : candidates) out.push_back(MatchViewShift(q, Columns(c, true), Cells(), Cells() / 3));
+    for (const ShiftCandidate& c : candidates) {
+      out.push_back(MatchViewShift(q, CandidateColumns(c), Cells(), Cells() / 3));
+    }
     return out;
   }
-  std::vector<float> Columns(const fs::path& image, bool cache) const {
-    constexpr int kShiftBands = 8;
-    if (cache) {
+  std::vector<float> QueryColumns(const fs::path& image) const {
+    {
       std::lock_guard<std::mutex> lock(columns_mutex_);
-      const auto it = columns_.find(image);
+      for (auto it = recent_queries_.rbegin(); it != recent_queries_.rend(); ++it) {
+        if (it->first == image) return it->second;
+      }
+    }
+    return ShiftColumns(encoder_->Encode({Prepare(image)}).front());
+  }
+  // From the index's store when it keeps the maps, else computed once and
+  // kept in a bounded cache.
+  std::vector<float> CandidateColumns(const ShiftCandidate& c) const {
+    if (maps_ && c.reference >= 0) return maps_->Row(static_cast<std::uint64_t>(c.reference));
+    {
+      std::lock_guard<std::mutex> lock(columns_mutex_);
+      const auto it = columns_.find(c.image);
       if (it != columns_.end()) return it->second;
     }
-    std::vector<float> columns =
-        BandColumns(encoder_->Encode({Prepare(image)}).front(), encoder_->Channels(), Cells(), kShiftBands);
-    if (cache) {
-      // A bounded cache (about 200 KB a map at 384 px): a big map's
-      // candidates would otherwise pile up over a long run.
-      constexpr std::size_t kCachedMaps = 2048;
-      std::lock_guard<std::mutex> lock(columns_mutex_);
-      if (columns_.size() >= kCachedMaps) columns_.clear();
-      columns_.emplace(image, columns);
-    }
+    std::vector<float> columns = ShiftColumns(encoder_->Encode({Prepare(c.image)}).front());
+    // About 200 KB a map at 384 px: a big map's candidates would otherwise
+    // pile up over a long run.
+    constexpr std::size_t kCachedMaps = 2048;
+    std::lock_guard<std::mutex> lock(columns_mutex_);
+    if (columns_.size() >= kCachedMaps) columns_.clear();
+    columns_.emplace(c.image, columns);
     return columns;
   }
 
@@ -202,6 +253,10 @@ class ProcaDescriptor : public GlobalDescriptor {
       }
       j["older_snapshots"] = older;
     }
+    if (maps_) {
+      j["rerank_maps"] = true;
+      fs::copy_file(maps_->path(), dir / kRerankMapFile, fs::copy_options::overwrite_existing);
+    }
     if (UsesPca()) {
       FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
       WriteFloatMatrix(dir / "pca-mean.f32", mean);
@@ -215,8 +270,15 @@ class ProcaDescriptor : public GlobalDescriptor {
   std::shared_ptr<PlaceEncoder> encoder_;                // encoders_.front(): the run's spec
   int input_;
   PcaWhitening pca_;
+  // The references' re-ranking columns, in their order: the index's file,
+  // or while the index is built, a temporary one (owned, removed with the
+  // descriptor).
+  std::unique_ptr<RerankMapStore> maps_;
+  fs::path owned_maps_file_;
+  mutable std::atomic<bool> shifts_asked_{false};
   mutable std::mutex columns_mutex_;
-  mutable std::map<fs::path, std::vector<float>> columns_;  // reference images' band columns
+  mutable std::map<fs::path, std::vector<float>> columns_;                // candidates' columns computed here
+  mutable std::deque<std::pair<fs::path, std::vector<float>>> recent_queries_;  // the last queries' columns
 };
 
 void CheckProcaOptions(const DescriptorOptions& options) {
@@ -259,16 +321,30 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
     throw InputError("--proca-grid " + std::to_string(options.proca.grid) + " exceeds the place code's " +
                      std::to_string(d->Cells()) + " cells per side (at --proca-input " + std::to_string(input) + ")");
   }
+  // The re-ranking maps go to a temporary file as they come (Save copies
+  // it into the index): a big map's would not fit in memory.
+  std::unique_ptr<RerankMapWriter> maps;
+  if (options.proca.rerank_maps) {
+    static std::atomic<int> serial{0};
+    d->owned_maps_file_ = fs::temp_directory_path() / ("proca-rerank-maps-" + std::to_string(::getpid()) + "-" +
+                                                       std::to_string(serial++) + ".f16");
+    maps = std::make_unique<RerankMapWriter>(d->owned_maps_file_, refs.size(), d->ShiftColumnFloats());
+  }
   // Batches of images through the network (torch parallelises inside).
   constexpr std::size_t kBatch = 1;
-  std::vector<std::vector<float>> raw;
+  std::vector<std::vector<float>> raw, columns;
   for (std::size_t i = 0; i < refs.size(); i += kBatch) {
     std::vector<RgbImage> batch;
     for (std::size_t k = i; k < std::min(refs.size(), i + kBatch); ++k) {
       batch.push_back(d->Prepare(refs[k]));
     }
-    for (std::vector<float>& r : d->Raw(batch)) raw.push_back(std::move(r));
+    for (std::vector<float>& r : d->Raw(batch, maps ? &columns : nullptr)) raw.push_back(std::move(r));
+    for (const std::vector<float>& c : columns) maps->Append(c);
     if (progress) progress(raw.size(), refs.size());
+  }
+  if (maps) {
+    maps->Finish();
+    d->maps_ = std::make_unique<RerankMapStore>(d->owned_maps_file_);
   }
   if (d->UsesPca()) {
     const bool whiten = options.proca.projection == "whiten";
@@ -321,6 +397,12 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoders), options.proca.input);
   if (j.value("place_head", false) != d->UsesHead()) {
     throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
+  }
+  if (j.value("rerank_maps", false)) {
+    d->maps_ = std::make_unique<RerankMapStore>(dir / kRerankMapFile);
+    if (d->maps_->cols() != d->ShiftColumnFloats()) {
+      throw InputError::InFile((dir / kRerankMapFile).string(), "its re-ranking maps do not fit the model's place map");
+    }
   }
   if (d->UsesPca()) {
     d->pca_.mean = ReadFloatMatrix(dir / "pca-mean.f32").data;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include <Eigen/Core>
+
 namespace proca {
 
 std::vector<float> BandColumns(const std::vector<float>& map, int channels, int size, int bands, int first_row,
@@ -35,18 +37,19 @@ std::vector<float> BandColumns(const std::vector<float>& map, int channels, int 
 
 ViewShift MatchViewShift(const std::vector<float>& query, const std::vector<float>& candidate, int columns,
                          int max_shift) {
-  const std::size_t depth = query.size() / columns;
+  const Eigen::Index depth = static_cast<Eigen::Index>(query.size() / columns);
   max_shift = std::min(max_shift, columns - 1);
+  // Every pair of columns' cosine in one matrix product; a shift's score is
+  // the mean of one diagonal.
+  using ColumnMatrix = Eigen::Map<const Eigen::MatrixXf>;
+  const Eigen::MatrixXf cosine = ColumnMatrix(query.data(), depth, columns).transpose() *
+                                 ColumnMatrix(candidate.data(), depth, columns);
   std::vector<double> score(2 * max_shift + 1, -std::numeric_limits<double>::infinity());
   for (int s = -max_shift; s <= max_shift; ++s) {
     double sum = 0;
     int overlap = 0;
     for (int x = std::max(0, -s); x < columns && x + s < columns; ++x) {
-      const float* a = query.data() + x * depth;
-      const float* b = candidate.data() + (x + s) * depth;
-      double dot = 0;
-      for (std::size_t k = 0; k < depth; ++k) dot += static_cast<double>(a[k]) * b[k];
-      sum += dot;
+      sum += cosine(x, x + s);
       ++overlap;
     }
     if (overlap > 0) score[s + max_shift] = sum / overlap;
@@ -68,14 +71,14 @@ ViewShift MatchViewShift(const std::vector<float>& query, const std::vector<floa
 }
 
 std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
-                                           const std::vector<std::filesystem::path>& candidates,
+                                           const std::vector<ShiftCandidate>& candidates,
                                            const std::vector<Eigen::Vector3d>& centres,
                                            const ShiftRerankOptions& options) {
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
   if (options.k < 2 || candidates.size() < 2 || !descriptor.MeasuresViewShift()) return order;
   std::vector<std::size_t> places;  // positions re-ranked
-  std::vector<std::filesystem::path> images;
+  std::vector<ShiftCandidate> images;
   for (std::size_t i = 0; i < candidates.size() && i < static_cast<std::size_t>(options.k); ++i) {
     if ((centres[i] - centres[0]).norm() > options.radius_m) continue;
     places.push_back(i);

@@ -46,7 +46,7 @@ struct ShiftRerankOptions {
 // the places they held, the rest where they were. Identity when off or for
 // a method that does not measure shifts.
 std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
-                                           const std::vector<std::filesystem::path>& candidates,
+                                           const std::vector<ShiftCandidate>& candidates,
                                            const std::vector<Eigen::Vector3d>& centres,
                                            const ShiftRerankOptions& options);
 

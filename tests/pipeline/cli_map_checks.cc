@@ -118,6 +118,48 @@ void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& da
   EXPECT_FALSE(std::filesystem::exists(dir / "locked"));
 }
 
+void CheckRerankMapsOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
+  const std::string run = (dir / "rr-run").string(), kept = (dir / "rr-kept").string(),
+                    computed = (dir / "rr-computed").string();
+  // A model of a few iterations: the maps need a place code, not a good one.
+  const CliRun t = Proca({"train", "--data", data + "/training", "--out", run, "--iters", "2", "--grid-every", "0"});
+  ASSERT_EQ(t.code, kExitOk) << t.err;
+  const CliRun k = Proca({"index", "--map", map, "--retrieval", "proca", "--model", run, "--rerank-maps", "--out", kept});
+  ASSERT_EQ(k.code, kExitOk) << k.err;
+  EXPECT_THAT(k.err, HasSubstr("index: re-ranking maps kept (--rerank-maps)"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "rr-kept" / "descriptor" / "rerank-maps.f16"));
+  ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "proca", "--model", run, "--out", computed}).code, kExitOk);
+  EXPECT_FALSE(std::filesystem::exists(dir / "rr-computed" / "descriptor" / "rerank-maps.f16"));
+  EXPECT_THAT(Proca({"index", "--map", map, "--retrieval", "tiny", "--rerank-maps", "--out",
+                     (dir / "rr-tiny").string()}).err,
+              HasSubstr("--rerank-maps keeps PROCA place maps; --retrieval tiny has none"));
+  // The same re-ranked recall from either index (the kept maps are half
+  // floats: a tie could turn, hence one query's slack).
+  double r1[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string report = (dir / ("rr" + std::to_string(i) + ".json")).string();
+    const CliRun r = Proca({"recall", "--index", i == 0 ? kept : computed, "--map", map, "--dataset", data, "--slice",
+                            "3", "--rerank", "3", "--ks", "1,5", "--report", report});
+    ASSERT_EQ(r.code, kExitOk) << r.err;
+    std::ifstream in(report);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& all = j.at("rows").back();
+    r1[i] = all.at("recall").at("R@1").get<double>();
+  }
+  EXPECT_NEAR(r1[0], r1[1], 100.0 / 16 + 1e-9);
+  // localize says where the maps come from.
+  for (const std::string& idx : {kept, computed}) {
+    const CliRun loc = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "index",
+                              "--index", idx, "--rerank", "3", "--limit", "2", "--out",
+                              (dir / "rr-poses.txt").string()});
+    ASSERT_EQ(loc.code, kExitOk) << loc.err;
+    EXPECT_THAT(loc.err, HasSubstr(idx == kept ? "the references' read from the index"
+                                               : "each reference's computed from its image"));
+    std::filesystem::remove(dir / "rr-poses.txt");
+    std::filesystem::remove(dir / "rr-poses.txt.jsonl");
+  }
+}
+
 // Localize against the map with one query image broken: the log, resuming,
 // refusing other settings, copy mode. Returns the refine poses' file.
 void CheckLocalizeOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map,

@@ -14,6 +14,9 @@ namespace proca::testing {
 // index and recall: what they refuse to write over, bad descriptor
 // parameters, output locks.
 void CheckIndexAndRecallOnMap(const TempDir& dir, const std::string& data, const std::string& map);
+// index --rerank-maps: the references' re-ranking maps kept with a PROCA
+// index re-rank as the maps computed from the images do.
+void CheckRerankMapsOnMap(const TempDir& dir, const std::string& data, const std::string& map);
 // localize with one query image broken: the log, resuming, refusing other
 // settings, copy mode. Sets *poses_file to the refine run's submission.
 void CheckLocalizeOnMap(const TempDir& dir, const std::string& data, const std::string& map, std::string* poses_file);

@@ -134,6 +134,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   EXPECT_THAT(stats.out, HasSubstr("points to " + (dir / "cloud.ply").string()));
 
   ASSERT_NO_FATAL_FAILURE(CheckIndexAndRecallOnMap(dir, data, map));
+  ASSERT_NO_FATAL_FAILURE(CheckRerankMapsOnMap(dir, data, map));
   std::string poses;
   ASSERT_NO_FATAL_FAILURE(CheckLocalizeOnMap(dir, data, map, &poses));
   ASSERT_NO_FATAL_FAILURE(CheckPriorsOnMap(dir, data, map));

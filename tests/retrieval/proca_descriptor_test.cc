@@ -106,6 +106,46 @@ TEST_F(ProcaDescriptorTest, ThePlaceInputSizeIsChosenRecordedAndReloaded) {
               ::testing::ThrowsMessage<InputError>(HasSubstr("--proca-input 8 is out of range")));
 }
 
+// The references' re-ranking maps kept with the descriptor (--rerank-maps)
+// measure the shifts the images give, travel with a saved index, and the
+// query's map is taken from its own encoding once re-ranking has begun.
+TEST_F(ProcaDescriptorTest, KeptRerankMapsMeasureWhatTheImagesGiveAndTravelWithTheIndex) {
+  std::vector<std::vector<float>> out;
+  DescriptorOptions o = Options("compact");
+  const auto computed = TrainGlobalDescriptor(o, refs_, &out);
+  o.proca.rerank_maps = true;
+  const auto kept = TrainGlobalDescriptor(o, refs_, &out);
+  EXPECT_FALSE(computed->KeepsRerankMaps());
+  EXPECT_TRUE(kept->KeepsRerankMaps());
+  std::vector<ShiftCandidate> candidates;
+  for (std::size_t i = 1; i < refs_.size(); ++i) candidates.push_back({refs_[i], static_cast<std::ptrdiff_t>(i)});
+  const std::vector<ViewShift> want = computed->ViewShifts(refs_[0], candidates);
+  const std::vector<ViewShift> got = kept->ViewShifts(refs_[0], candidates);
+  ASSERT_EQ(got.size(), candidates.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_NEAR(got[i].correlation, want[i].correlation, 2e-3) << i;  // half precision
+    EXPECT_NEAR(got[i].shift, want[i].shift, 0.02) << i;
+  }
+  // The query encoded first, then its shifts: the same numbers.
+  kept->Encode(refs_[0]);
+  const std::vector<ViewShift> again = kept->ViewShifts(refs_[0], candidates);
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(again[i].correlation, got[i].correlation) << i;
+
+  kept->Save(dir_ / "kept");
+  ASSERT_TRUE(fs::exists(dir_ / "kept" / "rerank-maps.f16"));
+  const auto loaded = LoadGlobalDescriptor(dir_ / "kept");
+  EXPECT_TRUE(loaded->KeepsRerankMaps());
+  const std::vector<ViewShift> reloaded = loaded->ViewShifts(refs_[0], candidates);
+  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(reloaded[i].correlation, got[i].correlation) << i;
+  // A row past the references is an error naming the file, not a read past its end.
+  EXPECT_THAT([&] { loaded->ViewShifts(refs_[0], {{refs_[1], 99}}); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("rerank-maps.f16: has 6 re-ranking maps, row 99")));
+  // A truncated store is refused when the index is loaded.
+  fs::resize_file(dir_ / "kept" / "rerank-maps.f16", fs::file_size(dir_ / "kept" / "rerank-maps.f16") - 3);
+  EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "kept"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("truncated or corrupted")));
+}
+
 TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInput) {
   ProcaModelSpec cpu;
   cpu.profile = ProcaProfileByName("cpu");

@@ -76,9 +76,9 @@ class FixedShifts : public GlobalDescriptor {
   void Save(const std::filesystem::path&) const override {}
   bool MeasuresViewShift() const override { return measures_; }
   std::vector<ViewShift> ViewShifts(const std::filesystem::path&,
-                                    const std::vector<std::filesystem::path>& candidates) const override {
+                                    const std::vector<ShiftCandidate>& candidates) const override {
     std::vector<ViewShift> out;
-    for (const auto& c : candidates) out.push_back({0, std::stoi(c.string().substr(1)) / 10.0});
+    for (const auto& c : candidates) out.push_back({0, std::stoi(c.image.string().substr(1)) / 10.0});
     return out;
   }
 
@@ -88,7 +88,7 @@ class FixedShifts : public GlobalDescriptor {
 
 TEST(ViewShiftTest, TheBestAlignedFrameOfTheTopOnesPlaceComesFirst) {
   // Ranked c2, c5, c9, c7, c8: c9 lies 30 m off (another place), c8 is beyond k.
-  const std::vector<std::filesystem::path> candidates = {"c2", "c5", "c9", "c7", "c8"};
+  const std::vector<ShiftCandidate> candidates = {{"c2"}, {"c5"}, {"c9"}, {"c7"}, {"c8"}};
   const std::vector<Eigen::Vector3d> centres = {{0, 0, 0}, {1, 0, 0}, {30, 0, 0}, {-1.5, 0, 0}, {0.5, 0, 0}};
   ShiftRerankOptions o;
   o.k = 4;
