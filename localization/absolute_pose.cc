@@ -30,10 +30,9 @@ std::vector<int> Inliers(const Camera& camera, const Pose& pose, const std::vect
   return in;
 }
 
-}  // namespace
-
-AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
-                                        const AbsolutePoseOptions& options) {
+// One RANSAC, refinement and count at options.max_error_px.
+AbsolutePoseResult EstimateAtThreshold(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
+                                       const AbsolutePoseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   opengv::bearingVectors_t bearings;
   opengv::points_t points;
@@ -57,6 +56,23 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
         return RefinePose(camera, corr, use, from, options.refinement);
       },
       options, t0, "pose");
+}
+
+}  // namespace
+
+AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<Correspondence2d3d>& corr,
+                                        const AbsolutePoseOptions& options) {
+  if (options.tight_error_px <= 0 || options.tight_error_px >= options.max_error_px) {
+    return EstimateAtThreshold(camera, corr, options);
+  }
+  AbsolutePoseOptions tight = options;
+  tight.max_error_px = options.tight_error_px;
+  const AbsolutePoseResult first = EstimateAtThreshold(camera, corr, tight);
+  if (first.success) return first;
+  AbsolutePoseResult r = EstimateAtThreshold(camera, corr, options);
+  r.ransac_seconds += first.ransac_seconds;
+  r.refine_seconds += first.refine_seconds;
+  return r;
 }
 
 }  // namespace proca

@@ -326,7 +326,7 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : Variants()) {
     methods.push_back({std::string("proca-") + v.id, v.label,
-                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id)}, !v.ablation,
+                       {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
                        {"--rerank", std::to_string(kDemoRerank)}});
   }
   methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}, true});

@@ -89,6 +89,7 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
                      {"mutual", options.localizer.matching.mutual},
                      {"max_distance", options.localizer.matching.max_distance}};
     s["pose"] = {{"max_error_px", p.max_error_px},
+                 {"tight_error_px", p.tight_error_px},
                  {"max_iterations", p.max_iterations},
                  {"confidence", p.confidence},
                  {"min_inliers", p.min_inliers},
@@ -563,9 +564,14 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--max-features", options->sift.max_features, "SIFT features per query")
       ->capture_default_str()
       ->check(AtLeast(1));
-  cmd->add_option("--ransac-px", options->localizer.pose.max_error_px, "RANSAC inlier threshold (px)")
+  cmd->add_option("--ransac-px", options->localizer.pose.max_error_px,
+                  "RANSAC inlier threshold (px), used when --ransac-tight-px finds too few inliers")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option("--ransac-tight-px", options->localizer.pose.tight_error_px,
+                  "RANSAC inlier threshold tried first (px; 0 or not below --ransac-px: one pass at --ransac-px)")
+      ->capture_default_str()
+      ->check(AtLeast(0.0));
   cmd->add_option("--min-inliers", options->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")
       ->capture_default_str()
       ->check(AtLeast(3));  // a pose needs three points

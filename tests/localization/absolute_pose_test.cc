@@ -9,6 +9,7 @@
 
 #include "geometry/camera_projection.h"
 #include "geometry/pose_error.h"
+#include "localization/pose_refinement.h"
 
 namespace proca {
 namespace {
@@ -83,6 +84,32 @@ TEST(AbsolutePoseTest, InliersAreTheTrueInliers) {
   EXPECT_LE(wrong, 5);
   EXPECT_GE(r.inliers.size(), 230u);
   EXPECT_LT(r.mean_inlier_error_px, 2.0);
+}
+
+// Good matches: the pose comes from the tight threshold, every inlier
+// within it. Matches too noisy for it: the loose threshold still places
+// the query (and the tight one alone would not).
+TEST(AbsolutePoseTest, TheTightThresholdComesFirstAndTheLooseOneWhenItFindsTooFew) {
+  const Scene good = MakeScene(21, kPinhole, 400, 1.0, 0.5);
+  const AbsolutePoseResult r = EstimateAbsolutePose(good.camera, good.corr);
+  ASSERT_TRUE(r.success) << r.failure;
+  for (int i : r.inliers) {
+    EXPECT_LE(*ReprojectionErrorPx(good.camera, r.pose, good.corr[static_cast<std::size_t>(i)]), 4.0) << i;
+  }
+  EXPECT_GE(r.inliers.size(), 180u);
+
+  // 40 matches, about 40 % within 4 px of the truth and 86 % within 8.
+  const Scene noisy = MakeScene(22, kPinhole, 40, 4.0, 0.0);
+  AbsolutePoseOptions both;
+  both.min_inliers = 30;
+  AbsolutePoseOptions tight_only = both;
+  tight_only.max_error_px = 4.0;
+  tight_only.tight_error_px = 0;
+  EXPECT_FALSE(EstimateAbsolutePose(noisy.camera, noisy.corr, tight_only).success);
+  const AbsolutePoseResult loose = EstimateAbsolutePose(noisy.camera, noisy.corr, both);
+  ASSERT_TRUE(loose.success) << loose.failure;
+  EXPECT_GE(loose.inliers.size(), 30u);
+  EXPECT_LT(ComputePoseError(loose.pose, noisy.truth).position_m, 0.5);
 }
 
 TEST(AbsolutePoseTest, SameSeedSameResult) {
