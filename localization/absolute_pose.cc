@@ -67,11 +67,20 @@ AbsolutePoseResult EstimateAbsolutePose(const Camera& camera, const std::vector<
   }
   AbsolutePoseOptions tight = options;
   tight.max_error_px = options.tight_error_px;
-  const AbsolutePoseResult first = EstimateAtThreshold(camera, corr, tight);
-  if (first.success) return first;
-  AbsolutePoseResult r = EstimateAtThreshold(camera, corr, options);
-  r.ransac_seconds += first.ransac_seconds;
-  r.refine_seconds += first.refine_seconds;
+  AbsolutePoseResult first = EstimateAtThreshold(camera, corr, tight);
+  AbsolutePoseResult second = EstimateAtThreshold(camera, corr, options);
+  const double ransac_s = first.ransac_seconds + second.ransac_seconds;
+  const double refine_s = first.refine_seconds + second.refine_seconds;
+  // Both placed it: the pose that explains more correspondences within the
+  // tight threshold (a tight RANSAC that missed the true pose may still
+  // find a few chance inliers; ties to the tight pass).
+  bool tight_wins = first.success;
+  if (first.success && second.success) {
+    tight_wins = Inliers(camera, second.pose, corr, options.tight_error_px, nullptr).size() <= first.inliers.size();
+  }
+  AbsolutePoseResult r = tight_wins ? std::move(first) : std::move(second);
+  r.ransac_seconds = ransac_s;
+  r.refine_seconds = refine_s;
   return r;
 }
 

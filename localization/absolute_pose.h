@@ -1,7 +1,7 @@
 // The absolute pose of a calibrated camera from 2D-3D correspondences:
 // OpenGV's P3P (Kneip) inside its RANSAC on undistorted unit bearings, then
-// Ceres refinement on the inliers and a recount (first at a tight
-// threshold, then, if that fails, at the loose one). Never throws for bad
+// Ceres refinement on the inliers and a recount (at a tight and a loose
+// threshold, the better of the two poses kept). Never throws for bad
 // geometry and never returns a non-finite pose: failures are reported.
 #pragma once
 
@@ -17,13 +17,14 @@ namespace proca {
 
 struct AbsolutePoseOptions {
   double max_error_px = 8.0;  // RANSAC inlier threshold, converted to 1 - cos(angle) for OpenGV
-  // Tried first, when smaller than max_error_px (0: off): RANSAC, refinement
-  // and the count at this threshold, and max_error_px only if that finds
-  // fewer than min_inliers. A loose threshold alone lets a pose a few
-  // decimetres off (a facade's points, seen from afar, hardly tell a small
-  // sideways step from a small turn) gather as many inliers as the true
-  // one; the tight one keeps it out where the matches are good, the loose
-  // one still places a query with few, noisier matches.
+  // When smaller than max_error_px (0: off), RANSAC, refinement and the
+  // count run at both thresholds, and of two poses the one with more
+  // correspondences within this one wins. A loose threshold alone lets a
+  // pose a few decimetres off (a facade's points, seen from afar, hardly
+  // tell a small sideways step from a small turn) gather as many inliers as
+  // the true one; the tight count tells them apart where the matches are
+  // good, and the loose pass still places a query with few, noisier
+  // matches, or one whose tight RANSAC missed the true pose.
   double tight_error_px = 4.0;
   int max_iterations = 5000;
   double confidence = 0.9999;

@@ -86,10 +86,10 @@ TEST(AbsolutePoseTest, InliersAreTheTrueInliers) {
   EXPECT_LT(r.mean_inlier_error_px, 2.0);
 }
 
-// Good matches: the pose comes from the tight threshold, every inlier
-// within it. Matches too noisy for it: the loose threshold still places
-// the query (and the tight one alone would not).
-TEST(AbsolutePoseTest, TheTightThresholdComesFirstAndTheLooseOneWhenItFindsTooFew) {
+// Good matches: the tight pass's pose wins, every inlier within its
+// threshold. Matches too noisy for it: the loose pass still places the
+// query (and the tight one alone would not).
+TEST(AbsolutePoseTest, TheTightPassWinsOnGoodMatchesAndTheLooseOnePlacesNoisyOnes) {
   const Scene good = MakeScene(21, kPinhole, 400, 1.0, 0.5);
   const AbsolutePoseResult r = EstimateAbsolutePose(good.camera, good.corr);
   ASSERT_TRUE(r.success) << r.failure;
