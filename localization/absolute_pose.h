@@ -19,12 +19,12 @@ struct AbsolutePoseOptions {
   double max_error_px = 8.0;  // RANSAC inlier threshold, converted to 1 - cos(angle) for OpenGV
   // When smaller than max_error_px (0: off), RANSAC, refinement and the
   // count run at both thresholds, and of two poses the one with more
-  // correspondences within this one wins. A loose threshold alone lets a
-  // pose a few decimetres off (a facade's points, seen from afar, hardly
-  // tell a small sideways step from a small turn) gather as many inliers as
-  // the true one; the tight count tells them apart where the matches are
-  // good, and the loose pass still places a query with few, noisier
-  // matches, or one whose tight RANSAC missed the true pose.
+  // correspondences within this one wins. At 8 px alone poses 0.3-1 m
+  // off won with 50-140 inliers on the synthetic suburban slice (likely a
+  // sideways step traded for a small turn, which distant points hardly
+  // tell apart); the tight count tells them from the true pose where the
+  // matches are good, and the loose pass still places a query with few,
+  // noisier matches, or one whose tight RANSAC missed the true pose.
   double tight_error_px = 4.0;
   int max_iterations = 5000;
   double confidence = 0.9999;

@@ -565,11 +565,12 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(AtLeast(1));
   cmd->add_option("--ransac-px", options->localizer.pose.max_error_px,
-                  "RANSAC inlier threshold (px), used when --ransac-tight-px finds too few inliers")
+                  "RANSAC inlier threshold (px) of the loose pass (see --ransac-tight-px)")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_option("--ransac-tight-px", options->localizer.pose.tight_error_px,
-                  "RANSAC inlier threshold tried first (px; 0 or not below --ransac-px: one pass at --ransac-px)")
+                  "RANSAC inlier threshold (px) of the tight pass: both passes run and the pose with more "
+                  "correspondences within this one is kept (0, or not below --ransac-px: the loose pass alone)")
       ->capture_default_str()
       ->check(AtLeast(0.0));
   cmd->add_option("--min-inliers", options->localizer.pose.min_inliers, "Fewer inliers: fallback or failure")

@@ -13,10 +13,10 @@
 // normalised codes side by side, scaled so that the whole is a unit vector:
 // the cosine of two images is then the mean of the snapshots' cosines.
 #include <algorithm>
-#include <cmath>
-#include <fstream>
 #include <atomic>
+#include <cmath>
 #include <deque>
+#include <fstream>
 #include <map>
 #include <mutex>
 

@@ -4,7 +4,8 @@
 // floats per reference, in the index's order, each row followed by its own
 // FNV-1a checksum so that a row is read and checked alone. Half precision
 // halves the file (about 98 KB a reference at 384 px); the columns are unit
-// vectors, whose cosines it changes by well under 1e-3.
+// vectors, whose entries keep 11 significant bits: the re-ranked recall of
+// the demo's slice 4 is the same as with the maps computed in float.
 // Private to proca_retrieval.
 #pragma once
 
