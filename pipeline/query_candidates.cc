@@ -28,9 +28,10 @@ CandidateSource::CandidateSource(const LocalizeOptions& options, const Reference
     }
     image_dir_ = MapImageDir(options.map);
     // The index numbers its references in its own order.
-    std::map<std::string, std::ptrdiff_t> row_of_name;
-    for (std::size_t r = 0; r < index_->names().size(); ++r) row_of_name.emplace(index_->names()[r], r);
-    for (const MapImage& im : map.images) index_row_.push_back(row_of_name.at(im.name));
+    index_row_.assign(map.images.size(), -1);
+    for (std::size_t r = 0; r < index_->names().size(); ++r) {
+      index_row_[image_of_name_.at(index_->names()[r])] = static_cast<std::ptrdiff_t>(r);
+    }
     spdlog::info("localize: re-ranking the top {} within {} m by aligned place maps, {}", options.rerank.k,
                  options.rerank.radius_m,
                  index_->descriptor().KeepsRerankMaps()
