@@ -213,6 +213,7 @@ json LocalizeLine(const QueryItem& q, double time_s, const SequencePrior* sequen
   for (std::uint32_t c : choice.images) names.push_back(map.images[c].name);
   line["candidates"] = names;
   if (options.retrieval == "index") line["scores"] = choice.scores;
+  if (!choice.rerank.empty()) line["rerank"] = choice.rerank;
   line["status"] = result.status;
   if (result.status != "refined") {
     // The uncertainty of a pose that was rejected or retried is not this one's.

@@ -51,12 +51,16 @@ void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* 
     images.push_back({image_dir_ / im.name, index_row_[choice->images[i]]});
     centres.push_back(im.pose.Center());
   }
+  std::vector<std::optional<ViewShift>> measured;
   const std::vector<std::size_t> order =
-      ShiftAlignedOrder(index_->descriptor(), q.image, images, centres, options_.rerank);
+      ShiftAlignedOrder(index_->descriptor(), q.image, images, centres, options_.rerank, &measured);
   const CandidateChoice before = *choice;
+  choice->rerank = json::array();
   for (std::size_t i = 0; i < order.size(); ++i) {
     choice->images[i] = before.images[order[i]];
     if (order[i] < before.scores.size()) choice->scores[i] = before.scores[order[i]];
+    const std::optional<ViewShift>& m = measured[order[i]];
+    choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
   }
   (*seconds)["retrieval"] = seconds->value("retrieval", 0.0) + SecondsSince(t0);
 }

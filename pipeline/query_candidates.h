@@ -21,10 +21,13 @@
 
 namespace proca {
 
-// The candidates chosen for a query, with their retrieval scores.
+// The candidates chosen for a query, with their retrieval scores and,
+// once re-ranked, what the re-ranking measured of each ({correlation,
+// shift} in image widths; null for one it did not align).
 struct CandidateChoice {
   std::vector<std::uint32_t> images;
   nlohmann::json scores = nlohmann::json::array();
+  nlohmann::json rerank = nlohmann::json::array();
 };
 
 class CandidateSource {

@@ -73,7 +73,9 @@ ViewShift MatchViewShift(const std::vector<float>& query, const std::vector<floa
 std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
                                            const std::vector<ShiftCandidate>& candidates,
                                            const std::vector<Eigen::Vector3d>& centres,
-                                           const ShiftRerankOptions& options) {
+                                           const ShiftRerankOptions& options,
+                                           std::vector<std::optional<ViewShift>>* measured) {
+  if (measured) measured->assign(candidates.size(), std::nullopt);
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
   if (options.k < 2 || candidates.size() < 2 || !descriptor.MeasuresViewShift()) return order;
@@ -86,6 +88,9 @@ std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, c
   }
   if (places.size() < 2) return order;
   const std::vector<ViewShift> shifts = descriptor.ViewShifts(query, images);
+  if (measured) {
+    for (std::size_t j = 0; j < places.size(); ++j) (*measured)[places[j]] = shifts[j];
+  }
   std::vector<std::size_t> by(places.size());
   std::iota(by.begin(), by.end(), 0);
   std::stable_sort(by.begin(), by.end(),

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,10 +45,13 @@ struct ShiftRerankOptions {
 // The positions of `candidates` (best first; their images and camera
 // centres) in the new order: the re-ranked ones sorted by correlation in
 // the places they held, the rest where they were. Identity when off or for
-// a method that does not measure shifts.
+// a method that does not measure shifts. `measured`, when given, gets
+// each candidate's measured shift in the candidates' order (nullopt for
+// those not re-ranked).
 std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
                                            const std::vector<ShiftCandidate>& candidates,
                                            const std::vector<Eigen::Vector3d>& centres,
-                                           const ShiftRerankOptions& options);
+                                           const ShiftRerankOptions& options,
+                                           std::vector<std::optional<ViewShift>>* measured = nullptr);
 
 }  // namespace proca

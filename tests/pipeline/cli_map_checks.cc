@@ -1,6 +1,7 @@
 #include "cli_map_checks.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -155,6 +156,24 @@ void CheckRerankMapsOnMap(const testing::TempDir& dir, const std::string& data, 
     ASSERT_EQ(loc.code, kExitOk) << loc.err;
     EXPECT_THAT(loc.err, HasSubstr(idx == kept ? "the references' read from the index"
                                                : "each reference's computed from its image"));
+    // Each line carries what the re-ranking measured of the candidates it
+    // aligned, in their new order: correlations best first.
+    std::ifstream log(dir / "rr-poses.txt.jsonl");
+    for (std::string text; std::getline(log, text);) {
+      const nlohmann::json line = nlohmann::json::parse(text);
+      if (!line.contains("rerank")) continue;
+      const nlohmann::json& rr = line.at("rerank");
+      ASSERT_EQ(rr.size(), line.at("candidates").size());
+      double last = 2;
+      for (const nlohmann::json& m : rr) {
+        if (m.is_null()) continue;
+        const double c = m.at("correlation").get<double>();
+        EXPECT_LE(c, last + 1e-12);
+        EXPECT_LE(std::abs(m.at("shift").get<double>()), 0.5);
+        last = c;
+      }
+      EXPECT_LT(last, 2) << "no candidate aligned: " << text;
+    }
     std::filesystem::remove(dir / "rr-poses.txt");
     std::filesystem::remove(dir / "rr-poses.txt.jsonl");
   }

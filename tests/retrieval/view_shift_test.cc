@@ -94,6 +94,13 @@ TEST(ViewShiftTest, TheBestAlignedFrameOfTheTopOnesPlaceComesFirst) {
   o.k = 4;
   const std::vector<std::size_t> order = ShiftAlignedOrder(FixedShifts(true), "q", candidates, centres, o);
   EXPECT_EQ(order, (std::vector<std::size_t>{3, 1, 2, 0, 4}));  // c7, c5, (c9 stays), c2, (c8 stays)
+  std::vector<std::optional<ViewShift>> measured;
+  ShiftAlignedOrder(FixedShifts(true), "q", candidates, centres, o, &measured);
+  ASSERT_EQ(measured.size(), candidates.size());  // in the candidates' order, none for c9 and c8
+  EXPECT_DOUBLE_EQ(measured[0]->correlation, 0.2);
+  EXPECT_DOUBLE_EQ(measured[3]->correlation, 0.7);
+  EXPECT_FALSE(measured[2].has_value());
+  EXPECT_FALSE(measured[4].has_value());
   o.radius_m = 1.2;  // c7 is now too far from the top-1
   EXPECT_EQ(ShiftAlignedOrder(FixedShifts(true), "q", candidates, centres, o),
             (std::vector<std::size_t>{1, 0, 2, 3, 4}));
