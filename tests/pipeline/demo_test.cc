@@ -68,7 +68,7 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   }
   std::ifstream peer_in(demo / "report" / "colmap-tables.json");
   const json peer = json::parse(peer_in);
-  ASSERT_EQ(peer["methods"].size(), 3u);
+  ASSERT_EQ(peer["methods"].size(), 4u);  // COLMAP, PROCA, PROCA-all, DenseVLAD
   EXPECT_EQ(peer["methods"][0]["method"], "COLMAP (vocab tree + image_registrator)");
   EXPECT_GT(peer["methods"][0]["submitted"].get<int>(), 0);
 
@@ -90,12 +90,33 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   EXPECT_THAT(err2, ::testing::Not(::testing::ContainsRegex("demo \\[[0-9]+\\] [^\n]*: [0-9.]+ s\n")));
   std::ifstream in2(demo / "report" / "tables.json");
   EXPECT_EQ(json::parse(in2), tables);
+  std::ifstream peer_in2(demo / "report" / "colmap-tables.json");
+  EXPECT_EQ(json::parse(peer_in2), peer);
 
   // Other options would mix two runs in one folder: refused.
   std::vector<std::string> changed = args;
   changed[changed.size() - 3] = "2";  // --query-stride
   EXPECT_EQ(Proca(changed, &out, &err), 1);
   EXPECT_THAT(err, HasSubstr(demo.string() + ": holds a demo run with --query-stride 1 (now 2)"));
+  // A folder from before --proca-input existed coded PROCA at index's
+  // default; it is not reused with another size.
+  const fs::path old_folder = dir / "old";
+  fs::create_directories(old_folder);
+  {
+    std::ifstream kept(demo / "demo-options.json");
+    json o = json::parse(kept);
+    o.erase("proca_input");
+    std::ofstream(old_folder / "demo-options.json") << o.dump(1);
+  }
+  std::vector<std::string> on_old = args;
+  on_old[7] = old_folder.string();  // --out
+  EXPECT_EQ(Proca(on_old, &out, &err), 1);
+  EXPECT_THAT(err, HasSubstr(old_folder.string() + ": holds a demo run with --proca-input 0 (now 640)"));
+  // A coding size proca index would refuse is refused before any stage.
+  EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--proca-input", "30"}, &out, &err),
+            1);
+  EXPECT_THAT(err, HasSubstr("--proca-input 30 is neither 0 nor a multiple of 4 of at least 16"));
+  EXPECT_FALSE(fs::exists(dir / "other"));
   // A slice the preset lacks fails with one line (after the 3-second synth).
   EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--colmap-slice", "7"}, &out, &err),
             1);
