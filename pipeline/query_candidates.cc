@@ -1,5 +1,6 @@
 #include "pipeline/query_candidates.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -55,13 +56,15 @@ void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* 
   const std::vector<std::size_t> order =
       ShiftAlignedOrder(index_->descriptor(), q.image, images, centres, options_.rerank, &measured);
   const CandidateChoice before = *choice;
+  const bool aligned = std::any_of(measured.begin(), measured.end(), [](const auto& m) { return m.has_value(); });
   choice->rerank = json::array();
   for (std::size_t i = 0; i < order.size(); ++i) {
     choice->images[i] = before.images[order[i]];
     if (order[i] < before.scores.size()) choice->scores[i] = before.scores[order[i]];
     const std::optional<ViewShift>& m = measured[order[i]];
-    choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
+    if (aligned) choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
   }
+  while (aligned && choice->rerank.size() < choice->images.size()) choice->rerank.push_back(nullptr);  // beyond K
   (*seconds)["retrieval"] = seconds->value("retrieval", 0.0) + SecondsSince(t0);
 }
 

@@ -23,7 +23,8 @@ namespace proca {
 
 // The candidates chosen for a query, with their retrieval scores and,
 // once re-ranked, what the re-ranking measured of each ({correlation,
-// shift} in image widths; null for one it did not align).
+// shift} in image widths; null for one it did not align; empty when it
+// aligned none: fewer than two within the radius).
 struct CandidateChoice {
   std::vector<std::uint32_t> images;
   nlohmann::json scores = nlohmann::json::array();

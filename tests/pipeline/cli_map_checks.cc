@@ -151,17 +151,20 @@ void CheckRerankMapsOnMap(const testing::TempDir& dir, const std::string& data, 
   // localize says where the maps come from.
   for (const std::string& idx : {kept, computed}) {
     const CliRun loc = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "index",
-                              "--index", idx, "--rerank", "3", "--limit", "2", "--out",
+                              "--index", idx, "--rerank", "3", "--rerank-radius", "50", "--limit", "2", "--out",
                               (dir / "rr-poses.txt").string()});
     ASSERT_EQ(loc.code, kExitOk) << loc.err;
     EXPECT_THAT(loc.err, HasSubstr(idx == kept ? "the references' read from the index"
                                                : "each reference's computed from its image"));
     // Each line carries what the re-ranking measured of the candidates it
     // aligned, in their new order: correlations best first.
+    // (The tiny world's frames lie metres apart: a wide radius, so that
+    // its top 3 are aligned.)
     std::ifstream log(dir / "rr-poses.txt.jsonl");
-    for (std::string text; std::getline(log, text);) {
+    int lines = 0;
+    for (std::string text; std::getline(log, text); ++lines) {
       const nlohmann::json line = nlohmann::json::parse(text);
-      if (!line.contains("rerank")) continue;
+      ASSERT_TRUE(line.contains("rerank")) << text;
       const nlohmann::json& rr = line.at("rerank");
       ASSERT_EQ(rr.size(), line.at("candidates").size());
       double last = 2;
@@ -172,8 +175,9 @@ void CheckRerankMapsOnMap(const testing::TempDir& dir, const std::string& data, 
         EXPECT_LE(std::abs(m.at("shift").get<double>()), 0.5);
         last = c;
       }
-      EXPECT_LT(last, 2) << "no candidate aligned: " << text;
+      EXPECT_LT(last, 2) << "none aligned: " << text;
     }
+    EXPECT_EQ(lines, 2);
     std::filesystem::remove(dir / "rr-poses.txt");
     std::filesystem::remove(dir / "rr-poses.txt.jsonl");
   }
