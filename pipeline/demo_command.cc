@@ -486,7 +486,11 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                             "), every " + std::to_string(options_.query_stride) +
                             " query; PROCA and PROCA-all trained " + std::to_string(options_.iters) + " iterations" +
                             (options_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(options_.ablation_iters) : "") +
-                            ", profile cpu. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, refinement; copy: "
+                            ", profile cpu, coded at " +
+                            (options_.proca_input > 0 ? std::to_string(options_.proca_input) + " px" : "index's default size") +
+                            ", top " + std::to_string(kDemoRerank) +
+                            " re-ranked by aligned place maps. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, "
+                            "refinement; copy: "
                             "the pose of the best reference image of the query's camera (the paper's protocol); "
                             "rig + sequence: refine with each query's candidates near where the traversal's earlier "
                             "queries put the vehicle, and a frame's two cameras together where one fails alone "
