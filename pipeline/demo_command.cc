@@ -343,7 +343,9 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
     Method m{std::string("proca-") + v.id, v.label,
              {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
              {"--rerank", std::to_string(kDemoRerank)}};
-    if (options_.proca_input > 0) m.index_args.insert(m.index_args.end(), {"--proca-input", std::to_string(options_.proca_input)});
+    if (options_.proca_input > 0) {
+      m.index_args.insert(m.index_args.end(), {"--proca-input", std::to_string(options_.proca_input)});
+    }
     methods.push_back(m);
   }
   methods.push_back({"densevlad", "DenseVLAD", {"--retrieval", "densevlad"}, true});
@@ -487,7 +489,8 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                             " query; PROCA and PROCA-all trained " + std::to_string(options_.iters) + " iterations" +
                             (options_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(options_.ablation_iters) : "") +
                             ", profile cpu, coded at " +
-                            (options_.proca_input > 0 ? std::to_string(options_.proca_input) + " px" : "index's default size") +
+                            (options_.proca_input > 0 ? std::to_string(options_.proca_input) + " px"
+                                                      : "index's default size") +
                             ", top " + std::to_string(kDemoRerank) +
                             " re-ranked by aligned place maps. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, "
                             "refinement; copy: "

@@ -62,7 +62,9 @@ void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* 
     choice->images[i] = before.images[order[i]];
     if (order[i] < before.scores.size()) choice->scores[i] = before.scores[order[i]];
     const std::optional<ViewShift>& m = measured[order[i]];
-    if (aligned) choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
+    if (aligned) {
+      choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
+    }
   }
   while (aligned && choice->rerank.size() < choice->images.size()) choice->rerank.push_back(nullptr);  // beyond K
   (*seconds)["retrieval"] = seconds->value("retrieval", 0.0) + SecondsSince(t0);
