@@ -35,6 +35,7 @@
 #include "pipeline/localize_log.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/version.h"
+#include "retrieval/global_descriptor.h"
 
 namespace proca {
 namespace {
@@ -252,10 +253,13 @@ void Demo::CheckOptionsOfEarlierRun() const {
 
 int Demo::Run() {
   const auto t_all = std::chrono::steady_clock::now();
-  if (options_.proca_input != 0 && (options_.proca_input < 16 || options_.proca_input % 4 != 0)) {
-    // Refused before any stage runs, not at the first index.
-    throw InputError("--proca-input " + std::to_string(options_.proca_input) +
-                     " is neither 0 nor a multiple of 4 of at least 16");
+  {
+    // proca index's own check of the size, before any stage runs rather
+    // than at the first index.
+    DescriptorOptions index;
+    index.method = "proca";
+    index.proca.input = options_.proca_input;
+    CheckDescriptorOptions(index, "");
   }
   fs::create_directories(options_.out);
   CheckOptionsOfEarlierRun();

@@ -56,17 +56,17 @@ void CandidateSource::Rerank(const QueryItem& q, CandidateChoice* choice, json* 
   const std::vector<std::size_t> order =
       ShiftAlignedOrder(index_->descriptor(), q.image, images, centres, options_.rerank, &measured);
   const CandidateChoice before = *choice;
-  const bool aligned = std::any_of(measured.begin(), measured.end(), [](const auto& m) { return m.has_value(); });
-  choice->rerank = json::array();
   for (std::size_t i = 0; i < order.size(); ++i) {
     choice->images[i] = before.images[order[i]];
     if (order[i] < before.scores.size()) choice->scores[i] = before.scores[order[i]];
-    const std::optional<ViewShift>& m = measured[order[i]];
-    if (aligned) {
+  }
+  choice->rerank = json::array();
+  if (std::any_of(measured.begin(), measured.end(), [](const auto& m) { return m.has_value(); })) {
+    for (std::size_t i = 0; i < choice->images.size(); ++i) {
+      const std::optional<ViewShift> m = i < order.size() ? measured[order[i]] : std::nullopt;  // beyond K: none
       choice->rerank.push_back(m ? json{{"correlation", m->correlation}, {"shift", m->shift}} : json(nullptr));
     }
   }
-  while (aligned && choice->rerank.size() < choice->images.size()) choice->rerank.push_back(nullptr);  // beyond K
   (*seconds)["retrieval"] = seconds->value("retrieval", 0.0) + SecondsSince(t0);
 }
 

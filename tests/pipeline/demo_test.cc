@@ -115,7 +115,7 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   // A coding size proca index would refuse is refused before any stage.
   EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--proca-input", "30"}, &out, &err),
             1);
-  EXPECT_THAT(err, HasSubstr("--proca-input 30 is neither 0 nor a multiple of 4 of at least 16"));
+  EXPECT_THAT(err, HasSubstr("--proca-input 30 is not a multiple of 4"));
   EXPECT_FALSE(fs::exists(dir / "other"));
   // A slice the preset lacks fails with one line (after the 3-second synth).
   EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--colmap-slice", "7"}, &out, &err),
