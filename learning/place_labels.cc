@@ -123,8 +123,14 @@ void LoadPlaceLabels(const PlaceLabelOptions& options, TrainingSet* set) {
 }
 
 PlaceSampler::PlaceSampler(const TrainingSet& set, int load_size, int crop_size, const PlaceRule& rule,
-                           std::uint64_t seed, const PlaceMining& mining)
-    : set_(set), rule_(rule), mining_(mining), load_size_(load_size), crop_size_(crop_size), rng_(seed) {
+                           std::uint64_t seed, const PlaceMining& mining, const PlaceRecolour& recolour)
+    : set_(set),
+      rule_(rule),
+      mining_(mining),
+      recolour_(recolour),
+      load_size_(load_size),
+      crop_size_(crop_size),
+      rng_(seed) {
   if (set.places.empty()) return;
   // Every same-place image of another domain, per image: O(n^2), a few
   // million label comparisons for the training sets at hand.
@@ -163,6 +169,15 @@ TrainingSample PlaceSampler::Sample(int domain, int index) {
   std::uniform_int_distribution<int> offset(0, load_size_ - crop_size_);
   s.crop_x = offset(rng_);
   s.crop_y = offset(rng_);
+  // Without recolouring no further draws, so that such runs sample as before.
+  if (recolour_.share > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < recolour_.share) {
+    std::uniform_real_distribution<float> unit(0, 1), colour(-1, 1), width(0.1f, 0.4f);
+    s.recolour.on = true;
+    s.recolour.seed_x = unit(rng_);
+    s.recolour.seed_y = unit(rng_);
+    for (float& c : s.recolour.colour) c = colour(rng_);
+    s.recolour.width = width(rng_);
+  }
   return s;
 }
 

@@ -66,6 +66,17 @@ struct PlaceMining {
   double scale = 4;
 };
 
+// Colour augmentation of the contrastive batch: each image is, with
+// probability `share`, given one colour region repainted in a random colour
+// (RegionRecolour, width uniform in [0.1, 0.4]). Seasons repaint whole
+// materials — grass under snow, leaves turning — while the layout stays,
+// and the urban training images show few of them. Off by default: on both
+// synthetic worlds it mends the snowy park but costs the urban slice and
+// overcast foliage (docs/commands/train.md).
+struct PlaceRecolour {
+  double share = 0;
+};
+
 struct PlaceLabelOptions {
   // Pose file; empty: DIR/kTrainingPosesFile when it exists.
   std::filesystem::path poses;
@@ -97,7 +108,7 @@ class PlaceSampler {
  public:
   // Crops of crop_size from images resized to load_size.
   PlaceSampler(const TrainingSet& set, int load_size, int crop_size, const PlaceRule& rule, std::uint64_t seed,
-               const PlaceMining& mining = {});
+               const PlaceMining& mining = {}, const PlaceRecolour& recolour = {});
   // Images with a same-place image in another domain.
   std::size_t Anchors() const { return anchors_.size(); }
   PlaceBatch Next(int places);
@@ -111,6 +122,7 @@ class PlaceSampler {
   const TrainingSet& set_;
   PlaceRule rule_;
   PlaceMining mining_;
+  PlaceRecolour recolour_;
   int load_size_, crop_size_;
   std::vector<std::pair<int, int>> anchors_;                       // (domain, index)
   std::vector<std::vector<std::pair<int, int>>> positives_;        // per anchor

@@ -167,7 +167,8 @@ json OptionsJson(const ProcaTrainOptions& options) {
             {"head_channels", options.place.head_channels},
             {"input_size", options.place.input_size},
             {"hard_negative_share", options.place_mining.share},
-            {"hard_negative_scale", options.place_mining.scale}}},
+            {"hard_negative_scale", options.place_mining.scale},
+            {"recolour", options.place_recolour.share}}},
           {"optimiser",
            {{"lr", options.optimiser.lr},
             {"betas", {options.optimiser.beta1, options.optimiser.beta2}},
@@ -296,12 +297,13 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   // negatives, which begin at twice the rule.
   const double least_scale = options.place_rule.grading > 0 ? 0 : 2;
   if (!(options.place_mining.share >= 0 && options.place_mining.share <= 1) ||
-      !(options.place_mining.scale > least_scale) || !(options.place_rule.grading >= 0)) {
+      !(options.place_mining.scale > least_scale) || !(options.place_rule.grading >= 0) ||
+      !(options.place_recolour.share >= 0 && options.place_recolour.share <= 1)) {
     throw InputError("--hard-negatives must be in [0, 1], --hard-negative-scale above 2 (the negatives begin at 2; "
-                     "above 0 with --place-grading) and --place-grading at least 0");
+                     "above 0 with --place-grading), --place-grading at least 0 and --place-recolour in [0, 1]");
   }
   PlaceSampler place_sampler(set, spec.PlaceLoad(), spec.PlaceInput(), options.place_rule,
-                             options.seed ^ 0x9e3779b97f4a7c15ull, options.place_mining);
+                             options.seed ^ 0x9e3779b97f4a7c15ull, options.place_mining, options.place_recolour);
   const bool contrastive = place_sampler.Anchors() > 0 && options.weights.place_contrastive > 0;
   if (!set.places.empty() && place_sampler.Anchors() == 0) {
     throw InputError(options.data.string() + ": the place labels (" + set.place_source +

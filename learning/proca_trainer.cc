@@ -25,6 +25,15 @@ Tensor SampleTensor(int crop_size, const std::vector<std::vector<RgbImage>>& ima
   Tensor t = nets::ImagesToTensor({img.rgb.data()}, img.size)[0];
   t = t.slice(1, s.crop_y, s.crop_y + crop_size).slice(2, s.crop_x, s.crop_x + crop_size);
   if (s.flip) t = t.flip({2});
+  if (s.recolour.on) {
+    const RegionRecolour& r = s.recolour;
+    const int64_t x = std::min<int64_t>(static_cast<int64_t>(r.seed_x * crop_size), crop_size - 1);
+    const int64_t y = std::min<int64_t>(static_cast<int64_t>(r.seed_y * crop_size), crop_size - 1);
+    const Tensor seed = t.index({torch::indexing::Slice(), y, x}).view({3, 1, 1});
+    const Tensor target = torch::tensor({r.colour[0], r.colour[1], r.colour[2]}, torch::kFloat32).view({3, 1, 1});
+    const Tensor weight = (-(t - seed).square().sum(0, true) / (2 * r.width * r.width)).exp();
+    t = (t + weight * (target - seed)).clamp(-1, 1);
+  }
   return t.contiguous();
 }
 

@@ -48,6 +48,7 @@ struct ProcaTrainOptions {
   // 15.0 -> 15.6 against every positive alike (docs/commands/train.md).
   PlaceRule place_rule = {1, 10, 2, 0.5};
   PlaceMining place_mining;
+  PlaceRecolour place_recolour;
   ProcaPlaceSupervision place;
 };
 

@@ -74,11 +74,24 @@ RgbImage ResizeRgb(const std::uint8_t* rgb, int width, int height, int size);
 std::vector<std::vector<RgbImage>> ReadTrainingImages(
     const TrainingSet& set, int size, const std::function<void(std::size_t, std::size_t)>& progress = {});
 
+// A colour region of an image repainted (PlaceSampler's augmentation): the
+// pixels whose colour lies near the colour at (seed_x, seed_y) of the crop
+// (fractions of its side) are shifted by the difference to `colour`, with
+// a weight falling off as a Gaussian of width `width` in colour distance
+// (colours in [-1, 1]), so that the region's texture is kept.
+struct RegionRecolour {
+  bool on = false;
+  float seed_x = 0, seed_y = 0;
+  float colour[3] = {0, 0, 0};
+  float width = 0;
+};
+
 // One sampled training image with its augmentation.
 struct TrainingSample {
   int domain = 0, index = 0;
   int crop_x = 0, crop_y = 0;
   bool flip = false;
+  RegionRecolour recolour;
 };
 
 struct TrainingPair {

@@ -228,6 +228,11 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
                   "Hard negatives lie within this many times --place-distance (or the aligned frames)")
       ->capture_default_str()
       ->check(Above(0));
+  cmd->add_option("--place-recolour", t.place_recolour.share,
+                  "Share of the contrastive batch's images given one colour region repainted in a random colour "
+                  "(seasons repaint whole materials; 0: none)")
+      ->capture_default_str()
+      ->check(Within(0.0, 1.0));
   cmd->add_option("--report", options->report, "Write a JSON summary (it/s, losses) here");
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }

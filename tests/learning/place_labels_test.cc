@@ -112,6 +112,42 @@ TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUncha
   for (int round = 0; round < 3; ++round) EXPECT_EQ(plain.Next(4).relation, off.Next(4).relation);
 }
 
+TEST(PlaceLabelsTest, RecolouringMarksItsShareOfImagesAndWithoutItTheStreamIsUnchanged) {
+  testing::TempDir dir;
+  testing::WriteDomainFolders(dir.path(), 60);
+  TrainingSet set = LoadTrainingSet(dir.path());
+  PlaceLabelOptions o;
+  o.aligned_frames = 1;
+  LoadPlaceLabels(o, &set);
+  PlaceRule rule;
+  rule.frames = 1;
+  PlaceRecolour every, half;
+  every.share = 1, half.share = 0.5;
+  PlaceSampler all(set, 72, 64, rule, 3, {}, every), some(set, 72, 64, rule, 3, {}, half);
+  int on = 0, drawn = 0;
+  for (int round = 0; round < 20; ++round) {
+    for (const TrainingSample& s : all.Next(4).samples) {
+      EXPECT_TRUE(s.recolour.on);
+      EXPECT_GE(s.recolour.width, 0.1f);
+      EXPECT_LE(s.recolour.width, 0.4f);
+      for (float c : s.recolour.colour) EXPECT_LE(std::abs(c), 1.f);
+    }
+    for (const TrainingSample& s : some.Next(4).samples) on += s.recolour.on ? 1 : 0, ++drawn;
+  }
+  EXPECT_GT(on, drawn / 4);
+  EXPECT_LT(on, 3 * drawn / 4);
+  // A share of 0 draws exactly what a sampler without recolouring draws.
+  PlaceSampler plain(set, 72, 64, rule, 3), off(set, 72, 64, rule, 3, {}, PlaceRecolour{});
+  for (int round = 0; round < 3; ++round) {
+    const PlaceBatch a = plain.Next(4), b = off.Next(4);
+    EXPECT_EQ(a.relation, b.relation);
+    for (std::size_t i = 0; i < a.samples.size(); ++i) {
+      EXPECT_EQ(a.samples[i].crop_x, b.samples[i].crop_x);
+      EXPECT_FALSE(b.samples[i].recolour.on);
+    }
+  }
+}
+
 TEST(PlaceLabelsTest, AGradedRuleMinesNearPlacesAndGivesEveryPairItsTarget) {
   testing::TempDir dir;
   testing::WriteDomainFolders(dir.path(), 60);

@@ -100,6 +100,43 @@ TEST(ProcaTrainerTest, DataWithoutOcclusionLabelsTrains) {
   EXPECT_EQ(l.count("occlusion_adversarial"), 0u);
 }
 
+// A recoloured sample: the region of the seed pixel's colour takes the new
+// colour, a region of a far colour keeps its own.
+TEST(ProcaTrainerTest, RecolouringRepaintsTheSeedsColourRegionOnly) {
+  testing::TempDir dir;
+  testing::WriteProcaLayout(dir.path());
+  const TrainingSet set = LoadTrainingSet(dir.path());
+  const ProcaModelSpec spec = SmallSpec("all");
+  const int load = spec.profile.load_size;
+  // Left half green, right half grey.
+  RgbImage img;
+  img.size = load;
+  for (int y = 0; y < load; ++y) {
+    for (int x = 0; x < load; ++x) {
+      const bool left = x < load / 2;
+      img.rgb.push_back(left ? 51 : 128), img.rgb.push_back(left ? 204 : 128), img.rgb.push_back(left ? 51 : 128);
+    }
+  }
+  const std::vector<std::vector<RgbImage>> images(set.domains.size(), std::vector<RgbImage>(1, img));
+  PlaceBatch places;
+  places.samples.resize(2);
+  RegionRecolour& r = places.samples[1].recolour;
+  r.on = true;
+  r.seed_x = 0.1f, r.seed_y = 0.5f;  // on the green half
+  r.colour[0] = 0.9f, r.colour[1] = 0.9f, r.colour[2] = 0.95f;
+  r.width = 0.2f;
+  places.relation.assign(4, 0);
+  const ProcaBatch b = MakeBatch(spec, set, images, {TrainingPair{}}, places);
+  const torch::Tensor plain = b.places[0], repainted = b.places[1];
+  const int c = spec.profile.crop_size;
+  // Green and grey in [-1, 1]: (-0.6, 0.6, -0.6) and (0.004, 0.004, 0.004).
+  EXPECT_NEAR(plain[0][c / 2][2].item<float>(), -0.6f, 0.01f);
+  for (int ch = 0; ch < 3; ++ch) {
+    EXPECT_NEAR(repainted[ch][c / 2][2].item<float>(), r.colour[ch], 1e-4f) << ch;
+    EXPECT_NEAR(repainted[ch][c / 2][c - 3].item<float>(), plain[ch][c / 2][c - 3].item<float>(), 1e-4f) << ch;
+  }
+}
+
 // A fixed pair of images, 100 steps: the self-reconstruction L1 at least
 // halves. At 10x the default learning rate: at 1e-4 it falls by only a
 // fifth in 100 steps (0.73 -> 0.58, measured), too slow for a test.
