@@ -29,6 +29,16 @@ PlaceLabel Posed(double x, double heading_deg) {
   return l;
 }
 
+// Two aligned domain folders of 60 frames, labelled by frame (+-frames).
+TrainingSet AlignedFolders(const std::filesystem::path& dir, int frames) {
+  testing::WriteDomainFolders(dir, 60);
+  TrainingSet set = LoadTrainingSet(dir);
+  PlaceLabelOptions o;
+  o.aligned_frames = frames;
+  LoadPlaceLabels(o, &set);
+  return set;
+}
+
 // Every anchor p of a fully mined batch lies within p * `step` frames of
 // the first: each was drawn near an anchor before it.
 void ExpectAnchorsNearTheFirst(const TrainingSet& set, const PlaceBatch& b, int step) {
@@ -96,11 +106,7 @@ TEST(PlaceLabelsTest, HardNegativesAreNearbyNegativesViewingTheSameWay) {
 
 TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUnchanged) {
   testing::TempDir dir;
-  testing::WriteDomainFolders(dir.path(), 60);
-  TrainingSet set = LoadTrainingSet(dir.path());
-  PlaceLabelOptions o;
-  o.aligned_frames = 1;
-  LoadPlaceLabels(o, &set);
+  const TrainingSet set = AlignedFolders(dir.path(), 1);
   PlaceRule rule;
   rule.frames = 1;  // negatives beyond 2 frames; hard ones within 4
   PlaceMining all;
@@ -114,11 +120,7 @@ TEST(PlaceLabelsTest, MiningDrawsAnchorsNearTheFirstAndWithoutItTheStreamIsUncha
 
 TEST(PlaceLabelsTest, RecolouringMarksItsShareOfImagesAndWithoutItTheStreamIsUnchanged) {
   testing::TempDir dir;
-  testing::WriteDomainFolders(dir.path(), 60);
-  TrainingSet set = LoadTrainingSet(dir.path());
-  PlaceLabelOptions o;
-  o.aligned_frames = 1;
-  LoadPlaceLabels(o, &set);
+  const TrainingSet set = AlignedFolders(dir.path(), 1);
   PlaceRule rule;
   rule.frames = 1;
   PlaceRecolour every, half;
@@ -150,11 +152,7 @@ TEST(PlaceLabelsTest, RecolouringMarksItsShareOfImagesAndWithoutItTheStreamIsUnc
 
 TEST(PlaceLabelsTest, AGradedRuleMinesNearPlacesAndGivesEveryPairItsTarget) {
   testing::TempDir dir;
-  testing::WriteDomainFolders(dir.path(), 60);
-  TrainingSet set = LoadTrainingSet(dir.path());
-  PlaceLabelOptions o;
-  o.aligned_frames = 2;
-  LoadPlaceLabels(o, &set);
+  const TrainingSet set = AlignedFolders(dir.path(), 2);
   PlaceRule rule;
   rule.frames = 2;
   rule.grading = 0.5;
