@@ -71,8 +71,9 @@ struct PlaceMining {
 // (RegionRecolour, width uniform in [0.1, 0.4]). Seasons repaint whole
 // materials — grass under snow, leaves turning — while the layout stays,
 // and the urban training images show few of them. Off by default: on both
-// synthetic worlds it mends the snowy park but costs the urban slice and
-// overcast foliage (docs/commands/train.md).
+// synthetic worlds it mends the snowy park but costs the urban slice,
+// overcast foliage and, over two training seeds, the mean R@1
+// (docs/commands/index-and-recall.md).
 struct PlaceRecolour {
   double share = 0;
 };
