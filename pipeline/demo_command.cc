@@ -59,6 +59,11 @@ struct DemoOptions {
   // three times the run's place input: 384 px). 640 measured best over the
   // six slices of two worlds (mean R@1 84.7 against 83.1 at 384).
   int proca_input = 640;
+  // PROCA-all's code is two runs' codes side by side: its own and a second
+  // run's trained with --place-recolour this share (0: its own alone). The
+  // pair measured 90.9 / 90.8 mean R@1 on two worlds against 86.8 / 82.6
+  // and 88.5 / 82.9 for its members alone (index-and-recall.md).
+  double recolour_member = 0.5;
   int threads = 2;
 };
 
@@ -150,6 +155,7 @@ class Demo {
   std::string Str(const fs::path& p) const { return p.string(); }
   std::string Threads() const { return std::to_string(options_.threads); }
   std::string Stride() const { return std::to_string(options_.query_stride); }
+  fs::path RecolourMember() const { return Dir("runs") / "all-recolour"; }
   // PROCA and PROCA-all always (the figures compare them), PROCA-A and
   // PROCA-O with --ablations.
   std::vector<Variant> Variants() const {
@@ -229,9 +235,10 @@ void Demo::CheckOptionsOfEarlierRun() const {
                     {"colmap_words", options_.colmap_words},
                     {"colmap_vocabulary_images", options_.colmap_vocabulary_images},
                     {"sequential_overlap", options_.sequential_overlap},
-                    {"proca_input", options_.proca_input}};
+                    {"proca_input", options_.proca_input},
+                    {"recolour_member", options_.recolour_member}};
   // What a folder of a demo from before an option was added ran with.
-  const json implied = {{"proca_input", 0}};
+  const json implied = {{"proca_input", 0}, {"recolour_member", 0.0}};
   const fs::path file = options_.out / "demo-options.json";
   if (fs::exists(file)) {
     json before = ReadJson(file);
@@ -323,20 +330,27 @@ void Demo::BuildMaps() {
   }
 }
 
-// 3. PROCA and its ablations.
+// 3. PROCA and its ablations (and PROCA-all's recoloured member).
 void Demo::Train() {
   for (const Variant& v : Variants()) {
     const int iters = v.ablation ? options_.ablation_iters : options_.iters;
-    const fs::path run = Dir("runs") / v.id;
-    const fs::path report = Dir("runs") / (std::string(v.id) + ".json");
-    std::vector<std::string> args = {"train",   "--data",     Str(Dir("data") / "training"),   "--out",
-                                     Str(run),  "--variant",  v.id,                     "--iters",
-                                     std::to_string(iters),   "--lr",                   Fixed(options_.lr, 6),
-                                     "--place-lr", Fixed(options_.place_lr, 6), "--threads", Threads(),
-                                     "--seed",  std::to_string(options_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
-                                     "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
-    if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
-    Stage("training", std::string("train ") + v.label + " (" + std::to_string(iters) + " it)", report, args);
+    const auto train = [&](const std::string& label, const fs::path& run, std::vector<std::string> extra) {
+      const fs::path report = run.string() + ".json";
+      std::vector<std::string> args = {"train",   "--data",     Str(Dir("data") / "training"),   "--out",
+                                       Str(run),  "--variant",  v.id,                     "--iters",
+                                       std::to_string(iters),   "--lr",                   Fixed(options_.lr, 6),
+                                       "--place-lr", Fixed(options_.place_lr, 6), "--threads", Threads(),
+                                       "--seed",  std::to_string(options_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
+                                       "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
+      args.insert(args.end(), extra.begin(), extra.end());
+      if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
+      Stage("training", "train " + label + " (" + std::to_string(iters) + " it)", report, args);
+    };
+    train(v.label, Dir("runs") / v.id, {});
+    if (std::string(v.id) == "all" && options_.recolour_member > 0) {
+      train("PROCA-all's recoloured member", RecolourMember(),
+            {"--place-recolour", Fixed(options_.recolour_member, 3)});
+    }
   }
 }
 
@@ -347,6 +361,9 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
     Method m{std::string("proca-") + v.id, v.label,
              {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
              {"--rerank", std::to_string(kDemoRerank)}};
+    if (std::string(v.id) == "all" && options_.recolour_member > 0) {
+      m.index_args.insert(m.index_args.end(), {"--proca-ensemble", Str(RecolourMember())});
+    }
     if (options_.proca_input > 0) {
       m.index_args.insert(m.index_args.end(), {"--proca-input", std::to_string(options_.proca_input)});
     }
@@ -495,6 +512,10 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                             ", profile cpu, coded at " +
                             (options_.proca_input > 0 ? std::to_string(options_.proca_input) + " px"
                                                       : "index's default size") +
+                            (options_.recolour_member > 0
+                                 ? ", PROCA-all's code with that of a second run trained with --place-recolour " +
+                                       Fixed(options_.recolour_member, 2)
+                                 : std::string()) +
                             ", top " + std::to_string(kDemoRerank) +
                             " re-ranked by aligned place maps. Refine: retrieval top-10, 2D-3D matching, RANSAC PnP, "
                             "refinement; copy: "
@@ -557,6 +578,11 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
                   "PROCA indexes: side of the square images are coded at, a multiple of 4 (0: proca index's default)")
       ->capture_default_str()
       ->check(CLI::Range(0, 4096));
+  cmd->add_option("--recolour-member", options->recolour_member,
+                  "PROCA-all: also train a run with --place-recolour S and concatenate its codes with PROCA-all's "
+                  "(0: PROCA-all's run alone)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--threads", options->threads, "Threads of every stage")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Demo(*options, io).Run(); }; });
 }

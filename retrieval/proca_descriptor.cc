@@ -9,9 +9,10 @@
 // head it is the head's output as trained (no PCA). Images are resized to
 // an `input` x `input` square first (ProcaCodeOptions::input, by
 // default DefaultPlaceTestInput of the run), recorded with the index.
-// With several snapshots (checkpoints of one run) the descriptor is their
-// normalised codes side by side, scaled so that the whole is a unit vector:
-// the cosine of two images is then the mean of the snapshots' cosines.
+// With several snapshots (checkpoints of one run) or an ensemble (other
+// runs of the same model) the descriptor is their normalised codes side by
+// side, scaled so that the whole is a unit vector: the cosine of two images
+// is then the mean of the members' cosines.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -97,7 +98,8 @@ class ProcaDescriptor : public GlobalDescriptor {
   ProcaDescriptor(const DescriptorOptions& options, std::vector<std::shared_ptr<PlaceEncoder>> encoders, int input)
       : options_(options), encoders_(std::move(encoders)), encoder_(encoders_.front()), input_(input) {
     if (encoders_.size() > 1 && UsesHead()) {
-      throw InputError("--proca-snapshots: a run with a place head codes with the head of one checkpoint only");
+      throw InputError(
+          "--proca-snapshots, --proca-ensemble: a run with a place head codes with the head of one checkpoint only");
     }
   }
   ~ProcaDescriptor() override {
@@ -246,12 +248,12 @@ class ProcaDescriptor : public GlobalDescriptor {
                         {"variant", encoder_->Spec().variant},
                         {"profile", encoder_->Spec().profile.name}};
     if (Snapshots() > 1) {
-      nlohmann::json older = nlohmann::json::array();
+      nlohmann::json more = nlohmann::json::array();
       for (std::size_t k = 1; k < encoders_.size(); ++k) {
         const fs::path c = fs::absolute(encoders_[k]->Checkpoint());
-        older.push_back({{"checkpoint", c.string()}, {"checkpoint_fingerprint", std::to_string(FileFingerprint(c))}});
+        more.push_back({{"checkpoint", c.string()}, {"checkpoint_fingerprint", std::to_string(FileFingerprint(c))}});
       }
-      j["older_snapshots"] = older;
+      j["more_checkpoints"] = more;
     }
     if (maps_) {
       j["rerank_maps"] = true;
@@ -315,6 +317,13 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
   for (const fs::path& c : SnapshotCheckpoints(options.proca.model, options.proca.snapshots)) {
     encoders.emplace_back(PlaceEncoder::Load(c, options.threads));
   }
+  for (const fs::path& run : options.proca.ensemble) {
+    encoders.emplace_back(PlaceEncoder::Load(run, options.threads));
+    const std::string differs = ProcaSpecMismatch(encoders.front()->Spec(), encoders.back()->Spec());
+    if (!differs.empty()) {
+      throw InputError(run.string() + ": --proca-ensemble needs runs of the model --model names: " + differs);
+    }
+  }
   const int input = options.proca.input > 0 ? options.proca.input : DefaultPlaceTestInput(encoders.front()->Spec());
   auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoders), input);
   if (options.proca.grid > d->Cells()) {
@@ -366,12 +375,16 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   options.proca.model = j.at("checkpoint").get<std::string>();
   CheckProcaOptions(options);
   const fs::path file = dir / "descriptor.json";
-  // The newest checkpoint, then any older snapshots, each as it was when indexed.
+  // The model's checkpoint, then its older snapshots and the ensemble's
+  // runs, each as it was when indexed (older_snapshots: indexes from before
+  // --proca-ensemble).
   std::vector<std::pair<fs::path, std::string>> checkpoints = {
       {options.proca.model, j.at("checkpoint_fingerprint").get<std::string>()}};
-  if (j.contains("older_snapshots")) {
-    for (const nlohmann::json& s : j.at("older_snapshots")) {
-      checkpoints.emplace_back(s.at("checkpoint").get<std::string>(), s.at("checkpoint_fingerprint").get<std::string>());
+  for (const char* key : {"more_checkpoints", "older_snapshots"}) {
+    if (!j.contains(key)) continue;
+    for (const nlohmann::json& s : j.at(key)) {
+      checkpoints.emplace_back(s.at("checkpoint").get<std::string>(),
+                               s.at("checkpoint_fingerprint").get<std::string>());
     }
   }
   std::vector<std::shared_ptr<PlaceEncoder>> encoders;
@@ -386,7 +399,7 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
     encoders.emplace_back(PlaceEncoder::Load(checkpoint));
     const std::string differs = ProcaSpecMismatch(encoders.front()->Spec(), encoders.back()->Spec());
     if (!differs.empty()) {
-      throw InputError::InFile(file.string(), "its snapshots are checkpoints of different models: " + differs);
+      throw InputError::InFile(file.string(), "its members are checkpoints of different models: " + differs);
     }
   }
   options.proca.snapshots = static_cast<int>(encoders.size());

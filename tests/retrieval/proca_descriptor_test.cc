@@ -227,6 +227,48 @@ TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide
               ::testing::ThrowsMessage<InputError>(HasSubstr("iter-00000002.pt")));
 }
 
+// An ensemble of runs: another run's newest code beside --model's, as the
+// snapshots are; recorded with the index; a run of another variant refused.
+TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeSitsBesideTheModelsAndAnotherVariantIsRefused) {
+  testing::TempDir dir;
+  ProcaTrainOptions t = ShortRun(dir.path());
+  TrainProca(t);
+  t.out = dir / "other-seed";
+  t.seed = 2;
+  TrainProca(t);
+  t.out = dir / "other-variant";
+  t.variant = "all";
+  TrainProca(t);
+  const fs::path image = dir / "data" / "summer" / "frame0.png";
+  const std::vector<fs::path> refs = {image, dir / "data" / "winter" / "frame1.png"};
+  const auto options = [&](const fs::path& model, std::vector<fs::path> ensemble) {
+    DescriptorOptions o;
+    o.method = "proca";
+    o.proca.model = model;
+    o.proca.descriptor = "full";
+    o.proca.input = 32;
+    o.proca.ensemble = std::move(ensemble);
+    return o;
+  };
+  std::vector<std::vector<float>> out;
+  const std::vector<float> first = TrainGlobalDescriptor(options(dir / "run", {}), refs, &out)->Encode(image);
+  const std::vector<float> second = TrainGlobalDescriptor(options(dir / "other-seed", {}), refs, &out)->Encode(image);
+  ASSERT_NE(first, second);
+  const auto ensemble = TrainGlobalDescriptor(options(dir / "run", {dir / "other-seed"}), refs, &out);
+  const std::vector<float> both = ensemble->Encode(image);
+  ASSERT_EQ(both.size(), 2 * first.size());
+  EXPECT_EQ(both, out[0]);
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    ASSERT_NEAR(both[i], first[i] / std::sqrt(2.f), 1e-6) << i;
+    ASSERT_NEAR(both[first.size() + i], second[i] / std::sqrt(2.f), 1e-6) << i;
+  }
+  ensemble->Save(dir / "saved");
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(image), both);
+  EXPECT_THAT([&] { TrainGlobalDescriptor(options(dir / "run", {dir / "other-variant"}), refs, &out); },
+              ::testing::ThrowsMessage<InputError>(
+                  HasSubstr((dir / "other-variant").string() + ": --proca-ensemble needs runs of the model")));
+}
+
 // With place labels the run learns a place head; compact is then its
 // output as trained (4 channels x 16 x 16: a head run codes at its place
 // input, the cpu profile's 64 px crop size here), no PCA.
