@@ -61,8 +61,9 @@ struct DemoOptions {
   int proca_input = 640;
   // PROCA-all's code is two runs' codes side by side: its own and a second
   // run's trained with --place-recolour this share (0: its own alone). The
-  // pair measured 90.9 / 90.8 mean R@1 on two worlds against 86.8 / 82.6
-  // and 88.5 / 82.9 for its members alone (index-and-recall.md).
+  // members fail on different queries: over a world's three slices the
+  // pair's mean R@1 was 90.9 and 90.8 on two worlds, its plain member's
+  // 86.8 and 82.6, its repainted one's 88.5 and 82.9 (index-and-recall.md).
   double recolour_member = 0.5;
   int threads = 2;
 };

@@ -66,6 +66,17 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
     EXPECT_GT(Medium(tables, std::string(m) + " + refine", "Sunny"), Medium(tables, std::string(m) + ", copy", "Sunny"))
         << m;
   }
+  // PROCA-all's indexes code with its run and the recoloured member's.
+  int pair_indexes = 0;
+  for (const auto& e : fs::directory_iterator(demo / "indexes")) {
+    if (!e.is_directory() || e.path().filename().string().rfind("proca-all-slice", 0) != 0) continue;
+    std::ifstream d(e.path() / "descriptor" / "descriptor.json");
+    const json more = json::parse(d).value("more_checkpoints", json::array());
+    ASSERT_EQ(more.size(), 1u) << e.path();
+    EXPECT_THAT(more[0]["checkpoint"].get<std::string>(), HasSubstr((demo / "runs" / "all-recolour").string()));
+    ++pair_indexes;
+  }
+  EXPECT_GT(pair_indexes, 0);
   std::ifstream peer_in(demo / "report" / "colmap-tables.json");
   const json peer = json::parse(peer_in);
   ASSERT_EQ(peer["methods"].size(), 4u);  // COLMAP, PROCA, PROCA-all, DenseVLAD
@@ -99,19 +110,23 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   EXPECT_EQ(Proca(changed, &out, &err), 1);
   EXPECT_THAT(err, HasSubstr(demo.string() + ": holds a demo run with --query-stride 1 (now 2)"));
   // A folder from before --proca-input existed coded PROCA at index's
-  // default; it is not reused with another size.
-  const fs::path old_folder = dir / "old";
-  fs::create_directories(old_folder);
-  {
-    std::ifstream kept(demo / "demo-options.json");
-    json o = json::parse(kept);
-    o.erase("proca_input");
-    std::ofstream(old_folder / "demo-options.json") << o.dump(1);
+  // default, one from before --recolour-member had no second PROCA-all
+  // run; neither is reused with today's defaults.
+  for (const auto& [key, message] : std::vector<std::pair<std::string, std::string>>{
+           {"proca_input", "--proca-input 0 (now 640)"}, {"recolour_member", "--recolour-member 0.0 (now 0.5)"}}) {
+    const fs::path old_folder = dir / ("old-" + key);
+    fs::create_directories(old_folder);
+    {
+      std::ifstream kept(demo / "demo-options.json");
+      json o = json::parse(kept);
+      o.erase(key);
+      std::ofstream(old_folder / "demo-options.json") << o.dump(1);
+    }
+    std::vector<std::string> on_old = args;
+    on_old[7] = old_folder.string();  // --out
+    EXPECT_EQ(Proca(on_old, &out, &err), 1);
+    EXPECT_THAT(err, HasSubstr(old_folder.string() + ": holds a demo run with " + message));
   }
-  std::vector<std::string> on_old = args;
-  on_old[7] = old_folder.string();  // --out
-  EXPECT_EQ(Proca(on_old, &out, &err), 1);
-  EXPECT_THAT(err, HasSubstr(old_folder.string() + ": holds a demo run with --proca-input 0 (now 640)"));
   // A coding size proca index would refuse is refused before any stage.
   EXPECT_EQ(Proca({"demo", "--out", (dir / "other").string(), "--preset", "tiny", "--proca-input", "30"}, &out, &err),
             1);
