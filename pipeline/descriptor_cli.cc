@@ -24,8 +24,8 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "each one costs an encoding)")
       ->capture_default_str();
   cmd->add_option("--proca-ensemble", options->proca.ensemble,
-                  "proca: more runs of the same model (other training seeds) whose codes are concatenated with "
-                  "--model's (each one costs an encoding)");
+                  "proca: more runs of the same model (other seeds or training options) whose codes are "
+                  "concatenated with --model's (each one costs an encoding)");
   cmd->add_option("--proca-projection", options->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")

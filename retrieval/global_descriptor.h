@@ -56,7 +56,7 @@ struct ProcaCodeOptions {
   // before it, every --checkpoint-every iterations), each normalised and
   // concatenated: a snapshot ensemble. 1: `model` alone.
   int snapshots = 1;
-  // More runs of the same model (trained with other seeds): each one's
+  // More runs of the same model (other seeds or training options): each one's
   // newest checkpoint codes too, normalised and concatenated after
   // `model`'s snapshots, so the cosine is the mean of the members' cosines.
   std::vector<std::filesystem::path> ensemble;
