@@ -222,6 +222,15 @@ TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide
 
   ensemble->Save(dir / "saved");
   EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(image), both);
+  // Indexes from before --proca-ensemble named the members older_snapshots.
+  {
+    std::ifstream in(dir / "saved" / "descriptor.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["older_snapshots"] = j.at("more_checkpoints");
+    j.erase("more_checkpoints");
+    std::ofstream(dir / "saved" / "descriptor.json") << j.dump(2);
+  }
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(image), both);
   fs::remove(checkpoints / "iter-00000002.pt");
   EXPECT_THAT([&] { LoadGlobalDescriptor(dir / "saved"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("iter-00000002.pt")));
