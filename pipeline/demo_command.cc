@@ -157,6 +157,8 @@ class Demo {
   std::string Threads() const { return std::to_string(options_.threads); }
   std::string Stride() const { return std::to_string(options_.query_stride); }
   fs::path RecolourMember() const { return Dir("runs") / "all-recolour"; }
+  // Whether variant `v` is coded together with RecolourMember() (trained beside it).
+  bool Paired(const Variant& v) const { return std::string(v.id) == "all" && options_.recolour_member > 0; }
   // PROCA and PROCA-all always (the figures compare them), PROCA-A and
   // PROCA-O with --ablations.
   std::vector<Variant> Variants() const {
@@ -348,7 +350,7 @@ void Demo::Train() {
       Stage("training", "train " + label + " (" + std::to_string(iters) + " it)", report, args);
     };
     train(v.label, Dir("runs") / v.id, {});
-    if (std::string(v.id) == "all" && options_.recolour_member > 0) {
+    if (Paired(v)) {
       train("PROCA-all's recoloured member", RecolourMember(),
             {"--place-recolour", Fixed(options_.recolour_member, 3)});
     }
@@ -362,7 +364,7 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
     Method m{std::string("proca-") + v.id, v.label,
              {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
              {"--rerank", std::to_string(kDemoRerank)}};
-    if (std::string(v.id) == "all" && options_.recolour_member > 0) {
+    if (Paired(v)) {
       m.index_args.insert(m.index_args.end(), {"--proca-ensemble", Str(RecolourMember())});
     }
     if (options_.proca_input > 0) {
