@@ -96,7 +96,11 @@ std::vector<fs::path> SnapshotCheckpoints(const fs::path& model, int snapshots) 
 class ProcaDescriptor : public GlobalDescriptor {
  public:
   ProcaDescriptor(const DescriptorOptions& options, std::vector<std::shared_ptr<PlaceEncoder>> encoders, int input)
-      : options_(options), encoders_(std::move(encoders)), encoder_(encoders_.front()), input_(input) {
+      : options_(options),
+        encoders_(std::move(encoders)),
+        encoder_(encoders_.front()),
+        input_(input),
+        rerank_members_(static_cast<int>(encoders_.size())) {
     if (encoders_.size() > 1 && UsesHead()) {
       throw InputError(
           "--proca-snapshots, --proca-ensemble: a run with a place head codes with the head of one checkpoint only");
@@ -131,22 +135,24 @@ class ProcaDescriptor : public GlobalDescriptor {
 
   // Before PCA: the head's output, the normalised full code or the
   // normalised pooled code. `columns`, when given, receives each image's
-  // re-ranking columns (ShiftColumns of the newest snapshot's place map).
+  // re-ranking columns (AddShiftColumns: its members' place maps).
   std::vector<std::vector<float>> Raw(const std::vector<RgbImage>& images,
                                       std::vector<std::vector<float>>* columns = nullptr) const {
-    if (columns) columns->clear();
+    if (columns) columns->assign(images.size(), {});
     if (UsesHead()) {
       if (columns) {
-        for (const std::vector<float>& map : encoder_->Encode(images)) columns->push_back(ShiftColumns(map));
+        const std::vector<std::vector<float>> maps = encoder_->Encode(images);
+        for (std::size_t i = 0; i < maps.size(); ++i) AddShiftColumns(maps[i], 0, &(*columns)[i]);
       }
       return encoder_->EncodeHead(images);
     }
     std::vector<std::vector<float>> out(images.size());
     const float share = static_cast<float>(1.0 / std::sqrt(static_cast<double>(Snapshots())));
-    for (const std::shared_ptr<PlaceEncoder>& encoder : encoders_) {
+    for (std::size_t m = 0; m < encoders_.size(); ++m) {
+      const std::shared_ptr<PlaceEncoder>& encoder = encoders_[m];
       std::vector<std::vector<float>> codes = encoder->Encode(images);
-      if (columns && encoder == encoder_) {
-        for (const std::vector<float>& map : codes) columns->push_back(ShiftColumns(map));
+      if (columns && static_cast<int>(m) < rerank_members_) {
+        for (std::size_t i = 0; i < codes.size(); ++i) AddShiftColumns(codes[i], m, &(*columns)[i]);
       }
       for (std::size_t i = 0; i < codes.size(); ++i) {
         std::vector<float>& c = codes[i];
@@ -183,15 +189,32 @@ class ProcaDescriptor : public GlobalDescriptor {
     return Finish(std::move(raw));
   }
 
-  // The place map of the newest snapshot as columns of kShiftBands bands;
-  // a shift is searched up to a third of the width either way (a metre
-  // along a street moves a side-looking view by a few percent of it).
+  // An image's re-ranking columns: each of the first rerank_members_
+  // members' place maps as columns of kShiftBands bands (BandColumns), a
+  // column of the whole being the members' columns one after another, each
+  // scaled by 1/sqrt(members), so that the cosine of two columns is the mean
+  // of the members' cosines, as for the global code. A shift is searched up
+  // to a third of the width either way (a metre along a street moves a
+  // side-looking view by a few percent of it).
   static constexpr int kShiftBands = 8;
-  std::vector<float> ShiftColumns(const std::vector<float>& map) const {
-    return BandColumns(map, encoder_->Channels(), Cells(), kShiftBands);
+  std::size_t MemberColumnDepth() const { return static_cast<std::size_t>(encoder_->Channels()) * kShiftBands; }
+  std::size_t ShiftColumnFloats() const { return MemberColumnDepth() * rerank_members_ * Cells(); }
+  // Member `member`'s map into its places in `columns` (sized when empty).
+  void AddShiftColumns(const std::vector<float>& map, std::size_t member, std::vector<float>* columns) const {
+    const std::vector<float> own = BandColumns(map, encoder_->Channels(), Cells(), kShiftBands);
+    const std::size_t depth = MemberColumnDepth();
+    if (columns->empty()) columns->assign(ShiftColumnFloats(), 0.f);
+    const float share = static_cast<float>(1.0 / std::sqrt(static_cast<double>(rerank_members_)));
+    for (int x = 0; x < Cells(); ++x) {
+      float* to = columns->data() + (x * rerank_members_ + member) * depth;
+      const float* from = own.data() + x * depth;
+      for (std::size_t k = 0; k < depth; ++k) to[k] = from[k] * share;
+    }
   }
-  std::size_t ShiftColumnFloats() const {
-    return static_cast<std::size_t>(encoder_->Channels()) * kShiftBands * Cells();
+  std::vector<float> ImageColumns(const RgbImage& image) const {
+    std::vector<float> columns;
+    for (int m = 0; m < rerank_members_; ++m) AddShiftColumns(encoders_[m]->Encode({image}).front(), m, &columns);
+    return columns;
   }
   bool MeasuresViewShift() const override { return true; }
   bool KeepsRerankMaps() const override { return maps_ != nullptr; }
@@ -211,7 +234,7 @@ class ProcaDescriptor : public GlobalDescriptor {
         if (it->first == image) return it->second;
       }
     }
-    return ShiftColumns(encoder_->Encode({Prepare(image)}).front());
+    return ImageColumns(Prepare(image));
   }
   // From the index's store when it keeps the maps, else computed once and
   // kept in a bounded cache.
@@ -222,7 +245,7 @@ class ProcaDescriptor : public GlobalDescriptor {
       const auto it = columns_.find(c.image);
       if (it != columns_.end()) return it->second;
     }
-    std::vector<float> columns = ShiftColumns(encoder_->Encode({Prepare(c.image)}).front());
+    std::vector<float> columns = ImageColumns(Prepare(c.image));
     // About 200 KB a map at 384 px: a big map's candidates would otherwise
     // pile up over a long run.
     constexpr std::size_t kCachedMaps = 2048;
@@ -255,6 +278,7 @@ class ProcaDescriptor : public GlobalDescriptor {
       }
       j["more_checkpoints"] = more;
     }
+    j["rerank_members"] = rerank_members_;
     if (maps_) {
       j["rerank_maps"] = true;
       fs::copy_file(maps_->path(), dir / kRerankMapFile, fs::copy_options::overwrite_existing);
@@ -271,6 +295,10 @@ class ProcaDescriptor : public GlobalDescriptor {
   std::vector<std::shared_ptr<PlaceEncoder>> encoders_;  // newest first
   std::shared_ptr<PlaceEncoder> encoder_;                // encoders_.front(): the run's spec
   int input_;
+  // How many members (first ones) give the re-ranking columns: all, for an
+  // index built now; 1, the newest snapshot alone, for one from before
+  // they all did (descriptor.json's rerank_members).
+  int rerank_members_;
   PcaWhitening pca_;
   // The references' re-ranking columns, in their order: the index's file,
   // or while the index is built, a temporary one (owned, removed with the
@@ -410,6 +438,12 @@ std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const
   auto d = std::make_unique<ProcaDescriptor>(options, std::move(encoders), options.proca.input);
   if (j.value("place_head", false) != d->UsesHead()) {
     throw InputError::InFile(file.string(), "was built with another kind of compact descriptor; rebuild the index");
+  }
+  d->rerank_members_ = JsonIntOr(j, "rerank_members", 1);
+  if (d->rerank_members_ < 1 || d->rerank_members_ > d->Snapshots()) {
+    throw InputError::InFile(file.string(), "rerank_members " + std::to_string(d->rerank_members_) +
+                                                " is not between 1 and its " + std::to_string(d->Snapshots()) +
+                                                " members");
   }
   if (j.value("rerank_maps", false)) {
     d->maps_ = std::make_unique<RerankMapStore>(dir / kRerankMapFile);

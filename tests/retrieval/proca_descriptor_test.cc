@@ -238,7 +238,7 @@ TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide
 
 // An ensemble of runs: another run's newest code beside --model's, as the
 // snapshots are; recorded with the index; a run of another variant refused.
-TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeSitsBesideTheModelsAndAnotherVariantIsRefused) {
+TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeAndMapSitBesideTheModelsAndAnotherVariantIsRefused) {
   testing::TempDir dir;
   ProcaTrainOptions t = ShortRun(dir.path());
   TrainProca(t);
@@ -273,6 +273,38 @@ TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeSitsBesideTheModelsAndAnotherVa
   }
   ensemble->Save(dir / "saved");
   EXPECT_EQ(LoadGlobalDescriptor(dir / "saved")->Encode(image), both);
+
+  // Re-ranking aligns every member's place map: at the shift the pair
+  // finds, its correlation is the mean of the members' there, so it is at
+  // most the mean of their own best ones, and it is not the model's alone.
+  // An index from before recorded no rerank_members and re-ranks with the
+  // model's map alone, as it was built.
+  const std::vector<ShiftCandidate> candidate = {{refs[1], 1}};
+  const auto correlation = [&](const fs::path& model, std::vector<fs::path> ensemble) {
+    DescriptorOptions o = options(model, std::move(ensemble));
+    o.proca.rerank_maps = true;
+    return TrainGlobalDescriptor(o, refs, &out)->ViewShifts(image, candidate).front().correlation;
+  };
+  const double a = correlation(dir / "run", {}), b = correlation(dir / "other-seed", {});
+  DescriptorOptions with_maps = options(dir / "run", {dir / "other-seed"});
+  with_maps.proca.rerank_maps = true;
+  TrainGlobalDescriptor(with_maps, refs, &out)->Save(dir / "with-maps");
+  const double pair = LoadGlobalDescriptor(dir / "with-maps")->ViewShifts(image, candidate).front().correlation;
+  EXPECT_LE(pair, (a + b) / 2 + 1e-6);
+  EXPECT_GT(std::abs(pair - a), 1e-4);
+  nlohmann::json old;
+  std::ifstream(dir / "with-maps" / "descriptor.json") >> old;
+  EXPECT_EQ(old["rerank_members"], 2);
+  // An index from before: its maps file holds the model's columns alone.
+  DescriptorOptions model_maps = options(dir / "run", {});
+  model_maps.proca.rerank_maps = true;
+  TrainGlobalDescriptor(model_maps, refs, &out)->Save(dir / "model-maps");
+  old.erase("rerank_members");
+  std::ofstream(dir / "with-maps" / "descriptor.json") << old.dump(2);
+  fs::copy_file(dir / "model-maps" / "rerank-maps.f16", dir / "with-maps" / "rerank-maps.f16",
+                fs::copy_options::overwrite_existing);
+  EXPECT_NEAR(LoadGlobalDescriptor(dir / "with-maps")->ViewShifts(image, candidate).front().correlation, a, 1e-6);
+
   EXPECT_THAT([&] { TrainGlobalDescriptor(options(dir / "run", {dir / "other-variant"}), refs, &out); },
               ::testing::ThrowsMessage<InputError>(
                   HasSubstr((dir / "other-variant").string() + ": --proca-ensemble needs runs of the model")));
