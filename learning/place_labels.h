@@ -70,9 +70,11 @@ struct PlaceMining {
 // probability `share`, given one colour region repainted in a random colour
 // (RegionRecolour, width uniform in [0.1, 0.4]). Seasons repaint whole
 // materials — grass under snow, leaves turning — while the layout stays,
-// and the urban training images show few of them. Off by default: on both
-// synthetic worlds it mends the snowy park but costs the urban slice,
-// overcast foliage and, over two training seeds, the mean R@1
+// and the urban training images show few of them. Off by default: alone,
+// on both synthetic worlds it mends the snowy park but costs the urban
+// slice, overcast foliage and, over two training seeds, the mean R@1; its
+// use is as the second member of a pair beside a plain run (`proca demo
+// --recolour-member`, `--proca-ensemble`), whose codes fail elsewhere
 // (docs/commands/index-and-recall.md).
 struct PlaceRecolour {
   double share = 0;
