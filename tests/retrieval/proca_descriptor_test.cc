@@ -236,8 +236,9 @@ TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide
               ::testing::ThrowsMessage<InputError>(HasSubstr("iter-00000002.pt")));
 }
 
-// An ensemble of runs: another run's newest code beside --model's, as the
-// snapshots are; recorded with the index; a run of another variant refused.
+// An ensemble of runs: another run's newest code (and its place map, for
+// re-ranking) beside --model's, as the snapshots are; recorded with the
+// index; a run of another variant refused.
 TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeAndMapSitBesideTheModelsAndAnotherVariantIsRefused) {
   testing::TempDir dir;
   ProcaTrainOptions t = ShortRun(dir.path());
