@@ -25,7 +25,8 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
       ->capture_default_str();
   cmd->add_option("--proca-ensemble", options->proca.ensemble,
                   "proca: more runs of the same model (other seeds or training options) whose codes are "
-                  "concatenated with --model's (each one costs an encoding)");
+                  "concatenated with --model's, and whose place maps sit beside its when re-ranking aligns them (each "
+                  "one costs an encoding)");
   cmd->add_option("--proca-projection", options->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")
