@@ -3,6 +3,7 @@
 # parallel-for and deterministic randomness. Standard library only (json_fields.h,
 # header-only, reads integers with nlohmann for the stages that have it).
 add_library(proca_core
+  file_identity.cc
   output_lock.cc
   statistics.cc
   text_io.cc

@@ -18,6 +18,7 @@ add_library(proca_pipeline
   map_command.cc
   merge_command.cc
   option_checks.cc
+  path_options.cc
   progress_bar.cc
   query_candidates.cc
   query_options.cc

@@ -14,6 +14,7 @@
 #include "pipeline/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -106,11 +107,11 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   base->require_subcommand(1);
   CLI::App* cmd = base->add_subcommand(
       "colmap", "COLMAP's own way: vocabulary tree from the map, vocab_tree_matcher, image_registrator");
-  cmd->add_option("--map", options->map, "Map folder built by proca map from known poses")->required();
+  ReadsMap(cmd->add_option("--map", options->map, "Map folder built by proca map from known poses"))->required();
   AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
-  cmd->add_option("--out", options->out, "Submission file of the registered queries")->required();
-  cmd->add_option("--work", options->work, "Working folder (default OUT.colmap)");
-  cmd->add_option("--report", options->report, "JSON report: registered count, per-step and per-query seconds");
+  Writes(cmd->add_option("--out", options->out, "Submission file of the registered queries"), {".colmap", ".shard.json"})->required();
+  Writes(cmd->add_option("--work", options->work, "Working folder (default OUT.colmap)"));
+  Writes(cmd->add_option("--report", options->report, "JSON report: registered count, per-step and per-query seconds"));
   AddQuerySelectionOptions(cmd, &options->limit, &options->query_stride, &options->shard, "by name");
   cmd->add_option("--visual-words", options->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
   cmd->add_option("--vocabulary-images", options->colmap.vocabulary_images,

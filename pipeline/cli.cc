@@ -14,6 +14,7 @@
 
 #include "core/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/path_options.h"
 #include "pipeline/version.h"
 
 namespace proca {
@@ -36,6 +37,14 @@ void InstallLogger(std::ostream& err, spdlog::level::level_enum level) {
 
 }  // namespace
 
+void AddCommands(CLI::App& app, CommandAction* run) {
+  for (const AddCommandFn add : {AddSynthCommand, AddMapCommand, AddLocalizeCommand, AddIndexCommand, AddRecallCommand,
+                                 AddEvalCommand, AddBaselineCommand, AddTrainCommand, AddFiguresCommand,
+                                 AddTranslateCommand, AddExportCommand, AddMergeCommand, AddDemoCommand}) {
+    add(app, run);
+  }
+}
+
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   CLI::App app{"proca: visual localization under changing appearance and occlusion.\n"
                "Coarse-to-fine: PROCA place-code retrieval, then 2D-3D matching, RANSAC PnP\n"
@@ -49,11 +58,8 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
       ->capture_default_str();
 
   CommandAction action;
-  for (const AddCommandFn add : {AddSynthCommand, AddMapCommand, AddLocalizeCommand, AddIndexCommand, AddRecallCommand,
-                                 AddEvalCommand, AddBaselineCommand, AddTrainCommand, AddFiguresCommand,
-                                 AddTranslateCommand, AddExportCommand, AddMergeCommand, AddDemoCommand}) {
-    add(app, &action);
-  }
+  const PathOptionScope path_options;  // each command declares what it reads and writes
+  AddCommands(app, &action);
 
   std::vector<std::string> reversed(args.rbegin(), args.rend() - (args.empty() ? 0 : 1));
   try {
@@ -66,6 +72,7 @@ int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream
 
   InstallLogger(err, kLogLevels.at(log_level));
   try {
+    path_options.Check();  // rule 1: no output is an input, before any work
     if (action) return action({out, err, &err == &std::cerr && ::isatty(STDERR_FILENO) == 1});
     return kExitOk;
   } catch (const InputError& e) {

@@ -35,6 +35,7 @@
 #include "pipeline/localize_log.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/version.h"
+#include "pipeline/path_options.h"
 #include "retrieval/global_descriptor.h"
 
 namespace proca {
@@ -548,7 +549,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand(
       "demo", "Run the whole pipeline on the synthetic benchmark: tables, timings, figures and index.html");
-  cmd->add_option("--out", options->out, "Demo folder (a re-run reuses its finished stages)")->capture_default_str();
+  Writes(cmd->add_option("--out", options->out, "Demo folder (a re-run reuses its finished stages)"))->capture_default_str();
   cmd->add_option("--preset", options->preset, "Synthetic preset")
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();

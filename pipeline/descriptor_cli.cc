@@ -1,6 +1,7 @@
 #include "pipeline/descriptor_cli.h"
 
 #include "pipeline/option_checks.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 
@@ -8,7 +9,7 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
   cmd->add_option("--retrieval", options->method, "Descriptor method: " + KnownRetrievalMethods())
       ->capture_default_str()
       ->check(CLI::IsMember(RetrievalMethodNames()));
-  cmd->add_option("--model", options->proca.model, "proca: a run folder (or checkpoint) from proca train");
+  Reads(cmd->add_option("--model", options->proca.model, "proca: a run folder (or checkpoint) from proca train"));
   cmd->add_option("--descriptor", options->proca.descriptor,
                   "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
                   "output; for runs without one, grid-pooled and PCA-whitened)")
@@ -23,10 +24,10 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "proca: concatenate the codes of this many of the run's newest checkpoints (a snapshot ensemble; "
                   "each one costs an encoding)")
       ->capture_default_str();
-  cmd->add_option("--proca-ensemble", options->proca.ensemble,
+  Reads(cmd->add_option("--proca-ensemble", options->proca.ensemble,
                   "proca: more runs of the same model (other seeds or training options) whose codes are "
                   "concatenated with --model's, and whose place maps sit beside its when re-ranking aligns them (each "
-                  "one costs an encoding)");
+                  "one costs an encoding)"));
   cmd->add_option("--proca-projection", options->proca.projection,
                   "proca compact without a place head: span (uncentred projection onto the references' principal "
                   "directions) or whiten (centred PCA-whitening)")

@@ -24,6 +24,7 @@
 #include "pipeline/html_report.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_subset.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -258,19 +259,19 @@ int Run(const EvalOptions& options, const CommandIo& io) {
 void AddEvalCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand("eval", "Score poses against ground truth: the benchmark's accuracy tables");
-  cmd->add_option("--poses", options->poses, "Submission file(s), 'name qw qx qy qz tx ty tz'; one table row each")
+  Reads(cmd->add_option("--poses", options->poses, "Submission file(s), 'name qw qx qy qz tx ty tz'; one table row each"))
       ->required();
   cmd->add_option("--label", options->labels, "Row label per --poses (default: the file name)");
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with camera-poses/ ground truth")->required();
+  Reads(cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with camera-poses/ ground truth"))->required();
   cmd->add_option("--slices", options->slices, "Only these slices (default: every slice with ground truth)")
       ->delimiter(',');
   cmd->add_option("--query-stride", options->query_stride,
                   "Score only every Nth query name (sorted) of each slice, as localize --query-stride did")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--out", options->out, "Write OUT.md, OUT.csv and OUT.json");
-  cmd->add_option("--html", options->html, "Also write an HTML page of the tables (needs --out)");
-  cmd->add_option("--figures", options->figures, "With --html: a proca figures folder to show on the page");
+  WritesBeside(cmd->add_option("--out", options->out, "Write OUT.md, OUT.csv and OUT.json"), {".md", ".csv", ".json"});
+  Writes(cmd->add_option("--html", options->html, "Also write an HTML page of the tables (needs --out)"));
+  Reads(cmd->add_option("--figures", options->figures, "With --html: a proca figures folder to show on the page"));
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 

@@ -20,6 +20,7 @@
 #include "pipeline/option_checks.h"
 #include "pipeline/query_options.h"
 #include "pipeline/query_set.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -128,13 +129,13 @@ int Run(const ExportOptions& options, const CommandIo& io) {
 void AddExportCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<ExportOptions>();
   CLI::App* cmd = app.add_subcommand("export", "Write a map and localized queries as kapture or a pose list");
-  cmd->add_option("--map", options->map, "Map folder (or its map.proca)")->required();
+  ReadsMap(cmd->add_option("--map", options->map, "Map folder (or its map.proca)"))->required();
   cmd->add_option("--format", options->format, "kapture (naver's format, v1.1) or list (image_path qw qx qy qz x y z)")
       ->capture_default_str()
       ->check(CLI::IsMember({"kapture", "list"}));
-  cmd->add_option("--out", options->out, "Export folder (must not exist)")->required();
-  cmd->add_option("--poses", options->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)");
-  cmd->add_option("--log", options->log, "The localize log of --poses (default: POSES.jsonl), for the filters");
+  Writes(cmd->add_option("--out", options->out, "Export folder (must not exist)"), {".partial"})->required();
+  Reads(cmd->add_option("--poses", options->poses, "Localized queries: a submission (name qw qx qy qz tx ty tz)"));
+  Reads(cmd->add_option("--log", options->log, "The localize log of --poses (default: POSES.jsonl), for the filters"));
   AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
   cmd->add_option("--min-inliers", options->min_inliers, "Only queries refined with at least this many inliers")
       ->check(AtLeast(0));

@@ -25,6 +25,7 @@
 #include "pipeline/figures.h"
 #include "pipeline/localize_log.h"
 #include "pipeline/option_checks.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 
@@ -272,21 +273,21 @@ void AddFiguresCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<FiguresOptions>();
   CLI::App* cmd = app.add_subcommand(
       "figures", "Report figures: code similarity matrices, query/retrieved pairs, PROCA translations");
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with ground truth")->required();
+  Reads(cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with ground truth"))->required();
   cmd->add_option("--slice", options->slice, "Slice (default: the first)");
-  cmd->add_option("--model", options->model,
-                  "PROCA run (or checkpoint): appearance, occlusion and place codes")->required();
-  cmd->add_option("--model-all", options->model_all, "The \"all\" variant's run: its codes as panel (a)");
+  Reads(cmd->add_option("--model", options->model,
+                  "PROCA run (or checkpoint): appearance, occlusion and place codes"))->required();
+  Reads(cmd->add_option("--model-all", options->model_all, "The \"all\" variant's run: its codes as panel (a)"));
   cmd->add_option("--condition", options->condition, "Query condition of the sequence (Table I column)")
       ->capture_default_str()
       ->check(CLI::IsMember({"Overcast", "Sunny", "Low Sun", "Cloudy", "Snow"}));
   cmd->add_option("--camera", options->camera, "Camera of the sequence")->capture_default_str();
   cmd->add_option("--places", options->places, "Places in the sequence")->capture_default_str()->check(Within(2, 200));
-  cmd->add_option("--log", options->log, "A proca localize JSONL log: one query / top-1 pair per condition");
+  Reads(cmd->add_option("--log", options->log, "A proca localize JSONL log: one query / top-1 pair per condition"));
   cmd->add_option("--threads", options->threads, "Encoding threads")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--training", options->training,
-                  "The run's training data, for translation-check.png (default: DATASET/training if present)");
-  cmd->add_option("--out", options->out, "Folder for the PNGs and figures.json")->required();
+  Reads(cmd->add_option("--training", options->training,
+                  "The run's training data, for translation-check.png (default: DATASET/training if present)"));
+  Writes(cmd->add_option("--out", options->out, "Folder for the PNGs and figures.json"))->required();
   cmd->callback([run, options] {
     *run = [options](const CommandIo& io) {
       const FiguresResult r = WriteFigures(*options);

@@ -9,6 +9,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
 #include "pipeline/progress_bar.h"
+#include "pipeline/path_options.h"
 #include "retrieval/retrieval_index.h"
 
 namespace proca {
@@ -53,9 +54,9 @@ int Run(const IndexOptions& options, const CommandIo& io) {
 void AddIndexCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<IndexOptions>();
   CLI::App* cmd = app.add_subcommand("index", "Encode a map's reference images and build the retrieval index");
-  cmd->add_option("--map", options->map, "Map folder (from proca map)")->required();
-  cmd->add_option("--images", options->images, "Reference image folder (default: the one the map was built from)");
-  cmd->add_option("--out", options->out, "Index folder")->required();
+  ReadsMap(cmd->add_option("--map", options->map, "Map folder (from proca map)"))->required();
+  Reads(cmd->add_option("--images", options->images, "Reference image folder (default: the one the map was built from)"));
+  Writes(cmd->add_option("--out", options->out, "Index folder"), {".partial"})->required();
   AddDescriptorOptions(cmd, &options->descriptor);
   cmd->add_flag("--rerank-maps", options->descriptor.proca.rerank_maps,
                 "proca: keep every reference's re-ranking map in the index (about 98 KB an image at 384 px), so that "

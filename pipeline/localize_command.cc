@@ -44,6 +44,7 @@
 #include "pipeline/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
+#include "pipeline/path_options.h"
 #include "retrieval/retrieval_index.h"
 
 namespace proca {
@@ -501,14 +502,14 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   CLI::App* cmd = app.add_subcommand("localize",
                                      "Localize query images against a reference map, coarse-to-fine: candidates, "
                                      "2D-3D matching, RANSAC PnP, refinement");
-  cmd->add_option("--map", options->map, "Map folder (or its map.proca)")->required();
+  ReadsMap(cmd->add_option("--map", options->map, "Map folder (or its map.proca)"))->required();
   AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
-  cmd->add_option("--truth", options->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'");
+  Reads(cmd->add_option("--truth", options->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'"));
   cmd->add_option("--retrieval", options->retrieval,
                   "Candidates: index (top-k of --index), oracle (from ground truth) or exhaustive (all)")
       ->capture_default_str()
       ->check(CLI::IsMember({"index", "oracle", "exhaustive"}));
-  cmd->add_option("--index", options->index, "Retrieval index (from proca index) for --retrieval index");
+  Reads(cmd->add_option("--index", options->index, "Retrieval index (from proca index) for --retrieval index"));
   cmd->add_option("--top-k", options->top_k, "Candidates per query")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--mode", options->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
       ->capture_default_str()
@@ -519,11 +520,11 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
                 "Queries in time order (CMU names); each one's candidates near where the earlier ones put the vehicle");
   cmd->add_flag("--rig", options->rig,
                 "A frame's cameras (CMU names sharing a time) localized together where one fails alone (GP3P)");
-  cmd->add_option("--rig-file", options->rig_file,
-                  "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)");
-  cmd->add_option("--prior", options->prior_file,
+  Reads(cmd->add_option("--rig-file", options->rig_file,
+                  "Rig: 'camera_id qw qx qy qz tx ty tz' per camera, relative to the rig (default: measured on map)"));
+  Reads(cmd->add_option("--prior", options->prior_file,
                   "Position prior per query, 'name x y z [radius_m]' in the map's frame (e.g. GPS): candidates "
-                  "within the radius (default --prior-radius) of it");
+                  "within the radius (default --prior-radius) of it"));
   cmd->add_flag("--prior-wgs84", options->prior_wgs84,
                 "--prior lines are 'name latitude longitude height [radius_m]' (a geo-referenced map)");
   cmd->add_option("--prior-radius", options->prior.radius_m,
@@ -553,12 +554,12 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--oracle-max-angle", options->oracle_max_angle_deg, "Oracle: max viewing-direction difference (deg)")
       ->capture_default_str()
       ->check(Within(0, 180));
-  cmd->add_option("--out", options->out, "Submission file: name qw qx qy qz tx ty tz")->required();
+  Writes(cmd->add_option("--out", options->out, "Submission file: name qw qx qy qz tx ty tz"), {".jsonl", ".jsonl.settings.json", ".poses.csv", ".shard.json"})->required();
   cmd->add_flag("--no-fallback", options->no_fallback,
                 "Leave fallback poses (the top-1 candidate's, copied where no pose was refined) out of the "
                 "submission; OUT.poses.csv marks them either way");
-  cmd->add_option("--log", options->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it");
-  cmd->add_option("--report", options->report, "JSON report: status counts, median stage times, accuracy");
+  Writes(cmd->add_option("--log", options->log, "Per-query JSONL log (default: OUT.jsonl); a re-run resumes from it"), {".settings.json"});
+  Writes(cmd->add_option("--report", options->report, "JSON report: status counts, median stage times, accuracy"));
   AddQuerySelectionOptions(cmd, &options->limit, &options->query_stride, &options->shard,
                            "whole frames with --rig, whole stretches with --sequence");
   cmd->add_option("--max-features", options->sift.max_features, "SIFT features per query")

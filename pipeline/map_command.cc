@@ -18,6 +18,7 @@
 #include "pipeline/cli.h"
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -204,15 +205,15 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<MapCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "map", "Build a geo-tagged reference map (COLMAP triangulation from known poses), or show its stats");
-  cmd->add_option("--dataset", options->dataset, "Extended CMU-Seasons folder (with --slice)");
+  Reads(cmd->add_option("--dataset", options->dataset, "Extended CMU-Seasons folder (with --slice)"));
   cmd->add_option("--slice", options->slice, "Slice number in the dataset");
-  cmd->add_option("--images", options->images, "Folder of reference images (with --model)");
-  cmd->add_option("--model", options->model,
+  Reads(cmd->add_option("--images", options->images, "Folder of reference images (with --model)"));
+  Reads(cmd->add_option("--model", options->model,
                   "Reference poses: a COLMAP model folder (cameras, images) or an NVM_V3 file (VisualSfM's; the "
-                  "original CMU-Seasons' 3D-models/sliceN.nvm)");
-  cmd->add_option("--gps", options->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)");
-  cmd->add_option("--intrinsics", options->intrinsics,
-                  "GPS-only mode and NVM models: cameras as 'key MODEL W H params'");
+                  "original CMU-Seasons' 3D-models/sliceN.nvm)"));
+  Reads(cmd->add_option("--gps", options->gps, "GPS-only mode: 'name latitude longitude altitude' per image (with --images)"));
+  Reads(cmd->add_option("--intrinsics", options->intrinsics,
+                  "GPS-only mode and NVM models: cameras as 'key MODEL W H params'"));
   cmd->add_option("--alignment-max-error", options->build.alignment_max_error_m,
                   "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
       ->capture_default_str();
@@ -228,15 +229,15 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("--rig", options->build.rig,
                 "GPS-only mode: tie the cameras of one CMU-Seasons frame (img_<index>_c<k>_<ts>us) into a rigid "
                 "rig in the adjustment");
-  cmd->add_option("--rig-from", options->build.rig_from,
+  ReadsMap(cmd->add_option("--rig-from", options->build.rig_from,
                   "GPS-only mode, with --rig: take the rig's relative poses from this map (same vehicle) and hold "
-                  "them fixed");
+                  "them fixed"));
   cmd->add_flag("!--no-vehicle-start", options->build.vehicle_start,
                 "GPS-only mode: adjust only from the mapper's poses, not also from rotations of the two-view "
                 "geometries and the GPS heading");
   cmd->add_flag("!--no-gps-adjustment", options->build.gps_adjustment,
                 "GPS-only mode: keep model_aligner's similarity alignment, no bundle adjustment with GPS priors");
-  cmd->add_option("--out", options->out, "Map folder (re-running resumes at the first unfinished step)");
+  Writes(cmd->add_option("--out", options->out, "Map folder (re-running resumes at the first unfinished step)"));
   cmd->add_option("--origin", options->origin,
                   "Known-pose maps: the WGS84 latitude, longitude (deg) and ellipsoidal height (m) of the world "
                   "frame's origin, whose x, y, z are east, north, up; recorded in the map so localized poses get "
@@ -245,8 +246,8 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   cmd->add_flag("--provided-model", options->provided_model,
                 "With --dataset: the slice's own COLMAP model (sparse/, binary or text) and database<N>.db as the "
                 "map, as CMU-Seasons distributes them, instead of triangulating");
-  cmd->add_option("--stats", options->stats, "Print the statistics of an existing map and exit");
-  cmd->add_option("--export-ply", options->export_ply, "With --stats: write the coloured 3D points as PLY");
+  ReadsMap(cmd->add_option("--stats", options->stats, "Print the statistics of an existing map and exit"));
+  Writes(cmd->add_option("--export-ply", options->export_ply, "With --stats: write the coloured 3D points as PLY"));
   cmd->add_option("--voxel", options->voxel_m, "With --export-ply: one point per voxel of this size (m)")
       ->check(AtLeast(0.0));
   cmd->add_flag("--clean", options->clean,
@@ -259,10 +260,10 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
                   "With --clean: keep points within the mean plus this many standard deviations")
       ->capture_default_str()
       ->check(Above(0));
-  cmd->add_option("--truth-gps", options->truth_gps,
-                  "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against");
-  cmd->add_option("--mesh", options->mesh,
-                  "With --stats: the true scene mesh (synth's scene.ply) to measure the points against");
+  Reads(cmd->add_option("--truth-gps", options->truth_gps,
+                  "With --stats: reference positions 'name latitude longitude altitude' to measure a GPS map's centres against"));
+  Reads(cmd->add_option("--mesh", options->mesh,
+                  "With --stats: the true scene mesh (synth's scene.ply) to measure the points against"));
   cmd->add_option("--sequential-overlap", options->build.sequential_overlap, "Sequential matching overlap")
       ->capture_default_str()
       ->check(AtLeast(1));

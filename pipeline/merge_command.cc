@@ -20,6 +20,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/localize_log.h"
 #include "pipeline/query_shard.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -194,11 +195,6 @@ std::string Joined(const std::vector<std::string>& lines) {
 }
 
 int Run(const MergeOptions& options, const CommandIo& io) {
-  for (const fs::path& p : options.parts) {
-    if (fs::weakly_canonical(p) == fs::weakly_canonical(options.out)) {
-      throw InputError("--out " + options.out.string() + " is one of the parts; give another file");
-    }
-  }
   const OutputLock lock(LockFileBeside(options.out), "the merged output " + options.out.string());
   const std::vector<ShardRecord> records = ReadParts(options.parts);
   const ShardRecord& first = records.front();
@@ -227,8 +223,12 @@ void AddMergeCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "merge", "Join the parts of a localize or baseline colmap run split with --shard I/N into one output");
-  cmd->add_option("parts", options->parts, "Each part's --out (all N parts, any order)")->required();
-  cmd->add_option("--out", options->out, "Merged submission (and for localize OUT.jsonl, OUT.poses.csv)")->required();
+  Reads(cmd->add_option("parts", options->parts, "Each part's --out (all N parts, any order)"),
+        {".jsonl", ".jsonl.settings.json", ".poses.csv", ".shard.json"})
+      ->required();
+  Writes(cmd->add_option("--out", options->out, "Merged submission (and for localize OUT.jsonl, OUT.poses.csv)"),
+         {".jsonl", ".jsonl.settings.json", ".poses.csv"})
+      ->required();
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 

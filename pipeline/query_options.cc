@@ -1,15 +1,16 @@
 #include "pipeline/query_options.h"
 
 #include "pipeline/option_checks.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 
 void AddQuerySourceOptions(CLI::App* cmd, std::filesystem::path* dataset, int* slice, std::filesystem::path* queries,
                            std::filesystem::path* query_images) {
-  cmd->add_option("--dataset", *dataset, "CMU-Seasons layout the queries come from (with --slice)");
+  Reads(cmd->add_option("--dataset", *dataset, "CMU-Seasons layout the queries come from (with --slice)"));
   cmd->add_option("--slice", *slice, "Slice number in the dataset");
-  cmd->add_option("--queries", *queries, "Query list, 'name MODEL W H params' per line (hloc style)");
-  cmd->add_option("--query-images", *query_images, "Folder the query list's names are relative to");
+  Reads(cmd->add_option("--queries", *queries, "Query list, 'name MODEL W H params' per line (hloc style)"));
+  Reads(cmd->add_option("--query-images", *query_images, "Folder the query list's names are relative to"));
 }
 
 void AddQuerySelectionOptions(CLI::App* cmd, std::size_t* limit, int* query_stride, QueryShard* shard,

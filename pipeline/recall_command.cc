@@ -26,6 +26,7 @@
 #include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
+#include "pipeline/path_options.h"
 #include "retrieval/place_index.h"
 #include "retrieval/retrieval_index.h"
 #include "retrieval/view_shift.h"
@@ -414,18 +415,18 @@ int Run(const RecallOptions& options, const CommandIo& io) {
 void AddRecallCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<RecallOptions>();
   CLI::App* cmd = app.add_subcommand("recall", "Retrieval Recall@K against ground-truth positions");
-  cmd->add_option("--index", options->index, "Index folder (from proca index)");
-  cmd->add_option("--map", options->map, "The map the index was built for");
-  cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with the queries (with --slice)");
+  Reads(cmd->add_option("--index", options->index, "Index folder (from proca index)"));
+  ReadsMap(cmd->add_option("--map", options->map, "The map the index was built for"));
+  Reads(cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with the queries (with --slice)"));
   cmd->add_option("--slice", options->slice, "Slice number");
   cmd->add_option("--max-distance", options->max_distance_m,
                   "Positives: within this many metres")->capture_default_str();
   cmd->add_option("--max-angle", options->max_angle_deg, "Positives: viewing directions within this angle (deg)")
       ->capture_default_str();
   cmd->add_flag("--same-camera", options->same_camera, "Search only reference images of the query's camera");
-  cmd->add_option("--reference", options->reference, "Frame-aligned mode: folder of reference frames");
-  cmd->add_option("--queries", options->queries,
-                  "Frame-aligned mode: folder of query frames (frame k shows reference k)");
+  Reads(cmd->add_option("--reference", options->reference, "Frame-aligned mode: folder of reference frames"));
+  Reads(cmd->add_option("--queries", options->queries,
+                  "Frame-aligned mode: folder of query frames (frame k shows reference k)"));
   cmd->add_option("--frames", options->frames,
                   "Frame-aligned mode: FIRST:LAST, only these sorted positions of both folders (e.g. the "
                   "frames held out of proca train --frames)");
@@ -433,8 +434,8 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str();
   AddRerankOptions(cmd, &options->rerank);
   cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
-  cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)");
-  cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group");
+  Writes(cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)"));
+  Writes(cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group"));
   AddDescriptorOptions(cmd, &options->descriptor);
   AddIndexTypeOptions(cmd, &options->search);
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });

@@ -8,6 +8,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 
@@ -19,7 +20,7 @@ void AddSynthCommand(CLI::App& app, CommandAction* run) {
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
   cmd->add_option("--seed", options->seed, "World, traffic and light are fixed by the seed")->capture_default_str();
-  cmd->add_option("--out", options->out, "Output folder")->required();
+  Writes(cmd->add_option("--out", options->out, "Output folder"))->required();
   cmd->add_flag("--force", options->force, "Replace the contents of a non-empty output folder");
   cmd->add_option("--width", options->width, "Image width (default: the preset's)");
   cmd->add_option("--height", options->height, "Image height (default: the preset's)");

@@ -12,6 +12,7 @@
 #include "pipeline/frame_range.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -136,11 +137,11 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   auto options = std::make_shared<TrainCliOptions>();
   ProcaTrainOptions& t = options->train;
   CLI::App* cmd = app.add_subcommand("train", "Train PROCA (place, appearance and occlusion codes) with LibTorch");
-  cmd->add_option("--data", t.data,
+  Reads(cmd->add_option("--data", t.data,
                   "Training data: the PROCA layout (label .json + train<X>[O] folders, e.g. a synth "
-                  "output's training/) or one folder per appearance domain")
+                  "output's training/) or one folder per appearance domain"))
       ->required();
-  cmd->add_option("--out", t.out, "Run folder (checkpoints, losses.jsonl, grids)")->required();
+  Writes(cmd->add_option("--out", t.out, "Run folder (checkpoints, losses.jsonl, grids)"))->required();
   cmd->add_option("--profile", t.profile, "Network and input sizes")
       ->check(CLI::IsMember({"cpu", "paper"}))
       ->capture_default_str();
@@ -181,9 +182,9 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(AtLeast(0));
   cmd->add_option("--weight", options->weights, "NAME=VALUE: a loss weight (repeatable), e.g. geometry=10");
-  cmd->add_option("--place-poses", t.labels.poses,
+  Reads(cmd->add_option("--place-poses", t.labels.poses,
                   "Pose list (CMU ground-truth format, bare names) of the training images for the contrastive "
-                  "place term (default: DATA/ground-truth-training-images.txt when present)");
+                  "place term (default: DATA/ground-truth-training-images.txt when present)"));
   cmd->add_option("--aligned-frames", t.labels.aligned_frames,
                   "Domain folders whose k-th images show one place (Nordland): label by frame, same place "
                   "within +-N frames")
@@ -233,7 +234,7 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
                   "(seasons repaint whole materials; 0: none)")
       ->capture_default_str()
       ->check(Within(0.0, 1.0));
-  cmd->add_option("--report", options->report, "Write a JSON summary (it/s, losses) here");
+  Writes(cmd->add_option("--report", options->report, "Write a JSON summary (it/s, losses) here"));
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 

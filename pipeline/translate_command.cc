@@ -11,6 +11,7 @@
 #include "pipeline/frame_range.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
+#include "pipeline/path_options.h"
 
 namespace proca {
 namespace {
@@ -70,19 +71,19 @@ void AddTranslateCommand(CLI::App& app, CommandAction* run) {
   TranslationCheckOptions& c = options->check;
   CLI::App* cmd = app.add_subcommand(
       "translate", "Score a PROCA run's translations (weather changed, scene kept) and write a sheet of them");
-  cmd->add_option("--model", c.model, "Run folder (newest checkpoint) or checkpoint file")->required();
-  cmd->add_option("--data", c.data, "Images in the training layout the run was trained on (same domains)")
+  Reads(cmd->add_option("--model", c.model, "Run folder (newest checkpoint) or checkpoint file"))->required();
+  Reads(cmd->add_option("--data", c.data, "Images in the training layout the run was trained on (same domains)"))
       ->required();
   cmd->add_option("--frames", options->frames, "FIRST:LAST: check on these sorted positions of each domain folder "
                                          "(the frames held out of training)");
   cmd->add_option("--pairs", c.pairs, "Pairs (x, y) of different appearance")->capture_default_str()->check(
       Above(0));
   cmd->add_option("--seed", c.seed, "Seed of the pair draw")->capture_default_str();
-  cmd->add_option("--sheet", c.sheet, "PNG: rows of x | y | x in y's appearance | x reconstructed");
+  Writes(cmd->add_option("--sheet", c.sheet, "PNG: rows of x | y | x in y's appearance | x reconstructed"));
   cmd->add_option("--sheet-rows", c.sheet_rows, "Pairs on the sheet")->capture_default_str()->check(
       Above(0));
   cmd->add_option("--threads", c.threads, "CPU threads")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--report", options->report, "Write the scores as JSON here");
+  Writes(cmd->add_option("--report", options->report, "Write the scores as JSON here"));
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
 }
 

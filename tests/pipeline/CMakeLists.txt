@@ -1,6 +1,6 @@
 proca_add_test_suite(pipeline_tests
-  SOURCES cli_test.cc cli_map_checks.cc query_shard_test.cc
-  LIBS proca_pipeline
+  SOURCES cli_test.cc cli_map_checks.cc query_shard_test.cc output_input_test.cc
+  LIBS proca_pipeline CLI11::CLI11
 )
 
 # The installed executable itself, as a user runs it.
