@@ -1,7 +1,9 @@
 // An exclusive lock on an output (a map folder, an index, a localization
 // log), so that a second proca run writing the same output is refused
 // instead of mixing its files with the first's. flock(2) on a lock file:
-// the kernel releases it when the holder exits, however it exits.
+// the kernel releases it when the holder exits, however it exits; the file
+// is removed when the holder lets go (a killed run leaves it, empty and
+// unlocked, for the next run to take).
 #pragma once
 
 #include <filesystem>
@@ -19,6 +21,7 @@ class OutputLock {
   OutputLock& operator=(const OutputLock&) = delete;
 
  private:
+  std::filesystem::path path_;
   int fd_ = -1;
 };
 

@@ -1,10 +1,13 @@
 #include "core/text_io.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <sstream>
 #include <system_error>
@@ -97,6 +100,35 @@ std::int64_t TextRecordReader::Int(std::size_t i, std::string_view what) const {
   return value;
 }
 
+bool IsValidUtf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > text.size() || (n == 2 && c < 0xC2)) return false;
+    std::uint32_t cp = n == 1 ? c : c & (0x7F >> n);
+    for (std::size_t k = 1; k < n; ++k) {
+      const auto d = static_cast<unsigned char>(text[i + k]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    // Overlong forms, surrogates and past U+10FFFF are not UTF-8.
+    if ((n == 3 && cp < 0x800) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)) || (cp >= 0xD800 && cp <= 0xDFFF)) {
+      return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
+double TextRecordReader::Metres(std::size_t i, std::string_view what) const {
+  const double value = Double(i, what);
+  if (!(std::abs(value) <= kMaxMetres)) {
+    Fail(std::string(what) + " must be within 10,000 km (1e7 m) of 0, got " + std::string(Field(i)));
+  }
+  return value;
+}
+
 std::string FormatDouble(double value) {
   char buf[64];
   const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
@@ -110,8 +142,41 @@ AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path) : path_(pa
   static std::atomic<unsigned> counter{0};
   temp_path_ = path_;
   temp_path_ += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  // Created here and nowhere else: never through a symlink planted at the
+  // name, never over a file that is there already.
+  const int fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    committed_ = true;  // nothing of ours to remove
+    throw InputError::InFile(path_.string(), std::string("cannot open for writing: ") + std::strerror(errno));
+  }
+  ::close(fd);
   out_.open(temp_path_, std::ios::binary | std::ios::trunc);
   if (!out_) throw InputError::InFile(path_.string(), "cannot open for writing");
+}
+
+void AtomicFileWriter::Finish() {
+  out_.flush();
+  const bool ok = static_cast<bool>(out_);
+  out_.close();
+  if (!ok || out_.fail()) throw InputError::InFile(path_.string(), "write failed (disk full?)");
+  finished_ = true;
+  std::error_code ec;
+  if (std::filesystem::is_directory(std::filesystem::symlink_status(path_, ec))) {
+    throw InputError::InFile(path_.string(), "is a folder; a file was to be written there");
+  }
+}
+
+void AtomicFileSet::Add(const std::filesystem::path& path, std::string_view content) {
+  writers_.push_back(std::make_unique<AtomicFileWriter>(path));
+  writers_.back()->Stream().write(content.data(), static_cast<std::streamsize>(content.size()));
+}
+
+void AtomicFileSet::Commit() {
+  // Every file whole before any is renamed; on a throw the writers remove
+  // their temporaries.
+  for (const auto& w : writers_) w->Finish();
+  for (const auto& w : writers_) w->Commit();
+  writers_.clear();
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
@@ -123,10 +188,10 @@ AtomicFileWriter::~AtomicFileWriter() {
 }
 
 void AtomicFileWriter::Commit() {
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok || out_.fail()) {
+  if (out_.is_open()) out_.flush();
+  const bool ok = finished_ || static_cast<bool>(out_);
+  if (out_.is_open()) out_.close();
+  if (!ok || (!finished_ && out_.fail())) {
     std::error_code ec;
     std::filesystem::remove(temp_path_, ec);
     committed_ = true;

@@ -7,11 +7,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace proca {
+
+// Bound on every length proca reads, in metres: 10,000 km, past any map.
+inline constexpr double kMaxMetres = 1e7;
 
 class TextRecordReader {
  public:
@@ -37,6 +41,10 @@ class TextRecordReader {
 
   // Field i as a finite double / an integer; `what` names it in errors.
   double Double(std::size_t i, std::string_view what) const;
+  // Field i as a length in metres (a coordinate, a height, an offset):
+  // finite and within kMaxMetres of zero, so that nothing downstream (a k-d
+  // tree, an ENU conversion) meets a number it cannot handle.
+  double Metres(std::size_t i, std::string_view what) const;
   std::int64_t Int(std::size_t i, std::string_view what) const;
 
  private:
@@ -46,6 +54,10 @@ class TextRecordReader {
   std::vector<std::string_view> fields_;
   std::size_t line_number_ = 0;
 };
+
+// Whether `text` is well-formed UTF-8: names go into JSON logs and
+// reports, which hold nothing else.
+bool IsValidUtf8(std::string_view text);
 
 // Shortest decimal text that reads back as exactly the same double.
 std::string FormatDouble(double value);
@@ -61,6 +73,9 @@ class AtomicFileWriter {
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
   std::ostream& Stream() { return out_; }
+  // Throws InputError if writing failed or `path` is a folder; the file is
+  // then still to be renamed into place (AtomicFileSet's first pass).
+  void Finish();
   // Throws InputError if writing or renaming failed.
   void Commit();
 
@@ -69,6 +84,27 @@ class AtomicFileWriter {
   std::filesystem::path temp_path_;
   std::ofstream out_;
   bool committed_ = false;
+  bool finished_ = false;
+};
+
+// Several files written as one output (a submission, its log, its table):
+// each goes to a temporary, and Commit() renames them into place only once
+// every one is whole, so a failure (a full disk, a folder where a file
+// goes) leaves none of them new and no temporary behind.
+class AtomicFileSet {
+ public:
+  AtomicFileSet() = default;
+  AtomicFileSet(const AtomicFileSet&) = delete;
+  AtomicFileSet& operator=(const AtomicFileSet&) = delete;
+
+  // Throws InputError if the temporary cannot be created.
+  void Add(const std::filesystem::path& path, std::string_view content);
+  // Throws InputError naming the first file that could not be written or
+  // put in place; every temporary is then removed.
+  void Commit();
+
+ private:
+  std::vector<std::unique_ptr<AtomicFileWriter>> writers_;
 };
 
 // FNV-1a, 64 bit, continuing from `hash`: enough to catch corruption and to

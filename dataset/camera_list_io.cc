@@ -53,6 +53,7 @@ std::vector<NamedCamera> ReadCameraList(const std::filesystem::path& path) {
   while (reader.Next()) {
     Camera camera = ParseCameraFields(reader);
     std::string name(reader.Field(0));
+    if (!IsValidUtf8(name)) reader.Fail("the name is not valid UTF-8");
     if (!seen.insert(name).second) reader.Fail("'" + name + "' listed twice");
     cameras.push_back({std::move(name), std::move(camera)});
   }

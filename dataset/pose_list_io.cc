@@ -32,11 +32,12 @@ std::vector<NamedPose> ReadPoseList(const std::filesystem::path& path, PoseListK
   std::unordered_set<std::string> seen;
   while (reader.Next()) {
     reader.ExpectFields(8, format);
+    if (!IsValidUtf8(reader.Field(0))) reader.Fail("the name is not valid UTF-8");
     const Eigen::Quaterniond q(reader.Double(1, "qw"), reader.Double(2, "qx"),
                                reader.Double(3, "qy"), reader.Double(4, "qz"));
-    const Eigen::Vector3d v(reader.Double(5, center ? "cx" : "tx"),
-                            reader.Double(6, center ? "cy" : "ty"),
-                            reader.Double(7, center ? "cz" : "tz"));
+    const Eigen::Vector3d v(reader.Metres(5, center ? "cx" : "tx"),
+                            reader.Metres(6, center ? "cy" : "ty"),
+                            reader.Metres(7, center ? "cz" : "tz"));
     const double norm = q.norm();
     if (!(norm > 1e-12)) reader.Fail("zero quaternion");
     if (std::abs(norm - 1.0) > 1e-6) {
@@ -50,8 +51,8 @@ std::vector<NamedPose> ReadPoseList(const std::filesystem::path& path, PoseListK
   return poses;
 }
 
-void WritePoseList(const std::filesystem::path& path, const std::vector<NamedPose>& poses,
-                   PoseListKind kind) {
+std::string PoseListText(const std::filesystem::path& path, const std::vector<NamedPose>& poses,
+                         PoseListKind kind) {
   const bool center = kind == PoseListKind::kCameraCenter;
   std::ostringstream out;
   for (const NamedPose& p : poses) {
@@ -65,10 +66,14 @@ void WritePoseList(const std::filesystem::path& path, const std::vector<NamedPos
         << FormatDouble(q.y()) << ' ' << FormatDouble(q.z()) << ' ' << FormatDouble(v.x()) << ' '
         << FormatDouble(v.y()) << ' ' << FormatDouble(v.z()) << '\n';
   }
-  WriteFileAtomically(path, out.str());
+  return out.str();
 }
 
-void WriteSubmission(const std::filesystem::path& path, const std::vector<NamedPose>& poses) {
+void WritePoseList(const std::filesystem::path& path, const std::vector<NamedPose>& poses, PoseListKind kind) {
+  WriteFileAtomically(path, PoseListText(path, poses, kind));
+}
+
+std::string SubmissionText(const std::filesystem::path& path, const std::vector<NamedPose>& poses) {
   std::vector<NamedPose> bare;
   bare.reserve(poses.size());
   std::unordered_set<std::string> seen;
@@ -80,7 +85,11 @@ void WriteSubmission(const std::filesystem::path& path, const std::vector<NamedP
     }
     bare.push_back({std::move(name), p.pose});
   }
-  WritePoseList(path, bare, PoseListKind::kTranslation);
+  return PoseListText(path, bare, PoseListKind::kTranslation);
+}
+
+void WriteSubmission(const std::filesystem::path& path, const std::vector<NamedPose>& poses) {
+  WriteFileAtomically(path, SubmissionText(path, poses));
 }
 
 }  // namespace proca

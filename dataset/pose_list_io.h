@@ -40,5 +40,9 @@ inline std::vector<NamedPose> ReadSubmission(const std::filesystem::path& path) 
 }
 // Names are written bare (without folders), as the benchmark server expects.
 void WriteSubmission(const std::filesystem::path& path, const std::vector<NamedPose>& poses);
+// The text WriteSubmission writes (`path` names the file in errors), and
+// WritePoseList's, for writing it with other files as one output.
+std::string SubmissionText(const std::filesystem::path& path, const std::vector<NamedPose>& poses);
+std::string PoseListText(const std::filesystem::path& path, const std::vector<NamedPose>& poses, PoseListKind kind);
 
 }  // namespace proca

@@ -6,6 +6,7 @@
 #include <GeographicLib/LocalCartesian.hpp>
 
 #include "core/input_error.h"
+#include "core/text_io.h"
 
 namespace proca {
 
@@ -15,8 +16,8 @@ struct LocalEnuFrame::Impl {
 
 LocalEnuFrame::LocalEnuFrame(const GeodeticPoint& origin) : origin_(origin) {
   if (!(std::abs(origin.latitude_deg) <= 90) || !(std::abs(origin.longitude_deg) <= 180) ||
-      !std::isfinite(origin.altitude_m)) {
-    throw InputError("ENU origin must be a valid latitude, longitude and altitude");
+      !(std::abs(origin.altitude_m) <= kMaxMetres)) {
+    throw InputError("ENU origin must be a valid latitude, longitude and altitude (within 1e7 m)");
   }
   impl_ = std::make_unique<Impl>(
       Impl{GeographicLib::LocalCartesian(origin.latitude_deg, origin.longitude_deg, origin.altitude_m)});

@@ -12,6 +12,7 @@ add_library(proca_learning
   proca_trainer.cc
   training_data.cc
   translation_check.cc
+  zip_crc.cc
 )
 target_link_libraries(proca_learning
   PUBLIC proca_dataset

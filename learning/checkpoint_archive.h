@@ -11,6 +11,7 @@
 #include "core/input_error.h"
 #include "core/text_io.h"
 #include "learning/proca_config.h"
+#include "learning/zip_crc.h"
 
 namespace proca {
 
@@ -55,9 +56,14 @@ inline CheckpointHeader OpenCheckpoint(const std::filesystem::path& path, torch:
   if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": checkpoint not found");
   std::ifstream sum(ChecksumFile(path));
   std::string expected;
-  if (sum >> expected && expected != std::to_string(FileFingerprint(path))) {
-    throw InputError(path.string() + ": checkpoint is corrupted (its bytes do not match " +
-                     ChecksumFile(path).filename().string() + ")");
+  if (sum >> expected) {
+    if (expected != std::to_string(FileFingerprint(path))) {
+      throw InputError(path.string() + ": checkpoint is corrupted (its bytes do not match " +
+                       ChecksumFile(path).filename().string() + ")");
+    }
+  } else if (const std::string problem = ZipCrcProblem(path); !problem.empty()) {
+    // Without its checksum file the archive's own CRCs are what is left.
+    throw InputError(path.string() + ": checkpoint is corrupted (" + problem + ")");
   }
   CheckpointHeader h;
   try {

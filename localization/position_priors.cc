@@ -23,11 +23,11 @@ std::map<std::string, PositionPrior> ReadPositionPriors(const std::filesystem::p
       if (latitude < -90 || latitude > 90 || longitude < -180 || longitude > 360) {
         r.Fail("latitude must be within [-90, 90] and longitude within [-180, 360] degrees");
       }
-      p.centre = frame->ToEnu({latitude, longitude, r.Double(3, "height")});
+      p.centre = frame->ToEnu({latitude, longitude, r.Metres(3, "height")});
     } else {
-      p.centre = {r.Double(1, "x"), r.Double(2, "y"), r.Double(3, "z")};
+      p.centre = {r.Metres(1, "x"), r.Metres(2, "y"), r.Metres(3, "z")};
     }
-    p.radius_m = r.NumFields() == 5 ? r.Double(4, "radius") : radius_m;
+    p.radius_m = r.NumFields() == 5 ? r.Metres(4, "radius") : radius_m;
     if (!(p.radius_m > 0)) r.Fail("the radius must be above 0 m");
     p.last_fix = "file";
     const std::string name = std::filesystem::path(std::string(r.Field(0))).filename().string();

@@ -189,7 +189,7 @@ MapInput MapInputFromGps(const fs::path& image_dir, const fs::path& gps_file, co
   std::set<std::string> seen;
   while (r.Next()) {
     r.ExpectFields(4, "name latitude longitude altitude");
-    GeodeticPoint g{r.Double(1, "latitude"), r.Double(2, "longitude"), r.Double(3, "altitude")};
+    GeodeticPoint g{r.Double(1, "latitude"), r.Double(2, "longitude"), r.Metres(3, "altitude")};
     if (std::abs(g.latitude_deg) > 90 || std::abs(g.longitude_deg) > 180) r.Fail("latitude or longitude out of range");
     std::string name(r.Field(0));
     if (!fs::exists(image_dir / name, ec)) {

@@ -14,6 +14,7 @@
 
 #include "core/input_error.h"
 #include "pipeline/commands.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/path_options.h"
 #include "pipeline/version.h"
 
@@ -35,6 +36,14 @@ void InstallLogger(std::ostream& err, spdlog::level::level_enum level) {
   spdlog::set_default_logger(logger);
 }
 
+// Every unsigned option of `app` and its subcommands refuses a sign.
+void CheckUnsignedOptions(CLI::App* app) {
+  for (CLI::Option* opt : app->get_options()) {
+    if (opt->get_type_name() == "UINT") opt->check(UnsignedInteger());
+  }
+  for (CLI::App* sub : app->get_subcommands([](CLI::App*) { return true; })) CheckUnsignedOptions(sub);
+}
+
 }  // namespace
 
 void AddCommands(CLI::App& app, CommandAction* run) {
@@ -43,6 +52,7 @@ void AddCommands(CLI::App& app, CommandAction* run) {
                                  AddTranslateCommand, AddExportCommand, AddMergeCommand, AddDemoCommand}) {
     add(app, run);
   }
+  CheckUnsignedOptions(&app);
 }
 
 int RunCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {

@@ -62,11 +62,31 @@ std::map<std::string, TruthEntry> LoadTruth(const EvalOptions& options) {
   for (int s : slices) {
     // The subset is taken from the test list, as localize takes it.
     const std::set<std::string> subset = EveryNthName(ds.TestImages(s), options.query_stride);
-    for (const NamedPose& p : ds.QueryPoses(s)) {
+    const std::vector<NamedPose> poses = ds.QueryPoses(s);
+    if (poses.empty() && options.slices.empty()) continue;  // a test slice without ground truth
+    std::set<std::string> scored;
+    for (const NamedPose& p : poses) {
       if (!subset.count(p.name)) continue;
+      scored.insert(p.name);
       if (!truth.emplace(p.name, TruthEntry{p.pose, s}).second) {
         throw InputError("query " + p.name + " has ground truth in two slices");
       }
+    }
+    // The test list says which queries exist: one without ground truth
+    // would silently leave the tables (a camera-poses file missing or cut).
+    if (scored.size() < subset.size()) {
+      std::string first;
+      for (const std::string& q : subset) {
+        if (!scored.count(q)) {
+          first = q;
+          break;
+        }
+      }
+      throw InputError::InFile(ds.Slice(s).CameraPosesDir().string(),
+                               std::to_string(subset.size() - scored.size()) + " of the " +
+                                   std::to_string(subset.size()) + " queries of slice " + std::to_string(s) +
+                                   " have no ground truth (first: " + first +
+                                   "); is a query-<date>.txt file missing or cut short?");
     }
   }
   if (truth.empty()) throw InputError::InFile(options.dataset.string(), "has no query ground truth (camera-poses/)");
@@ -229,12 +249,27 @@ int Run(const EvalOptions& options, const CommandIo& io) {
   }
   io.out << md.str();
   if (!options.out.empty()) {
-    WriteFileAtomically(options.out.string() + ".md", md.str());
-    WriteFileAtomically(options.out.string() + ".csv", csv.str());
-    const nlohmann::json curves = WriteCurves(methods, options.out);
-    WriteFileAtomically(
-        options.out.string() + ".json",
-        nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}, {"position_curve", curves}}.dump(2) + "\n");
+    AtomicFileSet tables_out;  // the three tables appear together or not at all
+    tables_out.Add(options.out.string() + ".md", md.str());
+    tables_out.Add(options.out.string() + ".csv", csv.str());
+    nlohmann::json curves;
+    try {
+      curves = WriteCurves(methods, options.out);
+      tables_out.Add(options.out.string() + ".json",
+                     nlohmann::json{{"queries", truth.size()}, {"methods", json_methods}, {"position_curve", curves}}
+                             .dump(2) +
+                         "\n");
+      tables_out.Commit();
+    } catch (...) {
+      // The curves belong to the tables: none of them without the rest.
+      for (const auto& [group, unused] : methods.front().errors) {
+        std::string lower = group;
+        std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+        std::error_code ec;
+        fs::remove(options.out.string() + "-curve-" + lower + ".png", ec);
+      }
+      throw;
+    }
     io.err << "eval: wrote " << options.out.string() << ".{md,csv,json} and " << curves["figures"].size()
            << " curve figures (" << options.out.filename().string() << "-curve-*.png)\n";
   }

@@ -66,8 +66,9 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
         "--poses needs the queries' images and cameras: --dataset DIR --slice N, or --queries LIST "
         "--query-images DIR");
   }
+  // By the name a submission gives (localize writes names without folders).
   std::map<std::string, const QueryItem*> by_name;
-  for (const QueryItem& q : items) by_name.emplace(q.name, &q);
+  for (const QueryItem& q : items) by_name.emplace(fs::path(q.name).filename().string(), &q);
   const fs::path log = options.log.empty() ? fs::path(options.poses.string() + ".jsonl") : options.log;
   const bool filtered = options.min_inliers > 0 || options.max_position_std_m > 0;
   std::map<std::string, nlohmann::json> lines;
@@ -78,7 +79,7 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
     for (std::string text; std::getline(in, text);) {
       const nlohmann::json line = nlohmann::json::parse(text, nullptr, false);
       if (line.is_object() && line.contains("name") && line["name"].is_string()) {
-        lines[line["name"].get<std::string>()] = line;
+        lines[fs::path(line["name"].get<std::string>()).filename().string()] = line;
       }
     }
   }
@@ -89,6 +90,10 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
       throw InputError::InFile(options.poses.string(), "query " + p.name + " is not in the slice or list given");
     }
     const auto line = lines.find(p.name);
+    if (filtered && line == lines.end()) {
+      throw InputError::InFile(log.string(), "has no line for query " + p.name + " of " + options.poses.string() +
+                                                 ": is it the log of another run? (--log)");
+    }
     if (!Passes(options, line == lines.end() ? nullptr : &line->second)) {
       ++left_out;
       continue;

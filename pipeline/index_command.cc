@@ -5,6 +5,7 @@
 
 #include "core/input_error.h"
 #include "core/output_lock.h"
+#include "dataset/image_header.h"
 #include "mapping/map_builder.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
@@ -33,6 +34,14 @@ int Run(const IndexOptions& options, const CommandIo& io) {
   const std::filesystem::path images = options.images.empty() ? MapImageDir(options.map) : options.images;
   spdlog::info("index: {} reference images from {}, method {}", map.images.size(), images.string(),
                options.descriptor.method);
+  // Decoders fill a cut-short image with grey and only warn, unnamed: check
+  // each one whole here, as map and localize do, before any is encoded.
+  for (const MapImage& im : map.images) {
+    const std::filesystem::path p = images / im.name;
+    const ImageFileCheck check = CheckImageFile(p);
+    if (!check.size) throw InputError::InFile(p.string(), "not a readable JPEG or PNG image");
+    if (!check.complete) throw InputError::InFile(p.string(), "image file is cut short (truncated)");
+  }
   ProgressBar bar(io.err, "index", "images", io.interactive);
   const RetrievalIndex index = RetrievalIndex::Build(
       map, images, options.descriptor, [&](std::size_t d, std::size_t n) { bar.Update(d, n); }, options.search);

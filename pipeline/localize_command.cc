@@ -243,8 +243,8 @@ json CovarianceCalibration(const std::vector<QueryItem>& queries, const std::map
 // status (a fallback is a copied top-1 pose, not a refined one), pose,
 // uncertainty, inliers and, for a geo-tagged map, its place on the globe
 // (geodetic.h). Empty fields where a query has none.
-void WritePoseTable(const fs::path& path, const std::vector<QueryItem>& queries,
-                    const std::map<std::string, json>& done, const std::optional<GeodeticPoint>& enu_origin) {
+std::string PoseTableText(const std::vector<QueryItem>& queries, const std::map<std::string, json>& done,
+                          const std::optional<GeodeticPoint>& enu_origin) {
   std::optional<LocalEnuFrame> enu;
   if (enu_origin) enu.emplace(*enu_origin);
   std::ostringstream csv;
@@ -287,15 +287,17 @@ void WritePoseTable(const fs::path& path, const std::vector<QueryItem>& queries,
     }
     csv << '\n';
   }
-  WriteFileAtomically(path, csv.str());
+  return csv.str();
 }
 
 // The submission (in query order; queries without a pose are left out, the
 // benchmark counts them as failures), the report, and the printed summary
 // with the accuracy where the queries have ground truth.
-void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& queries,
-               const std::map<std::string, json>& done, const fs::path& store,
-               const std::optional<GeodeticPoint>& enu_origin, const CommandIo& io) {
+// The files go into `files` (written together by the caller); returns the
+// line to print once they are.
+std::string Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& queries,
+                      const std::map<std::string, json>& done, const fs::path& store,
+                      const std::optional<GeodeticPoint>& enu_origin, const CommandIo& io, AtomicFileSet* files) {
   std::vector<NamedPose> poses;
   std::map<std::string, int> status_counts;
   std::map<std::string, std::vector<double>> stage_seconds;
@@ -316,9 +318,9 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
       outcomes.push_back(g);
     }
   }
-  WriteSubmission(options.out, poses);
+  files->Add(options.out, SubmissionText(options.out, poses));
   const fs::path table = options.out.string() + ".poses.csv";
-  WritePoseTable(table, queries, done, enu_origin);
+  files->Add(table, PoseTableText(queries, done, enu_origin));
 
   json report = {{"queries", queries.size()}, {"map", store.string()},  {"retrieval", options.retrieval},
                  {"mode", options.mode},      {"top_k", options.top_k}, {"status", status_counts}};
@@ -355,9 +357,46 @@ void Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& que
              << pct(p, 2) << " % (calibrated: 20 / 74 / 97 %)\n";
     }
   }
-  if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
-  io.out << "wrote " << poses.size() << " poses to " << options.out.string() << " (per query: " << table.string()
-         << ")\n";
+  if (!options.report.empty()) files->Add(options.report, report.dump(2) + "\n");
+  return "wrote " + std::to_string(poses.size()) + " poses to " + options.out.string() + " (per query: " +
+         table.string() + ")\n";
+}
+
+// What a query's result depends on besides the settings: its image's bytes
+// and its camera. A log line recorded with other inputs is stale.
+std::string QueryInputFingerprint(const QueryItem& q) {
+  std::string camera = std::string(CameraModelName(q.camera.model())) + " " + std::to_string(q.camera.width()) + " " +
+                       std::to_string(q.camera.height());
+  for (const double p : q.camera.params()) camera += " " + FormatDouble(p);
+  const std::uint64_t h = Fnv1a64(camera.data(), camera.size(), FileFingerprint(q.image));
+  return std::to_string(h);
+}
+
+// Drops from `done` the lines a resumed run must not serve: a query whose
+// inputs changed (or whose line records none), with --rig its whole frame,
+// with --sequence every query after it in time (their priors came from
+// it). Returns how many of the selected queries were dropped.
+std::size_t DropStaleLines(const std::vector<QueryItem>& queries, const std::vector<std::string>& inputs,
+                           const std::vector<std::size_t>& order, const std::vector<double>& times, bool sequence,
+                           bool rig, std::map<std::string, json>* done) {
+  std::vector<bool> stale(queries.size(), false);
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const auto it = done->find(queries[i].name);
+    stale[i] = it != done->end() && it->second.value("input", std::string()) != inputs[i];
+  }
+  bool after_stale = false;
+  for (const std::vector<std::size_t>& frame : Frames(order, times, rig)) {
+    bool any = after_stale;
+    for (const std::size_t i : frame) any = any || stale[i];
+    if (!any) continue;
+    for (const std::size_t i : frame) stale[i] = done->count(queries[i].name) > 0;
+    if (sequence) after_stale = true;
+  }
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    if (stale[i]) dropped += done->erase(queries[i].name);
+  }
+  return dropped;
 }
 
 // Option combinations that mean nothing, refused before any work.
@@ -432,6 +471,8 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
                store.string(), map.images.size(), map.points.size(), options.retrieval, options.mode);
 
   const fs::path log_path = options.log.empty() ? fs::path(options.out.string() + ".jsonl") : options.log;
+  // Appended to in place: a symlink planted there would be followed out of --out.
+  if (fs::is_symlink(log_path)) throw InputError::InFile(log_path.string(), "is a symlink; give the log a file's name");
   std::map<std::string, json> done = ResumeLog(log_path);
   std::size_t resumed = 0;
   for (const QueryItem& q : queries) resumed += done.count(q.name);
@@ -453,6 +494,11 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   json logged_settings = settings;
   if (!options.shard.IsWhole()) logged_settings["shard"] = options.shard.ToString();
   CheckResumeSettings(log_path, !done.empty(), logged_settings);
+  std::vector<std::string> inputs(queries.size());
+  for (std::size_t i = 0; i < queries.size(); ++i) inputs[i] = QueryInputFingerprint(queries[i]);
+  const std::size_t stale = DropStaleLines(queries, inputs, order, times, options.sequence, rig.has_value(), &done);
+  resumed -= std::min(resumed, stale);
+  if (stale > 0) spdlog::info("localize: {} queries done earlier are localized again: their inputs changed", stale);
   if (resumed > 0) spdlog::info("localize: resuming, {} queries done earlier", resumed);
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
@@ -478,6 +524,7 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
     }
     // A frame's lines together, once the rig has had its say.
     for (auto& [q, line] : LocalizeFrame(members, context)) {
+      line["input"] = inputs[static_cast<std::size_t>(q - queries.data())];
       log << line.dump() << '\n';
       done[q->name] = std::move(line);
     }
@@ -487,11 +534,20 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
     bar.Update(finished, queries.size());
   }
   bar.Finish();
-  Summarize(options, queries, done, store, map.enu_origin, io);
+  log.close();
+  // The submission, its table, the report and a part's record: all or none.
+  AtomicFileSet files;
+  const std::string wrote = Summarize(options, queries, done, store, map.enu_origin, io, &files);
   if (!options.shard.IsWhole()) {
-    WriteShardRecord(options.out, MakeShardRecord("localize", options.shard, ShardUnitOf(options), selection_names,
-                                                  shard_positions, settings));
+    ShardRecord record = MakeShardRecord("localize", options.shard, ShardUnitOf(options), selection_names,
+                                         shard_positions, settings);
+    record.log = fs::absolute(log_path);
+    record.log_fingerprint = FileFingerprint(log_path);
+    record.no_fallback = options.no_fallback;
+    files.Add(ShardRecordPath(options.out), ShardRecordText(record));
   }
+  files.Commit();
+  io.out << wrote;
   return 0;
 }
 

@@ -60,7 +60,7 @@ void PrintCentreDistances(std::ostream& out, const ReferenceMap& map, const std:
   while (r.Next()) {
     r.ExpectFields(4, "name latitude longitude altitude");
     truth[std::filesystem::path(std::string(r.Field(0))).filename().string()] =
-        frame.ToEnu({r.Double(1, "latitude"), r.Double(2, "longitude"), r.Double(3, "altitude")});
+        frame.ToEnu({r.Double(1, "latitude"), r.Double(2, "longitude"), r.Metres(3, "altitude")});
   }
   std::vector<double> d;
   for (const MapImage& im : map.images) {
@@ -157,7 +157,14 @@ int Run(const MapCommandOptions& options, const CommandIo& io) {
     spdlog::info("map: the slice's own model {} and database {}, no COLMAP step", build.provided_model.string(),
                  build.provided_database.string());
   }
-  if (!options.origin.empty()) build.enu_origin = GeodeticPoint{options.origin[0], options.origin[1], options.origin[2]};
+  if (!options.origin.empty()) {
+    build.enu_origin = GeodeticPoint{options.origin[0], options.origin[1], options.origin[2]};
+    try {
+      const LocalEnuFrame checked(*build.enu_origin);  // refused here, before COLMAP runs
+    } catch (const InputError& e) {
+      throw InputError(std::string("--origin: ") + e.what());
+    }
+  }
   spdlog::info("map: {} reference images, {} cameras, into {}", input.images.size(), input.cameras.size(),
                options.out.string());
   const MapBuildReport r = BuildMap(input, build, [&](int i, int n, const std::string& step) {

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/file_identity.h"
 #include "core/input_error.h"
 #include "core/output_lock.h"
 #include "core/text_io.h"
@@ -140,13 +141,77 @@ void MergeSubmissions(const std::vector<fs::path>& parts, const std::vector<Shar
   }
 }
 
+// Where part k wrote its log: as its record says (records from before
+// that name none: PART.jsonl).
+fs::path PartLog(const fs::path& part, const ShardRecord& record) {
+  return record.log.empty() ? fs::path(part.string() + ".jsonl") : record.log;
+}
+
+// A part's log must be the one the part finished with (same content, same
+// settings): a log replaced or re-run since would merge stale poses.
+void CheckPartLog(const fs::path& part, const ShardRecord& record) {
+  const fs::path log = PartLog(part, record);
+  if (!fs::exists(log)) {
+    throw InputError::InFile(log.string(), "missing: the log part " + part.string() + " was written with");
+  }
+  if (!record.log.empty() && FileFingerprint(log) != record.log_fingerprint) {
+    throw InputError::InFile(log.string(), "changed since part " + part.string() +
+                                               " was written (its .shard.json records other content); run the "
+                                               "part again");
+  }
+  const json before = json::parse(ReadWholeFile(log.string() + ".settings.json"), nullptr, false);
+  json settings = before.is_object() ? before : json();
+  if (settings.is_object()) settings.erase("shard");
+  std::vector<std::string> diffs;
+  SettingsDifferences(record.settings, settings, "", &diffs);
+  if (!diffs.empty()) {
+    std::string text;
+    for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+    throw InputError::InFile(log.string(), "was written with other settings than part " + part.string() + ": " +
+                                               text + "; run the part again");
+  }
+}
+
+// A part's submission must hold exactly the poses its log gives (a line cut
+// or edited would be scored as the run's).
+void CheckPartSubmission(const fs::path& part, const ShardRecord& record,
+                         const std::map<std::string, json>& log_lines) {
+  std::map<std::string, Pose> expected;
+  for (const std::string& q : record.queries) {
+    const json& j = log_lines.at(q);
+    const std::optional<Pose> pose = PoseFromJson(j);
+    if (pose && !(record.no_fallback && j.value("status", "") == "fallback")) {
+      expected.emplace(fs::path(q).filename().string(), *pose);
+    }
+  }
+  const std::vector<NamedPose> given = ReadSubmission(part);
+  for (const NamedPose& p : given) {
+    const auto it = expected.find(p.name);
+    // Equal up to the last bits a re-normalised quaternion may change.
+    const auto near = [](const auto& a, const auto& b) { return (a - b).norm() <= 1e-12 * (1.0 + a.norm()); };
+    if (it == expected.end() || !near(it->second.Quaternion().coeffs(), p.pose.Quaternion().coeffs()) ||
+        !near(it->second.Translation(), p.pose.Translation())) {
+      throw InputError::InFile(part.string(), "the pose of " + p.name + " is not the one its log " +
+                                                  PartLog(part, record).string() + " holds; run the part again");
+    }
+  }
+  if (given.size() != expected.size()) {
+    throw InputError::InFile(part.string(), "has " + std::to_string(given.size()) + " poses, its log " +
+                                                PartLog(part, record).string() + " " +
+                                                std::to_string(expected.size()) + "; run the part again");
+  }
+}
+
 // The log lines of every part at their queries' places (the last line of a
-// query, as a resumed run reads them); every query of a part must have one.
+// query, as a resumed run reads them); every query of a part must have one,
+// and its submission must agree with them.
 void MergeLogs(const std::vector<fs::path>& parts, const std::vector<ShardRecord>& records,
                std::vector<std::string>* lines) {
   for (std::size_t k = 0; k < parts.size(); ++k) {
-    const fs::path log = parts[k].string() + ".jsonl";
+    CheckPartLog(parts[k], records[k]);
+    const fs::path log = PartLog(parts[k], records[k]);
     std::map<std::string, std::string> by_name;
+    std::map<std::string, json> parsed;
     std::size_t number = 0;
     for (const std::string& line : Records(log, false)) {
       ++number;
@@ -155,6 +220,7 @@ void MergeLogs(const std::vector<fs::path>& parts, const std::vector<ShardRecord
         throw InputError::AtLine(log.string(), number, "not a localize log line");
       }
       by_name[j["name"].get<std::string>()] = line + "\n";
+      parsed[j["name"].get<std::string>()] = j;
     }
     for (std::size_t q = 0; q < records[k].queries.size(); ++q) {
       const auto it = by_name.find(records[k].queries[q]);
@@ -164,6 +230,32 @@ void MergeLogs(const std::vector<fs::path>& parts, const std::vector<ShardRecord
       }
       (*lines)[records[k].positions[q]] = it->second;
     }
+    try {
+      CheckPartSubmission(parts[k], records[k], parsed);
+    } catch (const InputError& e) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError::InFile(log.string(), e.what());
+    }
+  }
+}
+
+// An existing --out is replaced only by a merge of the same run: a file of
+// another run, or an unrelated one, is the user's.
+void CheckExistingOutput(const fs::path& out, const ShardRecord& first) {
+  const fs::path record = out.string() + ".jsonl.settings.json";
+  const bool exists = fs::exists(out) || fs::exists(out.string() + ".jsonl");
+  if (!exists) return;
+  if (first.command != "localize" || !fs::exists(record)) {
+    throw InputError("--out " + out.string() + " exists and is not an earlier merge of this run; remove it or "
+                     "choose another output");
+  }
+  const json before = json::parse(ReadWholeFile(record), nullptr, false);
+  std::vector<std::string> diffs;
+  SettingsDifferences(before.is_object() ? before : json(), first.settings, "", &diffs);
+  if (!diffs.empty()) {
+    throw InputError("--out " + out.string() + " holds the merge of another run (" + diffs.front() +
+                     "); remove it or choose another output");
   }
 }
 
@@ -198,20 +290,33 @@ int Run(const MergeOptions& options, const CommandIo& io) {
   const OutputLock lock(LockFileBeside(options.out), "the merged output " + options.out.string());
   const std::vector<ShardRecord> records = ReadParts(options.parts);
   const ShardRecord& first = records.front();
+  // The logs the records name are inputs too (RunCli checked only PART.jsonl).
+  std::vector<NamedPath> logs;
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    if (!records[k].log.empty()) logs.push_back({records[k].log, "the log of part " + options.parts[k].string()});
+  }
+  CheckOutputsAreNotInputs({{options.out, "--out"},
+                            {options.out.string() + ".jsonl", "--out (its .jsonl)"},
+                            {options.out.string() + ".jsonl.settings.json", "--out (its .jsonl.settings.json)"},
+                            {options.out.string() + ".poses.csv", "--out (its .poses.csv)"}},
+                           logs);
+  CheckExistingOutput(options.out, first);
   std::vector<std::string> submission(first.selection_queries);
   MergeSubmissions(options.parts, records, &submission);
   const std::size_t poses = first.selection_queries -
                             static_cast<std::size_t>(std::count(submission.begin(), submission.end(), std::string()));
+  AtomicFileSet files;  // all of the merged output, or none of it
   if (first.command == "localize") {
     std::vector<std::string> log(first.selection_queries);
     MergeLogs(options.parts, records, &log);
     const std::string table = MergePoseTables(options.parts, records);
     // The log and its settings first: a run resumed on OUT then finds them.
-    WriteFileAtomically(options.out.string() + ".jsonl.settings.json", first.settings.dump(1) + "\n");
-    WriteFileAtomically(options.out.string() + ".jsonl", Joined(log));
-    WriteFileAtomically(options.out.string() + ".poses.csv", table);
+    files.Add(options.out.string() + ".jsonl.settings.json", first.settings.dump(1) + "\n");
+    files.Add(options.out.string() + ".jsonl", Joined(log));
+    files.Add(options.out.string() + ".poses.csv", table);
   }
-  WriteFileAtomically(options.out, Joined(submission));
+  files.Add(options.out, Joined(submission));
+  files.Commit();
   io.out << "merged " << records.size() << " parts of a " << first.command << " run: " << first.selection_queries
          << " queries, " << poses << " poses to " << options.out.string() << "\n";
   return 0;

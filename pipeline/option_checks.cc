@@ -32,6 +32,19 @@ CLI::Validator Check(std::function<bool(double)> ok, const std::string& rule) {
 
 }  // namespace
 
+CLI::Validator UnsignedInteger() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        unsigned long long v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (ec != std::errc() || end != text.data() + text.size()) {
+          return "must be a whole number from 0 to 18446744073709551615, got '" + text + "'";
+        }
+        return std::string();
+      },
+      "UINT");
+}
+
 CLI::Validator AtLeast(double min) {
   return Check([min](double v) { return v >= min; }, "at least " + FormatDouble(min));
 }

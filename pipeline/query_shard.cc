@@ -128,7 +128,7 @@ ShardRecord MakeShardRecord(const std::string& command, const QueryShard& shard,
   return r;
 }
 
-void WriteShardRecord(const fs::path& out, const ShardRecord& r) {
+std::string ShardRecordText(const ShardRecord& r) {
   json queries = json::array();
   for (std::size_t k = 0; k < r.queries.size(); ++k) queries.push_back({r.positions[k], r.queries[k]});
   const json j = {{"command", r.command},
@@ -137,8 +137,15 @@ void WriteShardRecord(const fs::path& out, const ShardRecord& r) {
                   {"selection", {{"queries", r.selection_queries}, {"fingerprint", std::to_string(r.selection_fingerprint)}}},
                   {"settings", r.settings},
                   {"queries", queries}};
-  WriteFileAtomically(ShardRecordPath(out), j.dump(1) + "\n");
+  json k = j;
+  if (!r.log.empty()) {
+    k["log"] = {{"path", r.log.string()}, {"fingerprint", std::to_string(r.log_fingerprint)}};
+    k["no_fallback"] = r.no_fallback;
+  }
+  return k.dump(1) + "\n";
 }
+
+void WriteShardRecord(const fs::path& out, const ShardRecord& r) { WriteFileAtomically(ShardRecordPath(out), ShardRecordText(r)); }
 
 ShardRecord ReadShardRecord(const fs::path& out) {
   const fs::path file = ShardRecordPath(out);
@@ -162,6 +169,11 @@ ShardRecord ReadShardRecord(const fs::path& out) {
     r.selection_queries = count(j.at("selection").at("queries"));
     r.selection_fingerprint = std::stoull(j.at("selection").at("fingerprint").get<std::string>());
     r.settings = j.at("settings");
+    if (j.contains("log")) {  // records from before it name no log: OUT.jsonl
+      r.log = j.at("log").at("path").get<std::string>();
+      r.log_fingerprint = std::stoull(j.at("log").at("fingerprint").get<std::string>());
+      r.no_fallback = j.at("no_fallback").get<bool>();
+    }
     for (const json& q : j.at("queries")) {
       r.positions.push_back(count(q.at(0)));
       r.queries.push_back(q.at(1).get<std::string>());

@@ -59,6 +59,12 @@ struct ShardRecord {
   nlohmann::json settings;                // what the results depend on, the part excluded
   std::vector<std::string> queries;       // this part's names, in selection order
   std::vector<std::size_t> positions;     // their places in the whole selection
+  // localize: where the part's log was written (absolute), its content's
+  // fingerprint when the part finished, and whether fallbacks were left
+  // out of the submission; merge reads the log there and checks all three.
+  std::filesystem::path log;
+  std::uint64_t log_fingerprint = 0;
+  bool no_fallback = false;
 };
 
 std::filesystem::path ShardRecordPath(const std::filesystem::path& out);
@@ -68,6 +74,7 @@ ShardRecord MakeShardRecord(const std::string& command, const QueryShard& shard,
                             const nlohmann::json& settings);
 // Written once the part's output is complete.
 void WriteShardRecord(const std::filesystem::path& out, const ShardRecord& record);
+std::string ShardRecordText(const ShardRecord& record);  // what WriteShardRecord writes
 // InputError naming the file if it is missing or malformed.
 ShardRecord ReadShardRecord(const std::filesystem::path& out);
 

@@ -174,6 +174,10 @@ RetrievalIndex RetrievalIndex::LoadFolder(const fs::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError::InFile(file.string(), std::string("bad search field: ") + e.what());
   }
+  const std::string types = KnownIndexTypes();
+  if (search.type.empty() || (", " + types + ", ").find(", " + search.type + ", ") == std::string::npos) {
+    throw InputError::InFile(file.string(), "search type \"" + search.type + "\" is not one of " + types);
+  }
   if (search.type == "flat") {
     r.BuildSearch(search);
   } else {

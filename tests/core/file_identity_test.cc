@@ -61,7 +61,7 @@ TEST(FileIdentityTest, FoldersProtectWhatIsInThemAndWhatHoldsThem) {
   const fs::path image = dir.Write("images/a.jpg", "jpeg");
   // Inside an input folder, existing or new.
   EXPECT_THAT(Refusal(dir / "images" / "new.txt", dir / "images"), HasSubstr("lies inside"));
-  EXPECT_THAT(Refusal(image, dir / "images"), HasSubstr("would overwrite"));
+  EXPECT_THAT(Refusal(image, dir / "images"), HasSubstr("lies inside"));
   EXPECT_THAT(Refusal(dir / "images" / "sub" / "deeper.txt", dir / "images"), HasSubstr("lies inside"));
   // A folder output that holds an input (it may be replaced as a whole).
   EXPECT_THAT(Refusal(dir.path(), image), HasSubstr("holds --map"));

@@ -301,6 +301,7 @@ TEST(ProcaTrainingTest, MismatchedAndBrokenCheckpointsAreRefused) {
   }
 
   const std::filesystem::path ckpt = LatestCheckpoint(dir / "run");
+  EXPECT_EQ(ZipCrcProblem(ckpt), "");  // every member of a whole torch archive passes its CRC
   // One flipped byte in the weights (torch's reader checks no CRC): the checksum beside it catches it.
   {
     std::fstream f(ckpt, std::ios::in | std::ios::out | std::ios::binary);
@@ -322,13 +323,28 @@ TEST(ProcaTrainingTest, MismatchedAndBrokenCheckpointsAreRefused) {
   EXPECT_THAT([&] { CheckFiniteWeights(*linear, "net/x"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("net/x holds weights that are not finite")));
 
-  std::filesystem::remove(ChecksumFile(ckpt));  // as a checkpoint from before checksums
+  // Without its checksum file (a checkpoint from before them, or one lost
+  // or emptied) the archive's own CRCs still catch the flipped byte.
+  std::ofstream(ChecksumFile(ckpt)).close();
+  try {
+    PlaceEncoder::Load(dir / "run");
+    ADD_FAILURE() << "a corrupted checkpoint with an empty checksum file was loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("fails its CRC"));
+  }
+  std::filesystem::remove(ChecksumFile(ckpt));
+  try {
+    PlaceEncoder::Load(dir / "run");
+    ADD_FAILURE() << "a corrupted checkpoint without a checksum file was loaded";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(ckpt.string() + ": checkpoint is corrupted (member "));
+  }
   std::filesystem::resize_file(ckpt, std::filesystem::file_size(ckpt) / 2);
   try {
     PlaceEncoder::Load(dir / "run");
     ADD_FAILURE() << "a truncated checkpoint was loaded";
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("not a readable PROCA checkpoint"));
+    EXPECT_THAT(e.what(), HasSubstr("checkpoint is corrupted (no zip directory"));
   }
 }
 

@@ -38,3 +38,11 @@ set_tests_properties(kill_resume PROPERTIES TIMEOUT 1200)
 add_test(NAME slurm_local_cluster
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/local-cluster.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/slurm_local_cluster)
 set_tests_properties(slurm_local_cluster PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+
+# Rule 3 of docs/formats.md on the tiny preset: every writing command under
+# a full disk (ulimit -f at three sizes) leaves its output whole or absent,
+# and a symlink planted at any name it writes is never followed out of the
+# output (about a minute, most of it the map).
+add_test(NAME output_rules
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules)
+set_tests_properties(output_rules PROPERTIES TIMEOUT 900)

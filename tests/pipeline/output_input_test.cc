@@ -33,7 +33,7 @@ using testing::Proca;
 const std::set<std::string> kNotPaths = {
     "--retrieval", "--mode",    "--descriptor", "--proca-projection", "--index-type", "--format",
     "--label",     "--condition", "--camera",   "--profile",          "--variant",    "--preset",
-    "--shard",     "--weight",  "--frames",     "--colmap-slice",     "--place-grading"};
+    "--shard",     "--weight",  "--frames",     "--colmap-slice",     "--place-grading", "--device"};
 
 struct Command {
   std::vector<std::string> words;  // "baseline", "colmap"
@@ -89,6 +89,7 @@ fs::path FakeInput(const testing::TempDir& dir, const std::string& name) {
 }
 
 std::string Content(const fs::path& p) {
+  if (!fs::is_regular_file(p)) return "";
   std::ifstream in(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
@@ -116,6 +117,7 @@ TEST_F(OutputInputTest, EveryOutputAimedAtEveryInputIsRefused) {
       const fs::path value = FakeInput(dir, "in" + std::to_string(i));
       Give(inputs[i]->option, value.string(), &base);
       for (const NamedPath& p : inputs[i]->expand(value, inputs[i]->option->get_name())) {
+        if (!fs::exists(p.path)) std::ofstream(p.path) << "input";  // PART.jsonl beside a part
         targets.push_back(p.path);
         if (fs::is_directory(p.path)) {
           targets.push_back(p.path / "images" / "a.jpg");  // a file in it (if the folder has one)
@@ -135,7 +137,8 @@ TEST_F(OutputInputTest, EveryOutputAimedAtEveryInputIsRefused) {
     // The control: with every output elsewhere, rule 1 says nothing.
     EXPECT_THAT(run(nullptr, "").err, Not(HasSubstr("an input of this command"))) << c.words.front();
     for (const PathOptionScope::Entry* out : outputs) {
-      for (const fs::path& t : targets) {
+      // (An output written only beside its name, eval's OUT.md, is aimed by its suffixes below.)
+      for (const fs::path& t : out->writes_value ? targets : std::vector<fs::path>()) {
         const bool existed = fs::exists(t);
         const std::string before = Content(t);
         const CliRun r = run(out, t.string());

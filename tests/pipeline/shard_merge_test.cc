@@ -2,6 +2,7 @@
 // parts equal one run byte for byte (single queries, and rig frames with
 // the sequence prior), a resumed whole run finds every query done, and
 // merge refuses gaps, overlaps and parts of other runs.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -137,6 +138,91 @@ TEST_F(ShardMergeTest, MergedPartsEqualOneRunByteForByte) {
                    "--shard", "3/3"})
                 .code,
             kExitUsage);
+}
+
+// Rule 2 of docs/formats.md: a merged or resumed result is never stale.
+// merge reads each part's log where its record says it was written and
+// checks the part's submission against it; localize redoes a query whose
+// image or camera changed since its log line.
+TEST_F(ShardMergeTest, MergedAndResumedPosesAreNeverStale) {
+  const std::vector<std::string> extra = {"--query-stride", "3"};
+  const std::string whole = Out("stale-whole.txt");
+  ASSERT_EQ(Localize(whole, extra).code, kExitOk);
+  std::vector<std::string> parts;
+  ASSERT_NO_FATAL_FAILURE(RunInParts("stale", 2, extra, &parts));
+  // A part cut short, or with a pose edited, is refused naming the part.
+  const std::string good = Read(parts[1]);
+  std::ofstream(parts[1]) << good.substr(0, good.find('\n') + 1);
+  CliRun r = Proca({"merge", parts[0], parts[1], "--out", Out("cut.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(parts[1] + ": has 1 poses, its log"));
+  EXPECT_FALSE(fs::exists(Out("cut.txt")));
+  {
+    std::istringstream first(good.substr(0, good.find('\n')));
+    std::string name;
+    double v[7];
+    first >> name >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6];
+    std::ofstream edited(parts[1]);
+    edited.precision(17);
+    edited << name << ' ' << v[0] << ' ' << v[1] << ' ' << v[2] << ' ' << v[3] << ' ' << v[4] + 0.01 << ' ' << v[5]
+           << ' ' << v[6] << good.substr(good.find('\n'));  // the first pose moved 1 cm
+  }
+  r = Proca({"merge", parts[0], parts[1], "--out", Out("pose-edited.txt")});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("is not the one its log"));
+  std::ofstream(parts[1]) << good;
+  // A part re-run into another log (its first log from other settings left
+  // beside it) is merged from the log its record names.
+  const std::string p1 = parts[1];
+  fs::remove(p1 + ".shard.json");
+  ASSERT_EQ(Localize(Out("stale-topk.txt"), {"--query-stride", "3", "--top-k", "3", "--shard", "1/2"}).code, kExitOk);
+  fs::copy_file(Out("stale-topk.txt.jsonl"), p1 + ".jsonl", fs::copy_options::overwrite_existing);
+  fs::copy_file(Out("stale-topk.txt.jsonl.settings.json"), p1 + ".jsonl.settings.json",
+                fs::copy_options::overwrite_existing);
+  ASSERT_EQ(Localize(p1, {"--query-stride", "3", "--shard", "1/2", "--log", Out("fresh.jsonl")}).code, kExitOk);
+  const std::string merged = Out("stale-merged.txt");
+  r = Proca({"merge", parts[0], p1, "--out", merged});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(Read(merged), Read(whole));
+  EXPECT_EQ(Read(merged + ".poses.csv"), Read(whole + ".poses.csv"));
+  // The log a record names, changed since, is refused.
+  std::ofstream(Out("fresh.jsonl"), std::ios::app) << "\n";
+  r = Proca({"merge", parts[0], p1, "--out", merged});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("fresh.jsonl: changed since part"));
+  // --out onto an unrelated file, or onto another run's merge, is refused.
+  const std::string mine = (*dir_ / "mine.txt").string();
+  std::ofstream(mine) << "my notes\n";
+  r = Proca({"merge", parts[0], parts[1], "--out", mine});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("exists and is not an earlier merge of this run"));
+  EXPECT_EQ(Read(mine), "my notes\n");
+
+  // localize resumed after a query's image was replaced: that query (and
+  // only it, without --sequence) is localized again.
+  const testing::TempDir copy;
+  fs::copy(Data(), copy / "d", fs::copy_options::recursive);
+  std::vector<std::string> names;  // the slice's queries in the order localize takes them
+  {
+    std::ifstream list(copy / "d" / "slice3" / "test-images-slice3.txt");
+    for (std::string line; std::getline(list, line);) {
+      if (!line.empty() && line[0] != '#') names.push_back(fs::path(line.substr(0, line.find(' '))).filename());
+    }
+  }
+  ASSERT_GT(names.size(), 10u);
+  const std::vector<std::string> args = {"localize", "--map", Map(), "--dataset", (copy / "d").string(), "--slice",
+                                         "3", "--retrieval", "oracle", "--limit", "4", "--out",
+                                         (copy / "p.txt").string()};
+  ASSERT_EQ(Proca(args).code, kExitOk);
+  fs::copy_file(copy / "d" / "slice3" / "query" / names[10], copy / "d" / "slice3" / "query" / names[1],
+                fs::copy_options::overwrite_existing);
+  r = Proca(args);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 queries done earlier are localized again: their inputs changed"));
+  EXPECT_THAT(r.err, HasSubstr("resuming, 3 queries done earlier"));
+  // One line more in the log: the replaced query's, with its new input.
+  const std::string log = Read(copy / "p.txt.jsonl");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 5);
 }
 
 // With --rig and --sequence the parts are whole frames within whole

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Rule 3 of docs/formats.md, enumerated on the tiny preset: every command
+# that writes files is run
+#  - under a full disk (`ulimit -f` at three sizes, SIGXFSZ ignored so that
+#    writes fail as on a full disk): it either succeeds with the outputs an
+#    unlimited run writes, or fails leaving none of them and no temporary
+#    (localize keeps its query log: that is the resume journal);
+#  - with a dangling symlink planted at each name it writes (OUT, OUT.lock,
+#    OUT.jsonl, ...): nothing is ever created at the symlink's target,
+#    outside the output.
+#   output_rules_test.sh PROCA WORK_DIR
+set -euo pipefail
+proca="$1"
+work="$2"
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work"
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+run() { "$proca" --log-level warn "$@" > /dev/null 2>> log.txt || fail "$*: $(tail -3 log.txt)"; }
+
+run synth --preset tiny --reference-frames 8 --train-frames 2 --out d
+run map --dataset d --slice 3 --out m
+q=(--dataset d --slice 3 --retrieval oracle --query-stride 3)
+run localize --map m "${q[@]}" --out p.txt
+for i in 0 1; do run localize --map m "${q[@]}" --shard "$i/2" --out "part$i.txt"; done
+
+# The commands, each writing under out/ (ARGS with @OUT@ for its output).
+commands=(
+  "localize --map m ${q[*]} --out @OUT@ --report @OUT@.report.json"
+  "merge part0.txt part1.txt --out @OUT@"
+  "eval --poses p.txt --dataset d --slices 3 --query-stride 3 --out @OUT@"
+  "export --map m --poses p.txt --dataset d --slice 3 --format list --out @OUT@"
+  "index --map m --retrieval tiny --out @OUT@"
+  "recall --dataset d --slice 3 --retrieval tiny --report @OUT@"
+  "map --stats m --export-ply @OUT@"
+)
+# The names each writes beside @OUT@ (for the planted symlinks).
+beside=(
+  ".jsonl .jsonl.settings.json .poses.csv .report.json .lock"
+  ".jsonl .jsonl.settings.json .poses.csv .lock"
+  ".md .csv .json .lock"
+  ".partial .lock"
+  ".partial .lock"
+  ".lock"
+  ".lock"
+)
+
+# Files under a folder, one per line, sorted (the folder itself excluded).
+listing() { (cd "$1" && find . -mindepth 1 | sort); }
+
+checked=0
+for k in "${!commands[@]}"; do
+  spec="${commands[$k]}"
+  # The unlimited run: what a whole output is.
+  rm -rf whole && mkdir whole
+  eval "set -- ${spec//@OUT@/whole/out}"
+  "$proca" --log-level warn "$@" > /dev/null 2>> log.txt || fail "unlimited: $spec"
+  expected="$(listing whole)"
+  for blocks in 1 8 64; do
+    rm -rf out && mkdir out
+    eval "set -- ${spec//@OUT@/out/out}"
+    status=0
+    (trap '' XFSZ; ulimit -f "$blocks"; exec "$proca" --log-level off "$@") > /dev/null 2>&1 || status=$?
+    got="$(listing out)"
+    if [ "$status" -eq 0 ]; then
+      [ "$got" = "$expected" ] || fail "$spec (ulimit -f $blocks): succeeded with other files: $got"
+    else
+      # Nothing of the output, no temporaries; localize's resume journal may stay.
+      left="$(echo "$got" | grep -v -x -E '\./out\.jsonl(\.settings\.json)?' || true)"
+      [ -z "$left" ] || fail "$spec (ulimit -f $blocks): failed with exit $status and left: $left"
+    fi
+    checked=$((checked + 1))
+  done
+  # A dangling symlink at each name the command writes.
+  for suffix in "" ${beside[$k]}; do
+    rm -rf out outside && mkdir out outside
+    ln -s "$work/outside/target$suffix" "out/out$suffix"
+    eval "set -- ${spec//@OUT@/out/out}"
+    "$proca" --log-level off "$@" > /dev/null 2>&1 || true
+    [ ! -e "outside/target$suffix" ] || fail "$spec: wrote through a symlink at out$suffix to its target"
+    checked=$((checked + 1))
+  done
+done
+echo "output rules: $checked cases held"
