@@ -51,6 +51,7 @@ class ColmapDatabase {
   // RootSIFT descriptors, rows x 128 uint8.
   std::vector<std::uint8_t> Descriptors(std::uint32_t image_id, std::size_t* rows) const;
   std::size_t NumKeypoints(std::uint32_t image_id) const;
+  const std::string& Path() const { return path_; }  // for messages
   // The matchers' verified pairs that kept inlier matches, by pair id.
   std::vector<TwoViewGeometry> TwoViewGeometries() const;
 

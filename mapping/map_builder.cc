@@ -108,7 +108,9 @@ ReferenceMap MapFromModels(const std::vector<fs::path>& dirs, const ColmapDataba
       // 3D points. Any other count that differs is a broken model.
       const bool unobserved = im.points2d.empty();
       if (rows != mi.keypoints.size() || (!unobserved && im.points2d.size() != mi.keypoints.size())) {
-        throw InputError("keypoints of " + im.name + " in the COLMAP database disagree with the model");
+        throw InputError::InFile(db.Path(), "keypoints of " + im.name + " (" + std::to_string(mi.keypoints.size()) +
+                                                ") disagree with the model's " + std::to_string(im.points2d.size()) +
+                                                " points");
       }
       mi.point_of_keypoint.assign(mi.keypoints.size(), kNoMapPoint);
       for (std::size_t k = 0; k < im.point3d_ids.size(); ++k) {

@@ -84,7 +84,11 @@ void ExportInto(const fs::path& out, const std::function<void(const fs::path&)>&
     throw;
   }
   fs::rename(partial, out, ec);
-  if (ec) throw InputError::InFile(out.string(), "cannot rename the finished export into place: " + ec.message());
+  if (ec) {
+    const std::string reason = ec.message();
+    fs::remove_all(partial, ec);  // whole or absent
+    throw InputError::InFile(out.string(), "cannot rename the finished export into place: " + reason);
+  }
 }
 
 void WriteKaptureInto(const ReferenceMap& map, const fs::path& map_images, const std::vector<ExportQuery>& queries,

@@ -121,6 +121,12 @@ std::vector<std::pair<std::string, std::vector<std::optional<PoseError>>>> Error
 // OUT-curve-<group>.png per group (All and each area), one curve per
 // method; returns the figures (file names relative to OUT's folder) and the
 // curves' points for OUT.json.
+// OUT-curve-<group>.png, the group in lower case.
+fs::path CurveFile(const fs::path& out, std::string group) {
+  std::transform(group.begin(), group.end(), group.begin(), [](unsigned char c) { return std::tolower(c); });
+  return out.string() + "-curve-" + group + ".png";
+}
+
 nlohmann::json WriteCurves(const std::vector<Method>& methods, const fs::path& out) {
   const std::vector<double>& thresholds = PositionCurveThresholds();
   nlohmann::json curves = nlohmann::json::array(), figures = nlohmann::json::array();
@@ -145,9 +151,7 @@ nlohmann::json WriteCurves(const std::vector<Method>& methods, const fs::path& o
       const auto it = shares[m].find(group);
       if (it != shares[m].end()) chart.series.push_back({methods[m].label, thresholds, it->second});
     }
-    std::string lower = group;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-    const fs::path png = out.string() + "-curve-" + lower + ".png";
+    const fs::path png = CurveFile(out, group);
     WriteLineChart(chart, png);
     figures.push_back({{"file", png.filename().string()},
                        {"caption", "Cumulative position error, " + group +
@@ -263,10 +267,8 @@ int Run(const EvalOptions& options, const CommandIo& io) {
     } catch (...) {
       // The curves belong to the tables: none of them without the rest.
       for (const auto& [group, unused] : methods.front().errors) {
-        std::string lower = group;
-        std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
         std::error_code ec;
-        fs::remove(options.out.string() + "-curve-" + lower + ".png", ec);
+        fs::remove(CurveFile(options.out, group), ec);
       }
       throw;
     }

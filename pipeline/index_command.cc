@@ -65,7 +65,7 @@ void AddIndexCommand(CLI::App& app, CommandAction* run) {
   CLI::App* cmd = app.add_subcommand("index", "Encode a map's reference images and build the retrieval index");
   ReadsMap(cmd->add_option("--map", options->map, "Map folder (from proca map)"))->required();
   Reads(cmd->add_option("--images", options->images, "Reference image folder (default: the one the map was built from)"));
-  Writes(cmd->add_option("--out", options->out, "Index folder"), {".partial"})->required();
+  Writes(cmd->add_option("--out", options->out, "Index folder"), {".partial", ".old"})->required();
   AddDescriptorOptions(cmd, &options->descriptor);
   cmd->add_flag("--rerank-maps", options->descriptor.proca.rerank_maps,
                 "proca: keep every reference's re-ranking map in the index (about 98 KB an image at 384 px), so that "

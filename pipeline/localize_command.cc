@@ -454,6 +454,9 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   CheckOptionCombinations(options);
   // One run per output: two would append the same queries to one log.
   const OutputLock lock(LockFileBeside(options.out), "the localization " + options.out.string());
+  // Two runs appending to one --log would interleave their lines.
+  std::optional<OutputLock> log_lock;
+  if (!options.log.empty()) log_lock.emplace(LockFileBeside(options.log), "the query log " + options.log.string());
   const std::vector<QueryItem> selection = SelectQueries(options);
   const std::vector<std::string> selection_names =
       options.shard.IsWhole() ? std::vector<std::string>() : NamesOf(selection);
@@ -490,7 +493,10 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
     spdlog::info("localize: position priors for {} of {} queries from {}", covered, queries.size(),
                  options.prior_file.string());
   }
-  const json settings = ResultSettings(options, map, rig ? &*rig : nullptr);
+  json settings = ResultSettings(options, map, rig ? &*rig : nullptr);
+  // With --sequence a query's prior comes from the queries before it in the
+  // selection: a log of another selection would serve other priors' poses.
+  if (options.sequence) settings["selection"] = std::to_string(SelectionFingerprint(NamesOf(selection)));
   json logged_settings = settings;
   if (!options.shard.IsWhole()) logged_settings["shard"] = options.shard.ToString();
   CheckResumeSettings(log_path, !done.empty(), logged_settings);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -97,8 +98,20 @@ void RetrievalIndex::Save(const fs::path& out) const {
     fs::remove_all(partial, ec);  // nothing half-written stays behind
     throw;
   }
-  fs::remove_all(dir, ec);
-  fs::rename(partial, dir);
+  // The old index steps aside (OUT.old) until the new one is in place, so a
+  // failure leaves the old one and no OUT.partial.
+  const fs::path old = dir.string() + ".old";
+  fs::remove_all(old, ec);
+  const bool had = fs::exists(dir, ec);
+  if (had) fs::rename(dir, old, ec);
+  if (!ec) fs::rename(partial, dir, ec);
+  if (ec) {
+    const std::string reason = ec.message();
+    if (had && !fs::exists(dir)) fs::rename(old, dir, ec);
+    fs::remove_all(partial, ec);
+    throw InputError::InFile(dir.string(), "cannot be replaced: " + reason);
+  }
+  fs::remove_all(old, ec);
 }
 
 void RetrievalIndex::SaveInto(const fs::path& partial) const {
@@ -195,10 +208,15 @@ void RetrievalIndex::CheckBuiltFor(const ReferenceMap& map, const std::string& w
                      MapFingerprint(map) + "); rebuild it with proca index");
   }
   // The fingerprint covers the map, not an edited manifest.
-  std::set<std::string> in_map;
-  for (const MapImage& im : map.images) in_map.insert(im.name);
-  for (const std::string& name : names_) {
-    if (!in_map.count(name)) throw InputError(what + " lists the image " + name + ", which is not in the map");
+  std::map<std::string, std::string> camera_of;
+  for (const MapImage& im : map.images) camera_of[im.name] = map.cameras.at(im.camera).key;
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    const auto it = camera_of.find(names_[i]);
+    if (it == camera_of.end()) throw InputError(what + " lists the image " + names_[i] + ", which is not in the map");
+    if (it->second != cameras_[i]) {
+      throw InputError(what + " gives the image " + names_[i] + " the camera \"" + cameras_[i] + "\", the map \"" +
+                       it->second + "\"");
+    }
   }
 }
 

@@ -115,8 +115,17 @@ void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& da
                                "--out", (dir / "locked").string(), "--limit", "1"});
     EXPECT_EQ(loc2.code, kExitError);
     EXPECT_THAT(loc2.err, HasSubstr("is being written by another proca run"));
+    // The lock covers a --log shared by runs with other --out.
+    const CliRun shared = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                                 "--out", (dir / "other.txt").string(), "--log", (dir / "locked").string(), "--limit",
+                                 "1"});
+    EXPECT_EQ(shared.code, kExitError);
+    EXPECT_THAT(shared.err, HasSubstr("the query log " + (dir / "locked").string() + " is being written"));
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "locked"));
+  // The lock files go with their runs, refused or not.
+  EXPECT_FALSE(std::filesystem::exists(dir / "locked.lock"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "other.txt.lock"));
 }
 
 void CheckRerankMapsOnMap(const testing::TempDir& dir, const std::string& data, const std::string& map) {
@@ -564,6 +573,105 @@ void CheckPeerAndEvalOnMap(const testing::TempDir& dir, const std::string& data,
   const CliRun bad_labels = Proca({"eval", "--poses", poses, "--label", "a", "--label", "b", "--dataset", data});
   EXPECT_EQ(bad_labels.code, kExitError);
   EXPECT_THAT(bad_labels.err, HasSubstr("--label must be given once per --poses"));
+}
+
+void CheckInputsAtEntryOnMap(const TempDir& dir, const std::string& data, const std::string& map) {
+  namespace fs = std::filesystem;
+  const std::vector<std::string> slice = {"--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle"};
+  const auto localize = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"localize"};
+    args.insert(args.end(), slice.begin(), slice.end());
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Proca(args);
+  };
+  const std::string out = (dir / "entry.txt").string();
+  // Lengths beyond 10,000 km: a prior's coordinate or height (PCL aborted on it), an origin's height.
+  const fs::path far = dir.Write("far-priors.txt", "img_00000_c0_1283358079747625us.jpg 1e39 0 0\n");
+  CliRun r = localize({"--prior", far.string(), "--out", out});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(far.string() + ":1: x must be within 10,000 km"));
+  const fs::path high = dir.Write("high-priors.txt", "img_00000_c0_1283358079747625us.jpg 40.44 -79.99 -1e300\n");
+  r = localize({"--prior", high.string(), "--prior-wgs84", "--out", out});
+  EXPECT_EQ(r.code, kExitError);  // (this map has no origin yet: refused either way, never an abort)
+  r = Proca({"map", "--dataset", data, "--slice", "3", "--out", (dir / "far-map").string(), "--origin", "40", "-79",
+             "1e39"});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("--origin: ENU origin must be"));
+  const fs::path rig = dir.Write("far-rig.txt", "c0 1 0 0 0 0 0 0\nc1 1 0 0 0 1e300 0 0\n");
+  r = localize({"--rig", "--rig-file", rig.string(), "--out", out});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(rig.string() + ":2: tx must be within 10,000 km"));
+  // Unsigned options refuse a sign instead of wrapping.
+  for (const char* bad : {"--limit=-1", "--seed=-1"}) {
+    r = localize({bad, "--out", out});
+    EXPECT_EQ(r.code, kExitUsage) << bad;
+    EXPECT_THAT(r.err, HasSubstr("must be a whole number from 0")) << bad;
+  }
+  // A name that is not UTF-8 is refused with its file and line.
+  const fs::path list = dir.Write("bad-names.txt", "\xff\xfe.jpg PINHOLE 256 192 200 200 128 96\n");
+  r = Proca({"localize", "--map", map, "--queries", list.string(), "--query-images", data, "--out", out});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(list.string() + ":1: the name is not valid UTF-8"));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("internal error")));
+  // An index manifest's unknown search type is named as such.
+  const std::string idx = (dir / "entry-idx").string();
+  ASSERT_EQ(Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx}).code, kExitOk);
+  {
+    std::ifstream in(fs::path(idx) / "manifest.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["search"]["type"] = "annoy";
+    dir.Write("entry-idx/manifest.json", j.dump());
+  }
+  r = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "index", "--index", idx,
+             "--out", out});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("search type \"annoy\" is not one of flat, flat16, hnsw, ivfpq"));
+  {
+    std::ifstream in(fs::path(idx) / "manifest.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j["search"]["type"] = "flat";
+    j["images"][0]["camera"] = "c9";
+    dir.Write("entry-idx/manifest.json", j.dump());
+  }
+  r = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "index", "--index", idx,
+             "--out", out});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("the camera \"c9\", the map \"c"));
+  // index checks every reference image whole, naming a cut-short one.
+  const fs::path refs = dir / "refs";
+  fs::copy(fs::path(data) / "slice3" / "database", refs, fs::copy_options::recursive);
+  const fs::path cut = fs::directory_iterator(refs)->path();
+  fs::resize_file(cut, fs::file_size(cut) / 2);
+  r = Proca({"index", "--map", map, "--images", refs.string(), "--retrieval", "tiny", "--out",
+             (dir / "cut-idx").string()});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(cut.string() + ": image file is cut short"));
+  EXPECT_FALSE(fs::exists(dir / "cut-idx"));
+  // A query list with folders (the original CMU layout): export takes
+  // localize's submission, whose names are written without them.
+  const std::string first = fs::directory_iterator(fs::path(data) / "slice3" / "query")->path().filename().string();
+  const fs::path folder_list = dir.Write("folder-list.txt", "query/" + first + " PINHOLE 256 192 217.2475 216.515 131.485 105.01\n");
+  const std::string folder_out = (dir / "folder.txt").string();
+  r = Proca({"localize", "--map", map, "--queries", folder_list.string(), "--query-images",
+             (fs::path(data) / "slice3").string(), "--retrieval", "exhaustive", "--out", folder_out});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  r = Proca({"export", "--map", map, "--poses", folder_out, "--queries", folder_list.string(), "--query-images",
+             (fs::path(data) / "slice3").string(), "--format", "list", "--out", (dir / "folder-export").string()});
+  EXPECT_EQ(r.code, kExitOk) << r.err;
+  // Ground truth cut short: eval refuses the slice instead of scoring fewer queries.
+  const fs::path gt = dir / "gt";
+  fs::copy(data, gt, fs::copy_options::recursive);
+  const fs::path poses_dir = gt / "slice3" / "camera-poses";
+  const fs::path one = fs::directory_iterator(poses_dir)->path();
+  {
+    std::ifstream in(one);
+    std::string first_line;
+    std::getline(in, first_line);
+    std::ofstream(one) << first_line << "\n";
+  }
+  r = Proca({"eval", "--poses", folder_out, "--dataset", gt.string()});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("have no ground truth (first: "));
 }
 
 }  // namespace proca::testing

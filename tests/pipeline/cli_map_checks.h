@@ -28,6 +28,10 @@ void CheckPriorsOnMap(const TempDir& dir, const std::string& data, const std::st
 void CheckSequenceOnMap(const TempDir& dir, const std::string& data, const std::string& map);
 // --rig: the two cameras of a frame together.
 void CheckRigOnMap(const TempDir& dir, const std::string& data, const std::string& map);
+// Rule 4 of docs/formats.md: inputs checked where they enter, errors named:
+// out-of-range lengths, signed unsigned options, non-UTF-8 names, unknown
+// manifest fields, cut-short references, missing ground truth, folder names.
+void CheckInputsAtEntryOnMap(const TempDir& dir, const std::string& data, const std::string& map);
 // The COLMAP peer on the same queries, then eval of both.
 void CheckPeerAndEvalOnMap(const TempDir& dir, const std::string& data, const std::string& map,
                            const std::string& poses);

@@ -140,6 +140,7 @@ TEST(CliTest, MapBuildsResumesAndReports) {
   ASSERT_NO_FATAL_FAILURE(CheckPriorsOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckSequenceOnMap(dir, data, map));
   ASSERT_NO_FATAL_FAILURE(CheckRigOnMap(dir, data, map));
+  ASSERT_NO_FATAL_FAILURE(CheckInputsAtEntryOnMap(dir, data, map));
   CheckPeerAndEvalOnMap(dir, data, map, poses);
   ASSERT_NO_FATAL_FAILURE(CheckProvidedModel(dir, data, map));
   // An ENU origin given later re-stores the map with it (only that step

@@ -173,6 +173,7 @@ TEST_F(OutputInputTest, EveryOutputAimedAtEveryInputIsRefused) {
     }
   }
   EXPECT_GT(refused, 200u);  // the enumeration really ran over the commands
+  RecordProperty("refused", static_cast<int>(refused));
 }
 
 }  // namespace

@@ -85,4 +85,9 @@ for k in "${!commands[@]}"; do
     checked=$((checked + 1))
   done
 done
+# merge onto a folder: refused, and none of its other files appear beside it.
+rm -rf out && mkdir -p out/folder
+if "$proca" --log-level off merge part0.txt part1.txt --out out/folder > /dev/null 2>&1; then fail "merge onto a folder"; fi
+[ "$(listing out)" = "./folder" ] || fail "merge onto a folder left: $(listing out)"
+checked=$((checked + 1))
 echo "output rules: $checked cases held"
