@@ -382,7 +382,9 @@ std::size_t DropStaleLines(const std::vector<QueryItem>& queries, const std::vec
   std::vector<bool> stale(queries.size(), false);
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const auto it = done->find(queries[i].name);
-    stale[i] = it != done->end() && it->second.value("input", std::string()) != inputs[i];
+    if (it == done->end()) continue;
+    const json& line = it->second;
+    stale[i] = !(line.contains("input") && line["input"].is_string() && line["input"].get<std::string>() == inputs[i]);
   }
   bool after_stale = false;
   for (const std::vector<std::size_t>& frame : Frames(order, times, rig)) {

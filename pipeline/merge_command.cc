@@ -232,9 +232,9 @@ void MergeLogs(const std::vector<fs::path>& parts, const std::vector<ShardRecord
     }
     try {
       CheckPartSubmission(parts[k], records[k], parsed);
-    } catch (const InputError& e) {
+    } catch (const InputError&) {
       throw;
-    } catch (const std::exception& e) {
+    } catch (const std::exception& e) {  // a log line's malformed pose (json)
       throw InputError::InFile(log.string(), e.what());
     }
   }

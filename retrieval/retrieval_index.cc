@@ -102,6 +102,7 @@ void RetrievalIndex::Save(const fs::path& out) const {
   // failure leaves the old one and no OUT.partial.
   const fs::path old = dir.string() + ".old";
   fs::remove_all(old, ec);
+  ec.clear();
   const bool had = fs::exists(dir, ec);
   if (had) fs::rename(dir, old, ec);
   if (!ec) fs::rename(partial, dir, ec);
