@@ -658,6 +658,27 @@ void CheckInputsAtEntryOnMap(const TempDir& dir, const std::string& data, const 
   r = Proca({"export", "--map", map, "--poses", folder_out, "--queries", folder_list.string(), "--query-images",
              (fs::path(data) / "slice3").string(), "--format", "list", "--out", (dir / "folder-export").string()});
   EXPECT_EQ(r.code, kExitOk) << r.err;
+  // The query's intrinsics changed in the list: a resume localizes it again.
+  dir.Write("folder-list.txt", "query/" + first + " PINHOLE 256 192 230 230 131.485 105.01\n");
+  r = Proca({"localize", "--map", map, "--queries", folder_list.string(), "--query-images",
+             (fs::path(data) / "slice3").string(), "--retrieval", "exhaustive", "--out", folder_out});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 queries done earlier are localized again: their inputs changed"));
+  // export's filters with the log of another run (one query of two) refuse
+  // instead of dropping the other.
+  const std::string two = (dir / "two.txt").string();
+  ASSERT_EQ(localize({"--limit", "2", "--out", two}).code, kExitOk);
+  r = Proca({"export", "--map", map, "--poses", two, "--log", folder_out + ".jsonl", "--min-inliers", "1",
+             "--dataset", data, "--slice", "3", "--format", "list", "--out", (dir / "two-export").string()});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("is it the log of another run?"));
+  EXPECT_FALSE(fs::exists(dir / "two-export"));
+  // A GPS altitude beyond 10,000 km is refused on its line, before COLMAP.
+  const fs::path gps = dir.Write("far-gps.txt", first + " 40.44 -79.99 1e39\n");
+  r = Proca({"map", "--images", (fs::path(data) / "slice3" / "query").string(), "--gps", gps.string(), "--intrinsics",
+             data + "/intrinsics.txt", "--out", (dir / "gps-map").string()});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr(gps.string() + ":1: altitude must be within 10,000 km"));
   // Ground truth cut short: eval refuses the slice instead of scoring fewer queries.
   const fs::path gt = dir / "gt";
   fs::copy(data, gt, fs::copy_options::recursive);

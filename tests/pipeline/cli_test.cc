@@ -172,6 +172,12 @@ TEST(CliTest, MapBuildsResumesAndReports) {
     EXPECT_LT(std::stod(fields[17]), 360) << row;
   }
   EXPECT_GE(placed_rows, 1);
+  // On the geo-tagged map a --prior-wgs84 height beyond 10,000 km is refused on its line (PCL aborted on it).
+  const std::filesystem::path high = dir.Write("high.txt", "img_00000_c0_1283358079747625us.jpg 40.44 -79.99 -1e300\n");
+  const CliRun far = Proca({"localize", "--map", map, "--dataset", data, "--slice", "3", "--retrieval", "oracle",
+                            "--prior", high.string(), "--prior-wgs84", "--out", (dir / "high-poses.txt").string()});
+  EXPECT_EQ(far.code, kExitError);
+  EXPECT_THAT(far.err, HasSubstr(high.string() + ":1: height must be within 10,000 km"));
   const CliRun bad_origin = Proca({"map", "--dataset", data, "--slice", "3", "--out", map, "--origin", "95", "0", "0"});
   EXPECT_EQ(bad_origin.code, kExitError);
   EXPECT_THAT(bad_origin.err, HasSubstr("ENU origin must be a valid latitude"));

@@ -197,6 +197,12 @@ TEST_F(ShardMergeTest, MergedAndResumedPosesAreNeverStale) {
   EXPECT_EQ(r.code, kExitError);
   EXPECT_THAT(r.err, HasSubstr("exists and is not an earlier merge of this run"));
   EXPECT_EQ(Read(mine), "my notes\n");
+  const std::string topk_log = Out("stale-topk.txt.jsonl");  // another run's log
+  const std::string log_before = Read(topk_log);
+  r = Proca({"merge", parts[0], parts[1], "--out", topk_log});
+  EXPECT_EQ(r.code, kExitError);
+  EXPECT_THAT(r.err, HasSubstr("exists and is not an earlier merge of this run"));
+  EXPECT_EQ(Read(topk_log), log_before);
 
   // localize resumed after a query's image was replaced: that query (and
   // only it, without --sequence) is localized again.
