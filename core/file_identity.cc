@@ -66,21 +66,29 @@ bool SameFile(const fs::path& a, const fs::path& b) {
 }
 
 void CheckOutputsAreNotInputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
+  // Each output's identities once, not once per input.
+  std::vector<std::vector<FileId>> out_chains(outputs.size());
+  std::vector<bool> out_exists(outputs.size(), false);
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    bool exists = false;
+    if (!outputs[k].path.empty()) out_chains[k] = SelfAndAncestors(outputs[k].path, &exists);
+    out_exists[k] = exists;
+  }
   for (const NamedPath& in : inputs) {
     if (in.path.empty()) continue;
     bool in_exists = false;
     const std::vector<FileId> in_chain = SelfAndAncestors(in.path, &in_exists);
     if (!in_exists) continue;
     const FileId in_id = in_chain.front();
-    for (const NamedPath& out : outputs) {
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+      const NamedPath& out = outputs[k];
+      const std::vector<FileId>& out_chain = out_chains[k];
       if (out.path.empty()) continue;
-      bool out_exists = false;
-      const std::vector<FileId> out_chain = SelfAndAncestors(out.path, &out_exists);
-      if (out_exists && out_chain.front() == in_id) throw InputError(Refusal(out, in, "would overwrite"));
+      if (out_exists[k] && out_chain.front() == in_id) throw InputError(Refusal(out, in, "would overwrite"));
       if (std::find(out_chain.begin(), out_chain.end(), in_id) != out_chain.end()) {
         throw InputError(Refusal(out, in, "lies inside"));
       }
-      if (out_exists && std::find(in_chain.begin(), in_chain.end(), out_chain.front()) != in_chain.end()) {
+      if (out_exists[k] && std::find(in_chain.begin(), in_chain.end(), out_chain.front()) != in_chain.end()) {
         throw InputError(Refusal(out, in, "holds"));
       }
     }

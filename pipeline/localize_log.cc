@@ -85,6 +85,14 @@ std::optional<Pose> PoseFromJson(const json& j) {
   return Pose(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
+std::string SettingsDifferenceText(const json& before, const json& now) {
+  std::vector<std::string> diffs;
+  SettingsDifferences(before, now, "", &diffs);
+  std::string text;
+  for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+  return text;
+}
+
 void CheckResumeSettings(const fs::path& log, bool resuming, const json& settings) {
   const fs::path record = log.string() + ".settings.json";
   if (resuming) {
@@ -95,11 +103,7 @@ void CheckResumeSettings(const fs::path& log, bool resuming, const json& setting
                                                  "), so resuming it could mix two runs; give another --log (or "
                                                  "delete it)");
     }
-    std::vector<std::string> diffs;
-    SettingsDifferences(before, settings, "", &diffs);
-    if (!diffs.empty()) {
-      std::string text;
-      for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+    if (const std::string text = SettingsDifferenceText(before, settings); !text.empty()) {
       throw InputError::InFile(log.string(), "was written by a run with other settings: " + text +
                                                  "; give another --log (or delete it)");
     }

@@ -43,6 +43,8 @@ std::map<std::string, nlohmann::json> ResumeLog(const std::filesystem::path& log
 // differing leaf, keys joined by dots; a key one of them lacks is "none".
 void SettingsDifferences(const nlohmann::json& before, const nlohmann::json& now, const std::string& prefix,
                          std::vector<std::string>* out);
+// Those differences joined by ", " for a message; empty when there are none.
+std::string SettingsDifferenceText(const nlohmann::json& before, const nlohmann::json& now);
 
 void CheckResumeSettings(const std::filesystem::path& log, bool resuming, const nlohmann::json& settings);
 

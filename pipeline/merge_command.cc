@@ -59,11 +59,7 @@ std::vector<ShardRecord> ReadParts(const std::vector<fs::path>& parts) {
                                          ") than " + first_file + " (" + std::to_string(first.selection_queries) +
                                          ", by " + ShardUnitName(first.unit) + ")");
     }
-    std::vector<std::string> diffs;
-    SettingsDifferences(first.settings, r.settings, "", &diffs);
-    if (!diffs.empty()) {
-      std::string text;
-      for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+    if (const std::string text = SettingsDifferenceText(first.settings, r.settings); !text.empty()) {
       throw InputError::InFile(file, "ran with other settings than " + first_file + ": " + text);
     }
     const auto [at, fresh] = by_index.emplace(r.shard.index, k);
@@ -162,11 +158,7 @@ void CheckPartLog(const fs::path& part, const ShardRecord& record) {
   const json before = json::parse(ReadWholeFile(log.string() + ".settings.json"), nullptr, false);
   json settings = before.is_object() ? before : json();
   if (settings.is_object()) settings.erase("shard");
-  std::vector<std::string> diffs;
-  SettingsDifferences(record.settings, settings, "", &diffs);
-  if (!diffs.empty()) {
-    std::string text;
-    for (const std::string& d : diffs) text += (text.empty() ? "" : ", ") + d;
+  if (const std::string text = SettingsDifferenceText(record.settings, settings); !text.empty()) {
     throw InputError::InFile(log.string(), "was written with other settings than part " + part.string() + ": " +
                                                text + "; run the part again");
   }
