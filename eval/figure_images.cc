@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/input_error.h"
+#include "core/text_io.h"
 
 namespace proca {
 namespace {
@@ -26,9 +27,9 @@ void PutText(cv::Mat& img, const std::string& text, cv::Point at, double scale =
 
 void WritePng(const cv::Mat& img, const fs::path& png) {
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  const fs::path tmp = png.string() + ".partial.png";
-  if (!cv::imwrite(tmp.string(), img)) throw InputError::InFile(png.string(), "cannot write the figure");
-  fs::rename(tmp, png);
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", img, bytes)) throw InputError::InFile(png.string(), "cannot encode the figure");
+  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 double Norm(const std::vector<float>& v) {

@@ -87,10 +87,23 @@ void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& tra
   const fs::path dir = run / "checkpoints";
   fs::create_directories(dir);
   const fs::path path = dir / (CheckpointName(iteration) + ".pt");
-  const fs::path tmp = dir / (CheckpointName(iteration) + ".pt.partial");
-  archive.save_to(tmp.string());
-  WriteFileAtomically(ChecksumFile(path), std::to_string(FileFingerprint(tmp)) + "\n");
-  fs::rename(tmp, path);
+  // Serialized in memory, then written whole: libtorch's file writer
+  // aborts the process when a write fails (a full disk) and leaves its
+  // temporary behind.
+  std::string bytes;
+  archive.save_to([&bytes](const void* data, std::size_t n) {
+    bytes.append(static_cast<const char*>(data), n);
+    return n;
+  });
+  // The checksum first: a checkpoint is never in place without it.
+  WriteFileAtomically(ChecksumFile(path), std::to_string(Fnv1a64(bytes.data(), bytes.size())) + "\n");
+  try {
+    WriteFileAtomically(path, bytes);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(ChecksumFile(path), ec);
+    throw;
+  }
   std::vector<fs::path> all = Checkpoints(run);
   for (std::size_t i = 0; i + keep < all.size(); ++i) {
     fs::remove(all[i]);
@@ -123,9 +136,10 @@ void WriteGrid(const fs::path& run, int iteration, const ProcaTranslations& t, i
                               size);
   const fs::path dir = run / "grids";
   fs::create_directories(dir);
-  const fs::path tmp = dir / (CheckpointName(iteration) + ".partial.png");
-  if (!cv::imwrite(tmp.string(), row)) throw InputError(tmp.string() + ": cannot write the training grid");
-  fs::rename(tmp, dir / (CheckpointName(iteration) + ".png"));
+  const fs::path png = dir / (CheckpointName(iteration) + ".png");
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", row, bytes)) throw InputError(png.string() + ": cannot encode the training grid");
+  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 // Keeps the log lines up to `iteration` (a resumed run continues from there).
@@ -314,6 +328,8 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
                             : 0;
   fs::create_directories(options.out);
   const fs::path log_path = options.out / "losses.jsonl";
+  // Appended to in place: a symlink planted there would be followed out of --out.
+  if (fs::is_symlink(log_path)) throw InputError::InFile(log_path.string(), "is a symlink; the loss log must be a file");
   TruncateLossLog(log_path, start);
   if (start == 0) fs::remove(log_path);
   json model = json::parse(ProcaModelSpecToJson(spec));

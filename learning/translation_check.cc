@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/input_error.h"
+#include "core/text_io.h"
 #include "learning/place_encoder.h"
 
 namespace proca {
@@ -142,9 +143,9 @@ void WriteSheet(const fs::path& png, const std::vector<std::vector<const RgbImag
     }
   }
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  const fs::path tmp = png.string() + ".partial.png";
-  if (!cv::imwrite(tmp.string(), sheet)) throw InputError(tmp.string() + ": cannot write the translation sheet");
-  fs::rename(tmp, png);
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", sheet, bytes)) throw InputError(png.string() + ": cannot encode the translation sheet");
+  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace

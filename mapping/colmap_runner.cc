@@ -71,6 +71,11 @@ void RunColmap(const std::string& command, const std::vector<std::string>& args,
   for (std::string& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
 
+  // The log is written in place: a symlink planted there would be followed
+  // out of the output folder.
+  if (std::filesystem::is_symlink(log)) {
+    throw InputError::InFile(log.string(), "is a symlink; proca writes COLMAP's log only to a file of its own");
+  }
   // fork + execve rather than posix_spawn: the child must die with proca.
   // A COLMAP step orphaned by a killed proca would go on writing the
   // database that the re-run opens.
@@ -80,7 +85,7 @@ void RunColmap(const std::string& command, const std::vector<std::string>& args,
   if (pid == 0) {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(127);  // proca died before the prctl
-    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW, 0644);
     const int in = ::open("/dev/null", O_RDONLY);
     if (out < 0 || in < 0) ::_exit(126);
     ::dup2(out, STDOUT_FILENO);

@@ -187,29 +187,44 @@ void CheckOrRecordInput(const MapBuild& b) {
   }
 }
 
-// Replaces `dir` by the finished `partial` folder, so that an interrupted
-// step never leaves a half-written output under the final name.
-void Publish(const fs::path& partial, const fs::path& dir) {
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::rename(partial, dir);
-}
+// A step's output under a temporary name: started afresh, put in place
+// whole by Publish, and removed (with SQLite's companion files) if the
+// step fails, so that neither an interrupted nor a failed step leaves a
+// half-written output under the final name or a temporary behind.
+class PartialOutput {
+ public:
+  enum Kind { kFile, kFolder };
+  PartialOutput(fs::path path, Kind kind) : path_(std::move(path)) {
+    Remove();
+    if (kind == kFolder) fs::create_directories(path_);
+  }
+  ~PartialOutput() { Remove(); }
+  PartialOutput(const PartialOutput&) = delete;
+  PartialOutput& operator=(const PartialOutput&) = delete;
 
-// An empty folder for a step's output to be written into.
-fs::path FreshPartial(const fs::path& partial) {
-  std::error_code ec;
-  fs::remove_all(partial, ec);
-  fs::create_directories(partial);
-  return partial;
-}
+  const fs::path& path() const { return path_; }
+  // Replaces `final_path` by the finished output.
+  void Publish(const fs::path& final_path) {
+    std::error_code ec;
+    fs::remove_all(final_path, ec);
+    fs::rename(path_, final_path);
+    Remove();  // SQLite's companions, if any are left
+  }
+
+ private:
+  void Remove() const {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    for (const char* companion : {"-journal", "-wal", "-shm"}) fs::remove(path_.string() + companion, ec);
+  }
+  fs::path path_;
+};
 
 void CreateDatabase(const MapBuild& b, const fs::path& log) {
-  const fs::path partial = b.work / "database.db.partial";
-  std::error_code ec;
-  fs::remove(partial, ec);
-  RunColmap("database_creator", {"--database_path", partial.string()}, log);
+  PartialOutput partial(b.work / "database.db.partial", PartialOutput::kFile);
+  RunColmap("database_creator", {"--database_path", partial.path().string()}, log);
   {
-    ColmapDatabase db = ColmapDatabase::Open(partial, false);
+    ColmapDatabase db = ColmapDatabase::Open(partial.path(), false);
     db.Begin();
     for (const auto& [key, id] : b.camera_ids) db.AddCamera(id, b.input.cameras.at(key));
     for (std::size_t i = 0; i < b.sorted.size(); ++i) {
@@ -218,7 +233,7 @@ void CreateDatabase(const MapBuild& b, const fs::path& log) {
     }
     db.Commit();
   }
-  fs::rename(partial, b.db_path);
+  partial.Publish(b.db_path);
 }
 
 void ExtractFeatures(const MapBuild& b, const fs::path& log) {
@@ -272,26 +287,26 @@ void TriangulateAtKnownPoses(const MapBuild& b, const fs::path& log) {
     poses.images.emplace(im.id, im);
   }
   WriteColmapModel(b.work / "poses", poses, ColmapModelFormat::kText);
-  const fs::path partial = FreshPartial(b.work / "sparse.partial");
+  PartialOutput partial(b.work / "sparse.partial", PartialOutput::kFolder);
   RunColmap("point_triangulator",
             {"--database_path", b.db_path.string(), "--image_path", b.input.image_dir.string(), "--input_path",
-             (b.work / "poses").string(), "--output_path", partial.string(), "--clear_points", "1",
+             (b.work / "poses").string(), "--output_path", partial.path().string(), "--clear_points", "1",
              "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
              "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", b.threads},
             log);
-  Publish(partial, b.sparse);
+  partial.Publish(b.sparse);
 }
 
 // GPS maps: COLMAP's incremental mapper, in as many models as it makes.
 void ReconstructIncrementally(const MapBuild& b, const fs::path& log) {
-  const fs::path partial = FreshPartial(b.work / "mapper.partial");
+  PartialOutput partial(b.work / "mapper.partial", PartialOutput::kFolder);
   const int threads = b.options.mapper_threads > 0 ? b.options.mapper_threads : b.options.threads;
   RunColmap("mapper",
             {"--database_path", b.db_path.string(), "--image_path", b.input.image_dir.string(), "--output_path",
-             partial.string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
+             partial.path().string(), "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
              "--Mapper.ba_refine_extra_params", "0", "--Mapper.num_threads", std::to_string(threads)},
             log);
-  Publish(partial, b.work / "mapper");
+  partial.Publish(b.work / "mapper");
 }
 
 // The sub-folders of `dir`, in name order.
@@ -313,13 +328,13 @@ void AlignModelsToGps(const MapBuild& b, const fs::path& log) {
         << FormatDouble(im->gps_enu.z()) << '\n';
   }
   WriteFileAtomically(b.work / "gps-enu.txt", ref.str());
-  const fs::path partial = FreshPartial(b.work / "aligned.partial");
+  PartialOutput partial(b.work / "aligned.partial", PartialOutput::kFolder);
   const std::vector<fs::path> mapped = SubFolders(b.work / "mapper");
   int aligned = 0;
-  std::ofstream(log, std::ios::trunc).close();
+  WriteFileAtomically(log, "");  // the per-model logs follow
   for (const fs::path& m : mapped) {
     if (ReadColmapModel(m).images.size() < 3) continue;
-    const fs::path dst = partial / m.filename();
+    const fs::path dst = partial.path() / m.filename();
     fs::create_directories(dst);
     const fs::path one_log = b.logs / ("alignment-" + m.filename().string() + ".log");
     RunColmap("model_aligner",
@@ -340,7 +355,7 @@ void AlignModelsToGps(const MapBuild& b, const fs::path& log) {
                                                   ? "COLMAP's mapper reconstructed nothing (too few matches?)"
                                                   : "no reconstructed model could be aligned to the GPS positions");
   }
-  Publish(partial, b.model_dir);
+  partial.Publish(b.model_dir);
 }
 
 // The adjustment's settings go into its marker: changing them re-runs it.
@@ -372,9 +387,7 @@ std::string GpsAdjustmentSummary(const GpsAdjustmentReport& r) {
 // models).
 void AdjustToGps(const MapBuild& b, const fs::path& log) {
   const MapBuildOptions& options = b.options;
-  const fs::path partial = b.work / "adjusted.partial";
-  std::error_code ec;
-  fs::remove_all(partial, ec);
+  PartialOutput partial(b.work / "adjusted.partial", PartialOutput::kFile);
   if (options.gps_adjustment) {
     std::vector<ColmapModel> models;
     for (const fs::path& d : SubFolders(b.model_dir)) models.push_back(ReadColmapModel(d));
@@ -387,13 +400,13 @@ void AdjustToGps(const MapBuild& b, const fs::path& log) {
     if (options.vehicle_start) adjustment.two_view = ColmapDatabase::Open(b.db_path, true).TwoViewGeometries();
     GpsAdjustmentReport report;
     const ColmapModel adjusted = AdjustModelsToGps(models, gps, adjustment, &report);
-    WriteColmapModel(partial, adjusted, ColmapModelFormat::kBinary);
+    WriteColmapModel(partial.path(), adjusted, ColmapModelFormat::kBinary);
     WriteFileAtomically(log, GpsAdjustmentSummary(report));
   } else {
-    fs::create_directories(partial);
+    fs::create_directories(partial.path());
     WriteFileAtomically(log, "off (--no-gps-adjustment)\n");
   }
-  Publish(partial, b.work / "adjusted");
+  partial.Publish(b.work / "adjusted");
 }
 
 // One model when the poses are known; in GPS mode the adjusted model, or

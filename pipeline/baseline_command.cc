@@ -61,25 +61,29 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
   std::vector<ColmapQuery> queries;
   for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
   ColmapRegistrationOptions co = options.colmap;
+  // The submission, a part's record and the report: all or none.
+  AtomicFileSet files;
   const auto record_part = [&] {
     if (options.shard.IsWhole()) return;
     const nlohmann::json settings = {{"map", std::to_string(FolderFingerprint(options.map))},
                                      {"visual_words", co.visual_words},
                                      {"vocabulary_images", co.vocabulary_images},
                                      {"retrieved_images", co.retrieved_images}};
-    WriteShardRecord(options.out, MakeShardRecord("baseline colmap", options.shard, ShardUnit::kQuery, names,
-                                                  positions, settings));
+    files.Add(ShardRecordPath(options.out),
+              ShardRecordText(MakeShardRecord("baseline colmap", options.shard, ShardUnit::kQuery, names, positions,
+                                              settings)));
   };
   if (queries.empty()) {  // a part with no queries (more parts than queries)
-    WriteSubmission(options.out, {});
+    files.Add(options.out, SubmissionText(options.out, {}));
     record_part();
+    files.Commit();
     io.out << "wrote 0 poses to " << options.out.string() << '\n';
     return 0;
   }
   co.work = options.work.empty() ? fs::path(options.out.string() + ".colmap") : options.work;
   const ColmapRegistrationResult r = RegisterWithColmap(
       options.map, image_dir, queries, co, [&](const std::string& s) { io.err << "baseline colmap: " << s << "\n"; });
-  WriteSubmission(options.out, r.poses);
+  files.Add(options.out, SubmissionText(options.out, r.poses));
   record_part();
   nlohmann::json steps;
   for (const auto& [name, s] : r.step_seconds) steps[name] = s;
@@ -90,7 +94,8 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
                                  {"query_seconds", r.query_seconds},
                                  {"seconds_per_query", per_query},
                                  {"steps", steps}};
-  if (!options.report.empty()) WriteFileAtomically(options.report, report.dump(2) + "\n");
+  if (!options.report.empty()) files.Add(options.report, report.dump(2) + "\n");
+  files.Commit();
   char line[200];
   std::snprintf(line, sizeof line, "baseline colmap: %zu of %zu queries registered; %.0f ms per query (tree %.1f s)\n",
                 r.poses.size(), queries.size(), 1000 * per_query, r.vocabulary_seconds);
@@ -113,11 +118,12 @@ void AddBaselineCommand(CLI::App& app, CommandAction* run) {
   Writes(cmd->add_option("--work", options->work, "Working folder (default OUT.colmap)"));
   Writes(cmd->add_option("--report", options->report, "JSON report: registered count, per-step and per-query seconds"));
   AddQuerySelectionOptions(cmd, &options->limit, &options->query_stride, &options->shard, "by name");
-  cmd->add_option("--visual-words", options->colmap.visual_words, "Vocabulary tree size")->capture_default_str();
+  cmd->add_option("--visual-words", options->colmap.visual_words, "Vocabulary tree size")->check(AtLeast(256))->capture_default_str();
   cmd->add_option("--vocabulary-images", options->colmap.vocabulary_images,
                   "Reference images the tree's k-means is trained on (-1: all; fewer is faster)")
-      ->capture_default_str();
-  cmd->add_option("--retrieved-images", options->colmap.retrieved_images, "Reference images matched per query")
+      ->capture_default_str()
+      ->check(AllOrAtLeast(1));
+  cmd->add_option("--retrieved-images", options->colmap.retrieved_images, "Reference images matched per query")->check(AtLeast(1))
       ->capture_default_str();
   cmd->add_option("--threads", options->colmap.threads, "COLMAP threads")->capture_default_str()->check(AtLeast(1));
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });

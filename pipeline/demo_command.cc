@@ -553,7 +553,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--preset", options->preset, "Synthetic preset")
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
-  cmd->add_option("--seed", options->seed, "Seed of the world and the training")->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Seed of the world and the training")->check(AtLeast(0))->capture_default_str();
   cmd->add_option("--iters", options->iters, "Training iterations of PROCA and PROCA-all")
       ->capture_default_str()
       ->check(Above(0));
@@ -570,13 +570,14 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       ->check(Above(0));
   cmd->add_option("--colmap-slice", options->colmap_slice, "Slice for the COLMAP peer: first, a number, or none")
       ->capture_default_str();
-  cmd->add_option("--colmap-retrieved", options->colmap_retrieved, "COLMAP peer: reference images matched per query")
+  cmd->add_option("--colmap-retrieved", options->colmap_retrieved, "COLMAP peer: reference images matched per query")->check(AtLeast(1))
       ->capture_default_str();
-  cmd->add_option("--colmap-words", options->colmap_words, "COLMAP peer: vocabulary tree size")->capture_default_str();
+  cmd->add_option("--colmap-words", options->colmap_words, "COLMAP peer: vocabulary tree size")->check(AtLeast(256))->capture_default_str();
   cmd->add_option("--colmap-vocabulary-images", options->colmap_vocabulary_images,
                   "COLMAP peer: reference images the tree is trained on (-1: all)")
-      ->capture_default_str();
-  cmd->add_option("--sequential-overlap", options->sequential_overlap, "Maps: COLMAP sequential matching overlap")
+      ->capture_default_str()
+      ->check(AllOrAtLeast(1));
+  cmd->add_option("--sequential-overlap", options->sequential_overlap, "Maps: COLMAP sequential matching overlap")->check(AtLeast(1))
       ->capture_default_str();
   cmd->add_option("--proca-input", options->proca_input,
                   "PROCA indexes: side of the square images are coded at, a multiple of 4 (0: proca index's default)")

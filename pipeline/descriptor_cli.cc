@@ -15,14 +15,14 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "output; for runs without one, grid-pooled and PCA-whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"full", "compact"}));
-  cmd->add_option("--proca-grid", options->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->capture_default_str();
+  cmd->add_option("--proca-grid", options->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->check(AtLeast(0))->capture_default_str();
   cmd->add_option("--proca-input", options->proca.input,
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
-                  "times the run's place input; a run with a place head: its place input)")
+                  "times the run's place input; a run with a place head: its place input)")->check(AtLeast(0))
       ->capture_default_str();
   cmd->add_option("--proca-snapshots", options->proca.snapshots,
                   "proca: concatenate the codes of this many of the run's newest checkpoints (a snapshot ensemble; "
-                  "each one costs an encoding)")
+                  "each one costs an encoding)")->check(AtLeast(1))
       ->capture_default_str();
   Reads(cmd->add_option("--proca-ensemble", options->proca.ensemble,
                   "proca: more runs of the same model (other seeds or training options) whose codes are "
@@ -33,22 +33,22 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "directions) or whiten (centred PCA-whitening)")
       ->capture_default_str()
       ->check(CLI::IsMember({"span", "whiten"}));
-  cmd->add_option("--tiny-width", options->tiny.width, "tiny: thumbnail width")->capture_default_str();
-  cmd->add_option("--tiny-height", options->tiny.height, "tiny: thumbnail height")->capture_default_str();
-  cmd->add_option("--tiny-patch", options->tiny.patch, "tiny: normalisation patch size")->capture_default_str();
-  cmd->add_option("--max-side", options->densevlad.max_side, "densevlad: shrink images to this longer side first")
+  cmd->add_option("--tiny-width", options->tiny.width, "tiny: thumbnail width")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--tiny-height", options->tiny.height, "tiny: thumbnail height")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--tiny-patch", options->tiny.patch, "tiny: normalisation patch size")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--max-side", options->densevlad.max_side, "densevlad: shrink images to this longer side first")->check(AtLeast(16))
       ->capture_default_str();
-  cmd->add_option("--grid-step", options->densevlad.grid_step, "densevlad: px between dense descriptors")->capture_default_str();
-  cmd->add_option("--bin-sizes", options->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")
+  cmd->add_option("--grid-step", options->densevlad.grid_step, "densevlad: px between dense descriptors")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--bin-sizes", options->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")->check(Above(0))
       ->capture_default_str()
       ->delimiter(',');
-  cmd->add_option("--words", options->densevlad.words, "densevlad: vocabulary size")->capture_default_str();
-  cmd->add_option("--pca-dimension", options->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")
+  cmd->add_option("--words", options->densevlad.words, "densevlad: vocabulary size")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--pca-dimension", options->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")->check(AtLeast(1))
       ->capture_default_str();
   cmd->add_option("--whitening-shrinkage", options->whitening_shrinkage,
-                  "densevlad: whiten by 1/sqrt(lambda + s*mean lambda)")
+                  "densevlad: whiten by 1/sqrt(lambda + s*mean lambda)")->check(Within(0, 1))
       ->capture_default_str();
-  cmd->add_option("--encode-threads", options->threads, "Images encoded in parallel")->capture_default_str();
+  cmd->add_option("--encode-threads", options->threads, "Images encoded in parallel")->check(AtLeast(1))->capture_default_str();
 }
 
 void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options) {
@@ -56,13 +56,13 @@ void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options) {
                   "Search structure: flat (exact), flat16 (exact on float16 codes), hnsw or ivfpq (approximate)")
       ->capture_default_str()
       ->check(CLI::IsMember({"flat", "flat16", "hnsw", "ivfpq"}));
-  cmd->add_option("--hnsw-m", options->hnsw_m, "hnsw: graph degree")->capture_default_str();
-  cmd->add_option("--hnsw-ef-construction", options->hnsw_ef_construction, "hnsw: candidate list while building")
+  cmd->add_option("--hnsw-m", options->hnsw_m, "hnsw: graph degree")->check(AtLeast(2))->capture_default_str();
+  cmd->add_option("--hnsw-ef-construction", options->hnsw_ef_construction, "hnsw: candidate list while building")->check(AtLeast(1))
       ->capture_default_str();
-  cmd->add_option("--hnsw-ef-search", options->hnsw_ef_search, "hnsw: candidate list while searching")->capture_default_str();
-  cmd->add_option("--ivf-lists", options->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->capture_default_str();
-  cmd->add_option("--ivf-probes", options->ivf_probes, "ivfpq: lists visited per query")->capture_default_str();
-  cmd->add_option("--pq-bytes", options->pq_bytes, "ivfpq: bytes per code (0: automatic)")->capture_default_str();
+  cmd->add_option("--hnsw-ef-search", options->hnsw_ef_search, "hnsw: candidate list while searching")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--ivf-lists", options->ivf_lists, "ivfpq: inverted lists (0: about 4 sqrt(N))")->check(AtLeast(0))->capture_default_str();
+  cmd->add_option("--ivf-probes", options->ivf_probes, "ivfpq: lists visited per query")->check(AtLeast(1))->capture_default_str();
+  cmd->add_option("--pq-bytes", options->pq_bytes, "ivfpq: bytes per code (0: automatic)")->check(AtLeast(0))->capture_default_str();
 }
 
 void AddRerankOptions(CLI::App* cmd, ShiftRerankOptions* options) {

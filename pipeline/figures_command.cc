@@ -242,19 +242,30 @@ FiguresResult WriteFigures(const FiguresOptions& options) {
   if (options.model.empty()) throw InputError("figures: give --model RUN");
   const CmuDataset ds = CmuDataset::Open(options.dataset);
   const int slice = options.slice >= 0 ? options.slice : ds.SliceNumbers().front();
+  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(options.model, options.threads);
+  const bool created = !fs::exists(options.out);
   fs::create_directories(options.out);
   FiguresResult result;
-  const std::unique_ptr<PlaceEncoder> enc = PlaceEncoder::Load(options.model, options.threads);
-  const json diag = SimilarityFigure(options, ds, slice, *enc, &result);
-  if (!options.log.empty()) PairsFigure(options, ds, slice, &result);
-  TranslationGridsFigure(options, &result);
-  const json check_json = TranslationCheckFigure(options, *enc, &result);
+  // The figures are one output: a failure removes those this run wrote
+  // (each file is written whole), so no figure list mixes two runs.
+  try {
+    const json diag = SimilarityFigure(options, ds, slice, *enc, &result);
+    if (!options.log.empty()) PairsFigure(options, ds, slice, &result);
+    TranslationGridsFigure(options, &result);
+    const json check_json = TranslationCheckFigure(options, *enc, &result);
 
-  json list = json::array();
-  for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});
-  WriteFileAtomically(
-      options.out / "figures.json",
-      json{{"figures", list}, {"similarity_diagonal_top1", diag}, {"translation_check", check_json}}.dump(2) + "\n");
+    json list = json::array();
+    for (const HtmlFigure& f : result.figures) list.push_back({{"file", f.file}, {"caption", f.caption}});
+    WriteFileAtomically(
+        options.out / "figures.json",
+        json{{"figures", list}, {"similarity_diagonal_top1", diag}, {"translation_check", check_json}}.dump(2) +
+            "\n");
+  } catch (...) {
+    std::error_code ec;
+    for (const HtmlFigure& f : result.figures) fs::remove(options.out / f.file, ec);
+    if (created) fs::remove(options.out, ec);  // only if empty
+    throw;
+  }
   return result;
 }
 

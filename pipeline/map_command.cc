@@ -222,7 +222,7 @@ void AddMapCommand(CLI::App& app, CommandAction* run) {
   Reads(cmd->add_option("--intrinsics", options->intrinsics,
                   "GPS-only mode and NVM models: cameras as 'key MODEL W H params'"));
   cmd->add_option("--alignment-max-error", options->build.alignment_max_error_m,
-                  "GPS-only mode: RANSAC threshold (m) for aligning to GPS")
+                  "GPS-only mode: RANSAC threshold (m) for aligning to GPS")->check(Above(0))
       ->capture_default_str();
   cmd->add_option("--gps-sigma", options->build.adjustment.gps_sigma_m,
                   "GPS-only mode: GPS noise (m per axis) weighting the centre priors of the bundle adjustment")

@@ -53,6 +53,10 @@ CLI::Validator Above(double min) {
   return Check([min](double v) { return v > min; }, "greater than " + FormatDouble(min));
 }
 
+CLI::Validator AllOrAtLeast(double min) {
+  return Check([min](double v) { return v == -1 || v >= min; }, "-1 (all) or at least " + FormatDouble(min));
+}
+
 CLI::Validator Within(double lo, double hi) {
   return Check([lo, hi](double v) { return v >= lo && v <= hi; },
                "from " + FormatDouble(lo) + " to " + FormatDouble(hi));

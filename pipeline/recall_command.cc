@@ -26,6 +26,7 @@
 #include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_set.h"
+#include "pipeline/option_checks.h"
 #include "pipeline/path_options.h"
 #include "retrieval/place_index.h"
 #include "retrieval/retrieval_index.h"
@@ -420,8 +421,8 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
   Reads(cmd->add_option("--dataset", options->dataset, "CMU-Seasons layout with the queries (with --slice)"));
   cmd->add_option("--slice", options->slice, "Slice number");
   cmd->add_option("--max-distance", options->max_distance_m,
-                  "Positives: within this many metres")->capture_default_str();
-  cmd->add_option("--max-angle", options->max_angle_deg, "Positives: viewing directions within this angle (deg)")
+                  "Positives: within this many metres")->check(Above(0))->capture_default_str();
+  cmd->add_option("--max-angle", options->max_angle_deg, "Positives: viewing directions within this angle (deg)")->check(Within(0, 180))
       ->capture_default_str();
   cmd->add_flag("--same-camera", options->same_camera, "Search only reference images of the query's camera");
   Reads(cmd->add_option("--reference", options->reference, "Frame-aligned mode: folder of reference frames"));
@@ -430,10 +431,10 @@ void AddRecallCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--frames", options->frames,
                   "Frame-aligned mode: FIRST:LAST, only these sorted positions of both folders (e.g. the "
                   "frames held out of proca train --frames)");
-  cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")
+  cmd->add_option("--tolerance", options->tolerance, "Frame-aligned mode: positives within this many frames")->check(AtLeast(0))
       ->capture_default_str();
   AddRerankOptions(cmd, &options->rerank);
-  cmd->add_option("--ks", options->ks, "Recall@K for these K")->capture_default_str()->delimiter(',');
+  cmd->add_option("--ks", options->ks, "Recall@K for these K")->check(AtLeast(1))->capture_default_str()->delimiter(',');
   Writes(cmd->add_option("--report", options->report, "JSON report (with Recall@K for K = 1..50 per group)"));
   Writes(cmd->add_option("--curve", options->curve, "PNG of Recall@K over K = 1..50, a curve per query group"));
   AddDescriptorOptions(cmd, &options->descriptor);

@@ -22,15 +22,15 @@ void AddSynthCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--seed", options->seed, "World, traffic and light are fixed by the seed")->capture_default_str();
   Writes(cmd->add_option("--out", options->out, "Output folder"))->required();
   cmd->add_flag("--force", options->force, "Replace the contents of a non-empty output folder");
-  cmd->add_option("--width", options->width, "Image width (default: the preset's)");
-  cmd->add_option("--height", options->height, "Image height (default: the preset's)");
-  cmd->add_option("--reference-frames", options->reference_frames, "Reference frames per camera and slice");
+  cmd->add_option("--width", options->width, "Image width (default: the preset's)")->check(AtLeast(1));
+  cmd->add_option("--height", options->height, "Image height (default: the preset's)")->check(AtLeast(1));
+  cmd->add_option("--reference-frames", options->reference_frames, "Reference frames per camera and slice")->check(AtLeast(0));
   cmd->add_option("--slices", options->slices,
-                  "Render only these slices (comma-separated; the world is still the whole preset's)")
+                  "Render only these slices (comma-separated; the world is still the whole preset's)")->check(AtLeast(0))
       ->delimiter(',');
-  cmd->add_option("--query-spacing", options->query_spacing_m, "Metres between query frames");
-  cmd->add_option("--train-frames", options->train_frames, "Training frames per domain and camera");
-  cmd->add_option("--gps-noise", options->gps_noise_m, "Sigma (m) of the noise added to gps.txt")
+  cmd->add_option("--query-spacing", options->query_spacing_m, "Metres between query frames")->check(Above(0));
+  cmd->add_option("--train-frames", options->train_frames, "Training frames per domain and camera")->check(AtLeast(0));
+  cmd->add_option("--gps-noise", options->gps_noise_m, "Sigma (m) of the noise added to gps.txt")->check(AtLeast(0))
       ->capture_default_str();
   cmd->add_option("--occluded-share", options->occluded_share,
                   "An image is occluded when dynamic objects cover more than this share")

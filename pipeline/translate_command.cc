@@ -59,7 +59,13 @@ int Run(TranslateCliOptions& options, const CommandIo& io) {
                               {"weather_of_inputs", c.weather_of_inputs},
                               {"translated", ScoresJson(c.translated)},
                               {"reconstructed", ScoresJson(c.reconstructed)}};
-    WriteFileAtomically(options.report, r.dump(1) + "\n");
+    try {
+      WriteFileAtomically(options.report, r.dump(1) + "\n");
+    } catch (...) {  // the sheet and the report are one output
+      std::error_code ec;
+      if (!options.check.sheet.empty()) std::filesystem::remove(options.check.sheet, ec);
+      throw;
+    }
   }
   return 0;
 }

@@ -222,6 +222,8 @@ void PlaceIndex::Save(const fs::path& file) const {
   try {
     faiss::write_index(impl_->index.get(), tmp.string().c_str());
   } catch (const faiss::FaissException& e) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
     throw InputError::InFile(file.string(), std::string("cannot write the FAISS index: ") + e.what());
   }
   fs::rename(tmp, file);

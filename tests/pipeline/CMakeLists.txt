@@ -1,6 +1,6 @@
 proca_add_test_suite(pipeline_tests
   SOURCES cli_test.cc cli_map_checks.cc query_shard_test.cc output_input_test.cc
-  LIBS proca_pipeline CLI11::CLI11
+  LIBS proca_pipeline CLI11::CLI11 SQLite::SQLite3
 )
 
 # The installed executable itself, as a user runs it.
@@ -39,10 +39,16 @@ add_test(NAME slurm_local_cluster
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/local-cluster.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/slurm_local_cluster)
 set_tests_properties(slurm_local_cluster PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
 
-# Rule 3 of docs/formats.md on the tiny preset: every writing command under
-# a full disk (ulimit -f at three sizes) leaves its output whole or absent,
-# and a symlink planted at any name it writes is never followed out of the
-# output (about a minute, most of it the map).
+# Rule 3 of docs/formats.md on the tiny preset: every command writing files
+# under a full disk (ulimit -f at three sizes) leaves its output whole or
+# absent, and a symlink planted at any name it writes is never followed out
+# of the output (about two minutes).
 add_test(NAME output_rules
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules)
 set_tests_properties(output_rules PROPERTIES TIMEOUT 900)
+# The same for the commands writing a folder they resume (synth, map,
+# train, figures, demo): a failed run leaves no temporary or lock, and the
+# next run ends as an unlimited one (about two minutes).
+add_test(NAME output_rules_folders
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_folders_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules_folders)
+set_tests_properties(output_rules_folders PROPERTIES TIMEOUT 900)

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 #include "core/output_lock.h"
 #include "dataset/synth/image_files.h"
@@ -54,12 +55,17 @@ void CheckIndexAndRecallOnMap(const testing::TempDir& dir, const std::string& da
   const CliRun reindexed = Proca({"index", "--map", map, "--retrieval", "tiny", "--out", idx + "/"});
   EXPECT_EQ(reindexed.code, kExitOk) << reindexed.err;
   // Descriptor parameters that mean nothing are refused, on the command line
-  // and in a saved descriptor.json (a zero patch used to loop forever).
-  for (const char* bad : {"--tiny-patch=0", "--tiny-patch=-3", "--tiny-width=0", "--tiny-height=100000"}) {
+  // and in a saved descriptor.json (a zero patch used to loop forever):
+  // a sign when the options are parsed, a bound when the descriptor is made.
+  for (const char* bad : {"--tiny-patch=0", "--tiny-patch=-3", "--tiny-width=0"}) {
     const CliRun r = Proca({"index", "--map", map, "--retrieval", "tiny", bad, "--out", (dir / "bad").string()});
-    EXPECT_EQ(r.code, kExitError) << bad;
-    EXPECT_THAT(r.err, HasSubstr("is out of range")) << bad;
+    EXPECT_EQ(r.code, kExitUsage) << bad;
+    EXPECT_THAT(r.err, HasSubstr("must be at least 1, got")) << bad;
   }
+  const CliRun huge = Proca({"index", "--map", map, "--retrieval", "tiny", "--tiny-height=100000", "--out",
+                             (dir / "bad").string()});
+  EXPECT_EQ(huge.code, kExitError);
+  EXPECT_THAT(huge.err, HasSubstr("is out of range"));
   {
     std::ifstream in(dir / "idx" / "descriptor" / "descriptor.json");
     std::stringstream text;
@@ -388,11 +394,24 @@ void CheckProvidedModel(const testing::TempDir& dir, const std::string& data, co
   };
   EXPECT_EQ(summary(map, "on-map.txt").substr(0, 80), summary(provided, "on-provided.txt").substr(0, 80));
   // A model image that is not a reference image of the slice is refused.
+  fs::copy_file(slice / "sparse/images.txt", dir / "images-provided.txt");
   dir.Write("d/slice3/sparse/images.txt", "1 1 0 0 0 0 0 0 1 elsewhere.jpg\n\n");
   const CliRun stranger = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
                                  (dir / "stranger").string()});
   EXPECT_EQ(stranger.code, kExitError);
   EXPECT_THAT(stranger.err, HasSubstr("elsewhere.jpg, which is not a reference image"));
+  // A database with one image's keypoints deleted: the error names it.
+  fs::copy_file(dir / "images-provided.txt", slice / "sparse/images.txt", fs::copy_options::overwrite_existing);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((slice / "database3.db").c_str(), &db), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db, "DELETE FROM keypoints WHERE image_id = 2", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const CliRun no_keypoints = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
+                                     (dir / "no-keypoints").string()});
+  EXPECT_EQ(no_keypoints.code, kExitError);
+  EXPECT_THAT(no_keypoints.err, HasSubstr((slice / "database3.db").string() + ": keypoints of "));
   fs::remove(slice / "database3.db");
   const CliRun no_db = Proca({"map", "--dataset", data, "--slice", "3", "--provided-model", "--out",
                               (dir / "no-db").string()});

@@ -4,10 +4,13 @@
 #  - under a full disk (`ulimit -f` at three sizes, SIGXFSZ ignored so that
 #    writes fail as on a full disk): it either succeeds with the outputs an
 #    unlimited run writes, or fails leaving none of them and no temporary
-#    (localize keeps its query log: that is the resume journal);
+#    (localize keeps its query log and the COLMAP peer its work folder:
+#    they are what a re-run resumes from);
 #  - with a dangling symlink planted at each name it writes (OUT, OUT.lock,
 #    OUT.jsonl, ...): nothing is ever created at the symlink's target,
 #    outside the output.
+# The commands whose output is a folder are enumerated by
+# output_rules_folders_test.sh.
 #   output_rules_test.sh PROCA WORK_DIR
 set -euo pipefail
 proca="$1"
@@ -27,6 +30,7 @@ run map --dataset d --slice 3 --out m
 q=(--dataset d --slice 3 --retrieval oracle --query-stride 3)
 run localize --map m "${q[@]}" --out p.txt
 for i in 0 1; do run localize --map m "${q[@]}" --shard "$i/2" --out "part$i.txt"; done
+run train --data d/training --variant full --iters 2 --checkpoint-every 2 --grid-every 0 --out tr
 
 # The commands, each writing under out/ (ARGS with @OUT@ for its output).
 commands=(
@@ -37,6 +41,8 @@ commands=(
   "index --map m --retrieval tiny --out @OUT@"
   "recall --dataset d --slice 3 --retrieval tiny --report @OUT@"
   "map --stats m --export-ply @OUT@"
+  "translate --model tr --data d/training --pairs 4 --sheet-rows 2 --sheet @OUT@ --report @OUT@.json"
+  "baseline colmap --map m --dataset d --slice 3 --query-stride 3 --visual-words 256 --retrieved-images 4 --out @OUT@ --report @OUT@.json"
 )
 # The names each writes beside @OUT@ (for the planted symlinks).
 beside=(
@@ -47,6 +53,8 @@ beside=(
   ".partial .lock"
   ".lock"
   ".lock"
+  ".json"
+  ".json .colmap"
 )
 
 # Files under a folder, one per line, sorted (the folder itself excluded).
@@ -69,8 +77,9 @@ for k in "${!commands[@]}"; do
     if [ "$status" -eq 0 ]; then
       [ "$got" = "$expected" ] || fail "$spec (ulimit -f $blocks): succeeded with other files: $got"
     else
-      # Nothing of the output, no temporaries; localize's resume journal may stay.
-      left="$(echo "$got" | grep -v -x -E '\./out\.jsonl(\.settings\.json)?' || true)"
+      # Nothing of the output, no temporaries; localize's resume journal and
+      # the COLMAP peer's work folder may stay.
+      left="$(echo "$got" | grep -v -x -E '\./out\.jsonl(\.settings\.json)?|\./out\.colmap(/.*)?' || true)"
       [ -z "$left" ] || fail "$spec (ulimit -f $blocks): failed with exit $status and left: $left"
     fi
     checked=$((checked + 1))

@@ -1,6 +1,7 @@
 #include "retrieval/retrieval_index.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 
@@ -102,6 +103,31 @@ TEST(RetrievalIndexTest, BadInputIsRefused) {
   dir.Write(map.images[2].name, "broken");
   EXPECT_THAT([&] { RetrievalIndex::Build(map, dir.path(), o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr(map.images[2].name + ": cannot read the image")));
+}
+
+// An index folder that cannot be moved aside (immutable, `chattr +i`):
+// the save fails naming it, the old index stays whole, and no OUT.partial
+// or OUT.old is left.
+TEST(RetrievalIndexTest, AnIndexThatCannotBeReplacedStaysAndNothingIsLeftBeside) {
+  testing::TempDir dir;
+  const ReferenceMap map = MakeMap(dir.path(), 4);
+  DescriptorOptions o;
+  o.method = "tiny";
+  const RetrievalIndex built = RetrievalIndex::Build(map, dir.path(), o);
+  built.Save(dir / "index");
+  const std::string chattr = "chattr +i " + (dir / "index").string() + " 2> /dev/null";
+  if (std::system(chattr.c_str()) != 0) GTEST_SKIP() << "chattr +i is not permitted here";
+  std::string error = "no error";
+  try {
+    built.Save(dir / "index");
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(std::system(("chattr -i " + (dir / "index").string()).c_str()), 0);
+  EXPECT_THAT(error, HasSubstr((dir / "index").string() + ": cannot be replaced"));
+  EXPECT_FALSE(fs::exists(dir / "index.partial"));
+  EXPECT_FALSE(fs::exists(dir / "index.old"));
+  EXPECT_NO_THROW(RetrievalIndex::Load(dir / "index").CheckBuiltFor(map, "index"));
 }
 
 // A hand-edited or foreign manifest is refused with its file named, never
