@@ -189,8 +189,9 @@ void CheckOrRecordInput(const MapBuild& b) {
 
 // A step's output under a temporary name: started afresh, put in place
 // whole by Publish, and removed (with SQLite's companion files) if the
-// step fails, so that neither an interrupted nor a failed step leaves a
-// half-written output under the final name or a temporary behind.
+// step fails. An interrupted step leaves nothing half-written under the
+// final name (the next run starts it afresh); a failed one leaves no
+// temporary either.
 class PartialOutput {
  public:
   enum Kind { kFile, kFolder };

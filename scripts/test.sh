@@ -10,4 +10,6 @@ bash "$root/scripts/install-deps.sh"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j2
 cd "$build"
-ctest --output-on-failure
+# Two at a time: most tests keep one core busy (the demo test, which keeps
+# both, runs alone); see docs/testing.md.
+ctest --output-on-failure -j2

@@ -13,7 +13,7 @@ add_test(NAME proca_executable_unknown_command COMMAND proca no-such-command)
 set_tests_properties(proca_executable_unknown_command PROPERTIES WILL_FAIL TRUE)
 
 # `proca demo` on the tiny preset, end to end (about 3 minutes).
-proca_add_test_suite(demo_tests
+proca_add_test_suite(demo_tests COST 400 PROCESSORS 2
   SOURCES demo_test.cc
   LIBS proca_pipeline nlohmann_json::nlohmann_json
 )
@@ -29,7 +29,7 @@ proca_add_test_suite(shard_merge_tests
 # child process outlives a killed command (about 2 minutes).
 add_test(NAME kill_resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
-set_tests_properties(kill_resume PROPERTIES TIMEOUT 1200)
+set_tests_properties(kill_resume PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 1200 COST 90)
 
 # scripts/slurm/ on a real one-machine Slurm cluster (munged, slurmctld,
 # slurmd in a temporary folder): the tiny benchmark as job arrays, the
@@ -37,7 +37,7 @@ set_tests_properties(kill_resume PROPERTIES TIMEOUT 1200)
 # (exit 77) without root or without the Slurm packages.
 add_test(NAME slurm_local_cluster
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/local-cluster.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/slurm_local_cluster)
-set_tests_properties(slurm_local_cluster PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+set_tests_properties(slurm_local_cluster PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 1200 SKIP_RETURN_CODE 77 COST 120)
 
 # Rule 3 of docs/formats.md on the tiny preset: every command writing files
 # under a full disk (ulimit -f at three sizes) leaves its output whole or
@@ -45,10 +45,10 @@ set_tests_properties(slurm_local_cluster PROPERTIES TIMEOUT 1200 SKIP_RETURN_COD
 # of the output (about two minutes).
 add_test(NAME output_rules
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules)
-set_tests_properties(output_rules PROPERTIES TIMEOUT 900)
+set_tests_properties(output_rules PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 900 COST 115)
 # The same for the commands writing a folder they resume (synth, map,
 # train, figures, demo): a failed run leaves no temporary or lock, and the
 # next run ends as an unlimited one (about two minutes).
 add_test(NAME output_rules_folders
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_folders_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules_folders)
-set_tests_properties(output_rules_folders PROPERTIES TIMEOUT 900)
+set_tests_properties(output_rules_folders PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 900 COST 125)
