@@ -7,17 +7,8 @@
 # started (COLMAP) may outlive it.
 #   kill_resume_test.sh PROCA WORK_DIR
 set -euo pipefail
-proca="$1"
-work="$2"
-rm -rf "$work"
-mkdir -p "$work"
-cd "$work"
+source "$(dirname "${BASH_SOURCE[0]}")/script_test_setup.sh" "$@"
 RANDOM=${KILL_SEED:-30}  # the kill points: pseudo-random, the same on every run
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
 now_ms() { date +%s%3N; }
 
 # timed NAME CMD...: runs CMD to the end; its milliseconds in ms_NAME.

@@ -12,17 +12,7 @@
 # The file-output commands are enumerated by output_rules_test.sh.
 #   output_rules_folders_test.sh PROCA WORK_DIR
 set -euo pipefail
-proca="$1"
-work="$2"
-rm -rf "$work"
-mkdir -p "$work"
-cd "$work"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-run() { "$proca" --log-level warn "$@" > /dev/null 2>> log.txt || fail "$*: $(tail -3 log.txt)"; }
+source "$(dirname "${BASH_SOURCE[0]}")/script_test_setup.sh" "$@"
 
 run synth --preset tiny --reference-frames 8 --train-frames 2 --out d
 run train --data d/training --variant full --iters 2 --checkpoint-every 1 --grid-every 1 --out tr

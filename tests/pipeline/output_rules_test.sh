@@ -13,17 +13,7 @@
 # output_rules_folders_test.sh.
 #   output_rules_test.sh PROCA WORK_DIR
 set -euo pipefail
-proca="$1"
-work="$2"
-rm -rf "$work"
-mkdir -p "$work"
-cd "$work"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-run() { "$proca" --log-level warn "$@" > /dev/null 2>> log.txt || fail "$*: $(tail -3 log.txt)"; }
+source "$(dirname "${BASH_SOURCE[0]}")/script_test_setup.sh" "$@"
 
 run synth --preset tiny --reference-frames 8 --train-frames 2 --out d
 run map --dataset d --slice 3 --out m
