@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/input_error.h"
-#include "core/text_io.h"
+#include "dataset/synth/image_files.h"
 
 namespace proca {
 namespace {
@@ -27,9 +27,7 @@ void PutText(cv::Mat& img, const std::string& text, cv::Point at, double scale =
 
 void WritePng(const cv::Mat& img, const fs::path& png) {
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  std::vector<std::uint8_t> bytes;
-  if (!cv::imencode(".png", img, bytes)) throw InputError::InFile(png.string(), "cannot encode the figure");
-  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  synth::WriteEncodedImage(png, img.cols, img.rows, img.channels(), img.data, img.step[0]);
 }
 
 double Norm(const std::vector<float>& v) {

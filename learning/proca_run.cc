@@ -16,6 +16,7 @@
 #include "core/json_fields.h"
 #include "core/text_io.h"
 #include "dataset/image_header.h"
+#include "dataset/synth/image_files.h"
 #include "learning/checkpoint_archive.h"
 #include "learning/proca_trainer.h"
 #include "learning/proca_training.h"
@@ -137,9 +138,7 @@ void WriteGrid(const fs::path& run, int iteration, const ProcaTranslations& t, i
   const fs::path dir = run / "grids";
   fs::create_directories(dir);
   const fs::path png = dir / (CheckpointName(iteration) + ".png");
-  std::vector<std::uint8_t> bytes;
-  if (!cv::imencode(".png", row, bytes)) throw InputError(png.string() + ": cannot encode the training grid");
-  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  synth::WriteEncodedImage(png, row.cols, row.rows, row.channels(), row.data, row.step[0]);
 }
 
 // Keeps the log lines up to `iteration` (a resumed run continues from there).

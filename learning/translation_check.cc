@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/input_error.h"
-#include "core/text_io.h"
+#include "dataset/synth/image_files.h"
 #include "learning/place_encoder.h"
 
 namespace proca {
@@ -143,9 +143,7 @@ void WriteSheet(const fs::path& png, const std::vector<std::vector<const RgbImag
     }
   }
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  std::vector<std::uint8_t> bytes;
-  if (!cv::imencode(".png", sheet, bytes)) throw InputError(png.string() + ": cannot encode the translation sheet");
-  WriteFileAtomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  synth::WriteEncodedImage(png, sheet.cols, sheet.rows, sheet.channels(), sheet.data, sheet.step[0]);
 }
 
 }  // namespace

@@ -22,6 +22,12 @@ void WriteEncoded(const std::filesystem::path& path, const cv::Mat& image,
 
 }  // namespace
 
+void WriteEncodedImage(const std::filesystem::path& path, int width, int height, int channels,
+                       const std::uint8_t* pixels, std::size_t row_bytes) {
+  const cv::Mat view(height, width, CV_8UC(channels), const_cast<std::uint8_t*>(pixels), row_bytes);
+  WriteEncoded(path, view, {});
+}
+
 void WriteRgbImage(const std::filesystem::path& path, int width, int height,
                    const std::vector<std::uint8_t>& rgb, int jpeg_quality) {
   const cv::Mat view(height, width, CV_8UC3, const_cast<std::uint8_t*>(rgb.data()));
