@@ -27,7 +27,7 @@ void PutText(cv::Mat& img, const std::string& text, cv::Point at, double scale =
 
 void WritePng(const cv::Mat& img, const fs::path& png) {
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  synth::WriteEncodedImage(png, img.cols, img.rows, img.channels(), img.data, img.step[0]);
+  synth::WriteEncodedImage(png, ".png", img.cols, img.rows, img.channels(), img.data, img.step[0]);
 }
 
 double Norm(const std::vector<float>& v) {

@@ -138,7 +138,7 @@ void WriteGrid(const fs::path& run, int iteration, const ProcaTranslations& t, i
   const fs::path dir = run / "grids";
   fs::create_directories(dir);
   const fs::path png = dir / (CheckpointName(iteration) + ".png");
-  synth::WriteEncodedImage(png, row.cols, row.rows, row.channels(), row.data, row.step[0]);
+  synth::WriteEncodedImage(png, ".png", row.cols, row.rows, row.channels(), row.data, row.step[0]);
 }
 
 // Keeps the log lines up to `iteration` (a resumed run continues from there).

@@ -143,7 +143,7 @@ void WriteSheet(const fs::path& png, const std::vector<std::vector<const RgbImag
     }
   }
   if (!png.parent_path().empty()) fs::create_directories(png.parent_path());
-  synth::WriteEncodedImage(png, sheet.cols, sheet.rows, sheet.channels(), sheet.data, sheet.step[0]);
+  synth::WriteEncodedImage(png, ".png", sheet.cols, sheet.rows, sheet.channels(), sheet.data, sheet.step[0]);
 }
 
 }  // namespace

@@ -11,9 +11,9 @@ namespace proca::synth {
 namespace {
 
 void WriteEncoded(const std::filesystem::path& path, const cv::Mat& image,
-                  const std::vector<int>& params) {
+                  const std::vector<int>& params, const std::string& format = "") {
   std::vector<std::uint8_t> bytes;
-  const std::string ext = path.extension().string();
+  const std::string ext = format.empty() ? path.extension().string() : format;
   if (!cv::imencode(ext, image, bytes, params)) {
     throw InputError::InFile(path.string(), "cannot encode image");
   }
@@ -22,10 +22,10 @@ void WriteEncoded(const std::filesystem::path& path, const cv::Mat& image,
 
 }  // namespace
 
-void WriteEncodedImage(const std::filesystem::path& path, int width, int height, int channels,
-                       const std::uint8_t* pixels, std::size_t row_bytes) {
+void WriteEncodedImage(const std::filesystem::path& path, const std::string& format, int width, int height,
+                       int channels, const std::uint8_t* pixels, std::size_t row_bytes) {
   const cv::Mat view(height, width, CV_8UC(channels), const_cast<std::uint8_t*>(pixels), row_bytes);
-  WriteEncoded(path, view, {});
+  WriteEncoded(path, view, {}, format);
 }
 
 void WriteRgbImage(const std::filesystem::path& path, int width, int height,

@@ -15,10 +15,11 @@ void WriteRgbImage(const std::filesystem::path& path, int width, int height,
 void WriteGrayImage(const std::filesystem::path& path, int width, int height,
                     const std::vector<std::uint8_t>& gray);
 // An 8-bit image laid out as OpenCV keeps it (BGR for 3 channels, grey for
-// 1; rows `row_bytes` apart), encoded by `path`'s extension with OpenCV's
-// default settings and written whole (WriteFileAtomically).
-void WriteEncodedImage(const std::filesystem::path& path, int width, int height, int channels,
-                       const std::uint8_t* pixels, std::size_t row_bytes);
+// 1; rows `row_bytes` apart), encoded as `format` (".png", ".jpg": a user's
+// file name need not say) with OpenCV's default settings and written whole
+// (WriteFileAtomically).
+void WriteEncodedImage(const std::filesystem::path& path, const std::string& format, int width, int height,
+                       int channels, const std::uint8_t* pixels, std::size_t row_bytes);
 // Share of non-zero pixels of a mask image; throws InputError if unreadable.
 double ReadMaskShare(const std::filesystem::path& path);
 
