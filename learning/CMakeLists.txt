@@ -1,9 +1,10 @@
 # proca_learning: the PROCA model, its training, the place labels and the
 # place encoder. The only target that compiles against LibTorch; its public
 # headers (proca_config.h, training_data.h, proca_training.h,
-# place_encoder.h, place_labels.h, translation_check.h) do not include torch.
+# place_encoder.h, place_labels.h, translation_check.h, checkpoint_selection.h) do not include torch.
 add_library(proca_learning
   checkpoint_archive.h
+  checkpoint_selection.cc
   place_encoder.cc
   place_labels.cc
   proca_config.cc

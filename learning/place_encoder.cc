@@ -20,7 +20,7 @@ PlaceEncoder::~PlaceEncoder() = default;
 std::unique_ptr<PlaceEncoder> PlaceEncoder::Load(const fs::path& run, int threads) {
   at::set_num_threads(std::max(1, threads));
   auto impl = std::make_unique<Impl>();
-  impl->checkpoint = fs::is_directory(run) ? LatestCheckpoint(run) : run;
+  impl->checkpoint = fs::is_directory(run) ? ModelCheckpoint(run) : run;
   if (impl->checkpoint.empty()) throw InputError(run.string() + ": no checkpoint in this run (checkpoints/iter-*.pt)");
   torch::serialize::InputArchive archive;
   impl->spec = OpenCheckpoint(impl->checkpoint, &archive).spec;

@@ -15,8 +15,8 @@ namespace proca {
 
 class PlaceEncoder {
  public:
-  // `run` is a run folder (its newest checkpoint is used) or a checkpoint
-  // file. Throws InputError for a missing or unreadable checkpoint.
+  // `run` is a run folder (its selected checkpoint, or its newest when it
+  // does not select: ModelCheckpoint) or a checkpoint file. Throws InputError for a missing or unreadable checkpoint.
   static std::unique_ptr<PlaceEncoder> Load(const std::filesystem::path& run, int threads = 2);
   ~PlaceEncoder();
 

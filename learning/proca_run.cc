@@ -76,8 +76,9 @@ std::vector<fs::path> Checkpoints(const fs::path& run) {
 
 namespace {
 
-void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& trainer, const PairSampler& sampler,
-                     const PlaceSampler& place_sampler, int keep) {
+// Returns the checkpoint's bytes (the selection copies them).
+std::string WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& trainer, const PairSampler& sampler,
+                            const PlaceSampler& place_sampler, int keep) {
   torch::serialize::OutputArchive archive;
   trainer.Save(archive);
   archive.write("meta/spec", TextTensor(ProcaModelSpecToJson(trainer.Spec())));
@@ -110,6 +111,7 @@ void WriteCheckpoint(const fs::path& run, int iteration, const ProcaTrainer& tra
     fs::remove(all[i]);
     fs::remove(ChecksumFile(all[i]));
   }
+  return bytes;
 }
 
 // One tile per tensor (3 x S x S in [-1, 1]); undefined tensors are grey.
@@ -166,6 +168,7 @@ json OptionsJson(const ProcaTrainOptions& options) {
           {"threads", options.threads},
           {"device", options.device},
           {"subset", {{"first", options.subset.first}, {"last", options.subset.last}}},
+          {"select_on", options.selection.share},
           {"weights", json(std::map<std::string, double>(weights.begin(), weights.end()))},
           {"place_supervision",
            {{"enabled", options.labels.enabled},
@@ -208,6 +211,115 @@ std::map<std::string, double> Mean(const std::vector<std::map<std::string, doubl
     for (const auto& [k, v] : r) sum[k] += v / rows.size();
   }
   return sum;
+}
+
+}  // namespace
+
+namespace {
+
+// The selection's state, as selection.json holds it.
+struct SelectionRecord {
+  double share = 0;
+  std::vector<std::pair<int, double>> scores;  // (iteration, held-out Recall@1)
+  std::string checkpoint;                      // file in checkpoints/; empty before the first score
+  int iteration = 0;
+  double recall = -1;
+};
+
+SelectionRecord ReadSelection(const fs::path& run) {
+  SelectionRecord r;
+  const fs::path file = SelectionFile(run);
+  if (!fs::is_regular_file(file)) return r;
+  std::ifstream in(file);
+  try {
+    const json j = json::parse(in);
+    r.share = j.at("share").get<double>();
+    for (const json& s : j.at("scores")) r.scores.emplace_back(JsonInt(s.at("iteration")), s.at("recall_at_1").get<double>());
+    r.checkpoint = j.at("checkpoint").get<std::string>();
+    r.iteration = JsonInt(j.at("iteration"));
+    r.recall = j.at("recall_at_1").get<double>();
+  } catch (const json::exception& e) {
+    throw InputError::InFile(file.string(), std::string("is not a selection record (") + e.what() + ")");
+  }
+  return r;
+}
+
+void WriteSelection(const fs::path& run, const SelectionRecord& r, const HeldOutSet& held_out, const PlaceRule& rule) {
+  json scores = json::array();
+  for (const auto& [it, recall] : r.scores) scores.push_back({{"iteration", it}, {"recall_at_1", recall}});
+  const json j = {{"share", r.share},
+                  {"held_out",
+                   {{"images", held_out.images.size()},
+                    {"references", held_out.references},
+                    {"queries", held_out.queries},
+                    {"dropped", held_out.dropped}}},
+                  {"rule", {{"max_distance_m", rule.max_distance_m}, {"max_angle_deg", rule.max_angle_deg}, {"frames", rule.frames}}},
+                  {"scores", scores},
+                  {"checkpoint", r.checkpoint},
+                  {"iteration", r.iteration},
+                  {"recall_at_1", r.recall}};
+  WriteFileAtomically(SelectionFile(run), j.dump(1) + "\n");
+}
+
+// The held-out images' place codes as the contrastive term sees them:
+// the place code (or the head's output) of the whole image at the place
+// input, flattened and L2-normalised.
+std::vector<std::vector<float>> HeldOutCodes(nets::ProcaNetworks& n, const std::vector<RgbImage>& images) {
+  torch::NoGradGuard no_grad;
+  std::vector<std::vector<float>> out;
+  for (std::size_t b = 0; b < images.size(); b += 32) {
+    std::vector<const std::uint8_t*> rgb;
+    for (std::size_t i = b; i < std::min(images.size(), b + 32); ++i) rgb.push_back(images[i].rgb.data());
+    torch::Tensor code = n.place->forward(nets::ImagesToTensor(rgb, images[b].size));
+    if (n.place_head) code = n.place_head->forward(code);
+    const torch::Tensor e =
+        torch::nn::functional::normalize(code.flatten(1), torch::nn::functional::NormalizeFuncOptions().dim(1))
+            .contiguous();
+    for (int64_t i = 0; i < e.size(0); ++i) {
+      const float* p = e[i].data_ptr<float>();
+      out.emplace_back(p, p + e.size(1));
+    }
+  }
+  return out;
+}
+
+// Scores the trainer's current networks as checkpoint `iteration` and, if
+// they are the best so far (ties go to the later), puts `bytes` in place as
+// the selected checkpoint before the record names it.
+void ScoreCheckpoint(const fs::path& run, int iteration, const std::string& bytes, ProcaTrainer& trainer,
+                     const HeldOutSet& held_out, const std::vector<RgbImage>& images, const PlaceRule& rule,
+                     SelectionRecord* record, const ProcaTrainCallbacks& callbacks) {
+  const double recall = HeldOutRecallAt1(held_out, HeldOutCodes(trainer.Networks(), images), rule);
+  record->scores.emplace_back(iteration, recall);
+  const bool best = recall >= record->recall;
+  const std::string before = record->checkpoint;
+  if (best) {
+    const std::string name = "selected-" + CheckpointName(iteration) + ".pt";
+    const fs::path path = run / "checkpoints" / name;
+    WriteFileAtomically(ChecksumFile(path), std::to_string(Fnv1a64(bytes.data(), bytes.size())) + "\n");
+    WriteFileAtomically(path, bytes);
+    record->checkpoint = name;
+    record->iteration = iteration;
+    record->recall = recall;
+  }
+  WriteSelection(run, *record, held_out, rule);
+  if (best && !before.empty() && before != record->checkpoint) {
+    std::error_code ec;
+    fs::remove(run / "checkpoints" / before, ec);
+    fs::remove(ChecksumFile(run / "checkpoints" / before), ec);
+  }
+  if (callbacks.selection) callbacks.selection(iteration, recall, best);
+}
+
+// A new run's folder may hold a selection left by a run that never wrote a
+// checkpoint; it must not stand for this one.
+void RemoveSelection(const fs::path& run) {
+  std::error_code ec;
+  fs::remove(SelectionFile(run), ec);
+  if (!fs::is_directory(run / "checkpoints")) return;
+  for (const auto& e : fs::directory_iterator(run / "checkpoints")) {
+    if (e.path().filename().string().rfind("selected-", 0) == 0) fs::remove(e.path(), ec);
+  }
 }
 
 }  // namespace
@@ -265,6 +377,10 @@ void CheckTrainOptions(const ProcaTrainOptions& options) {
   if (options.place.places < 1 || !(options.place.temperature > 0) || options.place.head_channels < 0) {
     throw InputError("--place-batch must be >= 1, --place-temperature > 0 and --place-head >= 0");
   }
+  if (!(options.selection.share >= 0 && options.selection.share <= 0.5)) {
+    throw InputError("--select-on must be 0 (no selection) or a share of the route up to 0.5, got " +
+                     std::to_string(options.selection.share));
+  }
   const int input = options.place.input_size;
   if (input != 0 && (input < 16 || input > 1024 || input % 4 != 0)) {
     throw InputError("--place-input must be a multiple of 4 from 16 to 1024, got " + std::to_string(input));
@@ -279,6 +395,10 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   at::set_num_threads(std::max(1, options.threads));
   TrainingSet set = LoadTrainingSet(options.data, options.subset);
   LoadPlaceLabels(options.labels, &set);
+  const bool selecting = options.selection.share > 0;
+  // Split before anything samples the set: the held-out stretch is never trained on.
+  const HeldOutSet held_out = selecting ? HoldOutForSelection(&set, options.selection.share, options.place_rule)
+                                        : HeldOutSet{};
   const fs::path latest = LatestCheckpoint(options.out);
   // A resumed run's checkpoint, opened once: its header gives the variant
   // when none is named, its archive the state ResumeFrom loads.
@@ -325,6 +445,20 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   const int start = resumed ? ResumeFrom(latest, archive, *resumed, spec, options.iterations, &trainer, &sampler,
                                           &place_sampler)
                             : 0;
+  SelectionRecord selection;
+  if (start == 0) {
+    RemoveSelection(options.out);
+  } else {
+    // A run selects from its first checkpoint or never: its training data is the split's.
+    selection = ReadSelection(options.out);
+    const bool recorded = fs::is_regular_file(SelectionFile(options.out));
+    if (recorded != selecting || (selecting && std::abs(selection.share - options.selection.share) > 1e-12)) {
+      throw InputError(options.out.string() + ": the run was trained " +
+                       (recorded ? "with --select-on " + std::to_string(selection.share) : "without --select-on") +
+                       "; resume it with the same");
+    }
+  }
+  selection.share = options.selection.share;
   fs::create_directories(options.out);
   const fs::path log_path = options.out / "losses.jsonl";
   // Appended to in place: a symlink planted there would be followed out of --out.
@@ -340,6 +474,20 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   std::vector<std::vector<RgbImage>> place_images;
   if (contrastive && spec.PlaceLoad() != spec.profile.load_size) {
     place_images = ReadTrainingImages(set, spec.PlaceLoad(), callbacks.loading);
+  }
+  const std::vector<RgbImage> held_out_images = [&] {
+    std::vector<RgbImage> out;
+    for (const HeldOutImage& im : held_out.images) out.push_back(ReadTrainingImage(im.path, spec.PlaceInput()));
+    return out;
+  }();
+  // Interrupted between its checkpoint and its score, the resumed
+  // checkpoint is scored now, with the weights it holds.
+  if (selecting && start > 0 &&
+      std::none_of(selection.scores.begin(), selection.scores.end(), [&](const auto& s) { return s.first == start; })) {
+    std::ifstream in(latest, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ScoreCheckpoint(options.out, start, bytes, trainer, held_out, held_out_images, options.place_rule, &selection,
+                    callbacks);
   }
   std::ofstream log(log_path, std::ios::app);
   ProcaTrainSummary summary;
@@ -376,14 +524,25 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
       WriteGrid(options.out, it, trainer.LastTranslations(), spec.profile.crop_size);
     }
     if (it % options.checkpoint_every == 0 || it == options.iterations) {
-      WriteCheckpoint(options.out, it, trainer, sampler, place_sampler, options.keep_checkpoints);
+      const std::string bytes = WriteCheckpoint(options.out, it, trainer, sampler, place_sampler, options.keep_checkpoints);
       summary.checkpoint = options.out / "checkpoints" / (CheckpointName(it) + ".pt");
+      if (selecting) {
+        ScoreCheckpoint(options.out, it, bytes, trainer, held_out, held_out_images, options.place_rule, &selection,
+                        callbacks);
+      }
     }
     if (callbacks.iteration) callbacks.iteration({it, options.iterations, losses});
   }
   summary.last_iteration = options.iterations;
   summary.seconds = elapsed();
   summary.iterations_per_second = (options.iterations - start) / std::max(1e-9, summary.seconds);
+  if (selecting) {
+    summary.held_out_images = held_out.images.size();
+    summary.held_out_queries = held_out.queries;
+    summary.selected = options.out / "checkpoints" / selection.checkpoint;
+    summary.selected_iteration = selection.iteration;
+    summary.selected_recall = selection.recall;
+  }
   summary.first_losses = Mean(first);
   summary.last_losses = Mean(last);
   return summary;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "learning/checkpoint_selection.h"
 #include "learning/place_labels.h"
 #include "learning/proca_config.h"
 #include "learning/training_data.h"
@@ -50,6 +51,9 @@ struct ProcaTrainOptions {
   PlaceMining place_mining;
   PlaceRecolour place_recolour;
   ProcaPlaceSupervision place;
+  // Held-out scoring of every checkpoint (checkpoint_selection.h); the
+  // best one is the run's model.
+  CheckpointSelectionOptions selection;
 };
 
 struct ProcaIteration {
@@ -64,6 +68,12 @@ struct ProcaTrainSummary {
   std::size_t place_anchors = 0;  // images with a same-place image in another domain
   double seconds = 0, iterations_per_second = 0;
   std::filesystem::path checkpoint;  // the last one written
+  // With selection: the held-out set's size and the checkpoint selected
+  // (its iteration and held-out Recall@1, %).
+  std::size_t held_out_images = 0, held_out_queries = 0;
+  std::filesystem::path selected;
+  int selected_iteration = 0;
+  double selected_recall = 0;
   std::map<std::string, double> first_losses, last_losses;  // means over the first / last 20 iterations
 };
 
@@ -74,6 +84,9 @@ struct ProcaTrainCallbacks {
   std::function<void(const std::string&, const std::string&, std::size_t)> supervision;
   std::function<void(std::size_t, std::size_t)> loading;  // images read
   std::function<void(const ProcaIteration&)> iteration;
+  // With selection, after each checkpoint is scored: its iteration, its
+  // held-out Recall@1 (%) and whether it is now the selected one.
+  std::function<void(int, double, bool)> selection;
 };
 
 // Trains (or resumes) a run. Throws InputError for bad data, an existing

@@ -104,6 +104,9 @@ int Run(TrainCliOptions& options, const CommandIo& io) {
     bar->SetSuffix(LossLine(it.losses));
     bar->Update(it.iteration - first, it.total - first);
   };
+  cb.selection = [&](int iteration, double recall, bool best) {
+    spdlog::info("train: checkpoint {} scores held-out R@1 {:.1f}{}", iteration, recall, best ? " (selected)" : "");
+  };
   const ProcaTrainSummary s = TrainProca(t, cb);
   if (bar) bar->Finish();
   char line[256];
@@ -113,7 +116,7 @@ int Run(TrainCliOptions& options, const CommandIo& io) {
                 s.last_losses.count("self_reconstruction") ? s.last_losses.at("self_reconstruction") : 0.0);
   io.err << line;
   if (!options.report.empty()) {
-    const nlohmann::json r = {{"first_iteration", s.first_iteration},
+    nlohmann::json r = {{"first_iteration", s.first_iteration},
                               {"last_iteration", s.last_iteration},
                               {"seconds", s.seconds},
                               {"iterations_per_second", s.iterations_per_second},
@@ -125,9 +128,21 @@ int Run(TrainCliOptions& options, const CommandIo& io) {
                               {"profile", t.profile},
                               {"variant", s.variant},
                               {"threads", t.threads}};
+    if (!s.selected.empty()) {
+      r["selection"] = {{"held_out_images", s.held_out_images},
+                        {"held_out_queries", s.held_out_queries},
+                        {"checkpoint", s.selected.string()},
+                        {"iteration", s.selected_iteration},
+                        {"recall_at_1", s.selected_recall}};
+    }
     WriteFileAtomically(options.report, r.dump(1) + "\n");
   }
   io.out << "wrote " << s.checkpoint.string() << '\n';
+  if (!s.selected.empty()) {
+    std::snprintf(line, sizeof line, "selected %s (held-out R@1 %.1f on %zu queries)\n", s.selected.string().c_str(),
+                  s.selected_recall, s.held_out_queries);
+    io.out << line;
+  }
   return 0;
 }
 
@@ -168,6 +183,11 @@ void AddTrainCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--seed", t.seed, "Seed of the weights and the sampling")->capture_default_str();
   cmd->add_option("--frames", options->frames,
                   "FIRST:LAST: train on these sorted positions of each domain folder only (hold the rest out)");
+  cmd->add_option("--select-on", t.selection.share,
+                  "Hold out this share of the training route (its last stretch) and keep the checkpoint whose "
+                  "place codes retrieve it best as the run's model (0: none, the newest checkpoint)")
+      ->capture_default_str()
+      ->check(Within(0.0, 0.5));
   cmd->add_option("--lr", t.optimiser.lr, "Adam learning rate of the encoders, generator and image discriminators")
       ->capture_default_str()
       ->check(Above(0));
