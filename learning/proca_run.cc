@@ -399,6 +399,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   // Split before anything samples the set: the held-out stretch is never trained on.
   const HeldOutSet held_out = selecting ? HoldOutForSelection(&set, options.selection.share, options.place_rule)
                                         : HeldOutSet{};
+  if (selecting && callbacks.held_out) callbacks.held_out(held_out);
   const fs::path latest = LatestCheckpoint(options.out);
   // A resumed run's checkpoint, opened once: its header gives the variant
   // when none is named, its archive the state ResumeFrom loads.

@@ -87,6 +87,8 @@ struct ProcaTrainCallbacks {
   // With selection, after each checkpoint is scored: its iteration, its
   // held-out Recall@1 (%) and whether it is now the selected one.
   std::function<void(int, double, bool)> selection;
+  // With selection, once the split is made: what is held out.
+  std::function<void(const HeldOutSet&)> held_out;
 };
 
 // Trains (or resumes) a run. Throws InputError for bad data, an existing

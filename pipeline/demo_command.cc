@@ -1,6 +1,6 @@
 // proca demo: the whole pipeline on the embedded synthetic benchmark, as a
 // sequence of ordinary proca commands run in-process — synth, a map per
-// slice, PROCA and PROCA-all trained (PROCA-A and PROCA-O too with
+// slice, PROCA and All codes + place term trained (PROCA-A and PROCA-O too with
 // --ablations), indexes, localization in refine, copy and rig + sequence
 // modes, the COLMAP peer, the three tables, figures and index.html.
 // Every stage has an output that its command writes last and atomically; a
@@ -60,7 +60,7 @@ struct DemoOptions {
   // three times the run's place input: 384 px). 640 measured best over the
   // six slices of two worlds (mean R@1 84.7 against 83.1 at 384).
   int proca_input = 640;
-  // PROCA-all's code is two runs' codes side by side: its own and a second
+  // The All-codes code is two runs' codes side by side: its own and a second
   // run's trained with --place-recolour this share (0: its own alone). The
   // members fail on different queries: over a world's three slices the
   // pair's mean R@1 was 90.9 and 90.8 on two worlds, its plain member's
@@ -75,7 +75,7 @@ struct Variant {
   bool ablation;      // trained only with --ablations, for --ablation-iters
 };
 constexpr Variant kVariants[] = {
-    {"full", "PROCA", false}, {"A", "PROCA-A", true}, {"O", "PROCA-O", true}, {"all", "PROCA-all", false}};
+    {"full", "PROCA", false}, {"A", "PROCA-A", true}, {"O", "PROCA-O", true}, {"all", "All codes + place term", false}};
 
 // PROCA's candidates re-ranked by the aligned place maps: the top 5, those
 // within localize's default radius (2 m) of the top-1.
@@ -160,7 +160,9 @@ class Demo {
   fs::path RecolourMember() const { return Dir("runs") / "all-recolour"; }
   // Whether variant `v` is coded together with RecolourMember() (trained beside it).
   bool Paired(const Variant& v) const { return std::string(v.id) == "all" && options_.recolour_member > 0; }
-  // PROCA and PROCA-all always (the figures compare them), PROCA-A and
+  // A variant's table row; a pair says so, so that no reader takes it for one run.
+  std::string Label(const Variant& v) const { return std::string(v.label) + (Paired(v) ? " (pair)" : ""); }
+  // PROCA and All codes always (the figures compare them), PROCA-A and
   // PROCA-O with --ablations.
   std::vector<Variant> Variants() const {
     std::vector<Variant> v;
@@ -334,7 +336,7 @@ void Demo::BuildMaps() {
   }
 }
 
-// 3. PROCA and its ablations (and PROCA-all's recoloured member).
+// 3. PROCA and its ablations (and the All-codes run's recoloured member).
 void Demo::Train() {
   for (const Variant& v : Variants()) {
     const int iters = v.ablation ? options_.ablation_iters : options_.iters;
@@ -352,7 +354,7 @@ void Demo::Train() {
     };
     train(v.label, Dir("runs") / v.id, {});
     if (Paired(v)) {
-      train("PROCA-all's recoloured member", RecolourMember(),
+      train("the All-codes recoloured member", RecolourMember(),
             {"--place-recolour", Fixed(options_.recolour_member, 3)});
     }
   }
@@ -362,7 +364,7 @@ void Demo::Train() {
 std::vector<Demo::Method> Demo::BuildIndexes() {
   std::vector<Method> methods;
   for (const Variant& v : Variants()) {
-    Method m{std::string("proca-") + v.id, v.label,
+    Method m{std::string("proca-") + v.id, Label(v),
              {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
              {"--rerank", std::to_string(kDemoRerank)}};
     if (Paired(v)) {
@@ -464,7 +466,7 @@ void Demo::RunColmapPeer() {
       "proca", "eval", "--dataset", Str(Dir("data")), "--slices", sn, "--query-stride", Stride(), "--poses", Str(poses),
       "--label", "COLMAP (vocab tree + image_registrator)", "--poses",
       Str(Dir("poses") / ("proca-full-refine-slice" + sn + ".txt")), "--label", "PROCA + refine", "--poses",
-      Str(Dir("poses") / ("proca-all-refine-slice" + sn + ".txt")), "--label", "PROCA-all + refine", "--poses",
+      Str(Dir("poses") / ("proca-all-refine-slice" + sn + ".txt")), "--label", Label(kVariants[3]) + " + refine", "--poses",
       Str(Dir("poses") / ("densevlad-refine-slice" + sn + ".txt")), "--label", "DenseVLAD + refine", "--out",
       Str(report_dir / "colmap-tables")};
   io_.err << "demo: the COLMAP peer beside proca, slice " << sn << "\n";
@@ -511,13 +513,17 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
   const std::string intro = "The synthetic benchmark's " + options_.preset + " preset (seed " + std::to_string(options_.seed) +
                             "), every " + std::to_string(options_.query_stride) +
-                            " query; PROCA and PROCA-all trained " + std::to_string(options_.iters) + " iterations" +
+                            " query. The paper's method is PROCA (and its ablations PROCA-A and PROCA-O), here "
+                            "trained with this project's contrastive place term beside the paper's losses; "
+                            "\"All codes + place term\" is the paper's All-codes baseline (the place encoder "
+                            "without disentanglement) with that term. Both trained " +
+                            std::to_string(options_.iters) + " iterations" +
                             (options_.ablations ? ", PROCA-A and PROCA-O " + std::to_string(options_.ablation_iters) : "") +
                             ", profile cpu, coded at " +
                             (options_.proca_input > 0 ? std::to_string(options_.proca_input) + " px"
                                                       : "index's default size") +
                             (options_.recolour_member > 0
-                                 ? ", PROCA-all's code with that of a second run trained with --place-recolour " +
+                                 ? ", the All-codes code (the pair) with that of a second run trained with --place-recolour " +
                                        Fixed(options_.recolour_member, 2)
                                  : std::string()) +
                             ", top " + std::to_string(kDemoRerank) +
@@ -554,7 +560,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
   cmd->add_option("--seed", options->seed, "Seed of the world and the training")->check(AtLeast(0))->capture_default_str();
-  cmd->add_option("--iters", options->iters, "Training iterations of PROCA and PROCA-all")
+  cmd->add_option("--iters", options->iters, "Training iterations of PROCA and All codes + place term")
       ->capture_default_str()
       ->check(Above(0));
   cmd->add_flag("--ablations", options->ablations, "Also train, index and localize PROCA-A and PROCA-O");
@@ -584,8 +590,8 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       ->capture_default_str()
       ->check(CLI::Range(0, 4096));
   cmd->add_option("--recolour-member", options->recolour_member,
-                  "PROCA-all: also train a run with --place-recolour S and concatenate its codes with PROCA-all's "
-                  "(0: PROCA-all's run alone)")
+                  "All codes + place term: also train a run with --place-recolour S and concatenate its codes with the first run's "
+                  "(0: the first run alone)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--threads", options->threads, "Threads of every stage")->capture_default_str()->check(AtLeast(1));

@@ -42,6 +42,14 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
   cmd->add_option("--bin-sizes", options->densevlad.bin_sizes, "densevlad: SIFT cell size (px), one per scale")->check(Above(0))
       ->capture_default_str()
       ->delimiter(',');
+  cmd->add_option("--smoothing-magnif", options->densevlad.smoothing_magnif,
+                  "densevlad: Gaussian smoothing of each scale, sigma = sqrt((bin / M)^2 - 1/4) as VLFeat's vl_phow "
+                  "(DenseVLAD's code: 6); 0: sigma = bin / 3")
+      ->check(Within(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--signed-sqrt", options->densevlad.signed_sqrt,
+                  "densevlad: signed square root of the VLAD before intra-normalisation (DenseVLAD's code: false)")
+      ->capture_default_str();
   cmd->add_option("--words", options->densevlad.words, "densevlad: vocabulary size")->check(AtLeast(1))->capture_default_str();
   cmd->add_option("--pca-dimension", options->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")->check(AtLeast(1))
       ->capture_default_str();

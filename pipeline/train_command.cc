@@ -104,6 +104,11 @@ int Run(TrainCliOptions& options, const CommandIo& io) {
     bar->SetSuffix(LossLine(it.losses));
     bar->Update(it.iteration - first, it.total - first);
   };
+  cb.held_out = [&](const HeldOutSet& h) {
+    spdlog::info("train: --select-on holds out {} images of the route's last stretch ({} references, {} queries "
+                 "with a same-place reference; {} more left out as the margin)",
+                 h.images.size(), h.references, h.queries, h.dropped);
+  };
   cb.selection = [&](int iteration, double recall, bool best) {
     spdlog::info("train: checkpoint {} scores held-out R@1 {:.1f}{}", iteration, recall, best ? " (selected)" : "");
   };

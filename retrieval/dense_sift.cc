@@ -110,14 +110,18 @@ std::vector<int> Distinct(const std::vector<int>& at, int length, std::vector<in
 
 // One scale's descriptors, their cells at columns `xs` and rows `ys`
 // (CellCentres), written from `out` on; returns how many were kept.
-std::size_t ScaleDescriptors(const cv::Mat& gray, float bin, const std::vector<int>& xs, const std::vector<int>& ys,
-                             float* out) {
+std::size_t ScaleDescriptors(const cv::Mat& gray, float bin, double smoothing_magnif, const std::vector<int>& xs,
+                             const std::vector<int>& ys, float* out) {
   const int width = gray.cols, height = gray.rows;
   if (xs.empty() || ys.empty()) return 0;  // no descriptor of this scale fits
-  // VLFeat smooths by bin / magnification (3) before taking gradients.
+  // A new buffer when smoothed: `gray` is shared by the scales running in parallel.
   cv::Mat smooth;
-  const double sigma = std::max(0.5, bin / 3.0);
-  cv::GaussianBlur(gray, smooth, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  const double sigma = DenseSiftSmoothing(bin, smoothing_magnif);
+  if (sigma > 0) {
+    cv::GaussianBlur(gray, smooth, cv::Size(), sigma, sigma, cv::BORDER_REPLICATE);
+  } else {
+    smooth = gray;
+  }
   cv::Mat gx, gy;
   cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);  // central differences
   cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
@@ -201,8 +205,17 @@ std::size_t ScaleDescriptors(const cv::Mat& gray, float bin, const std::vector<i
 
 }  // namespace
 
+double DenseSiftSmoothing(float bin, double smoothing_magnif) {
+  if (smoothing_magnif <= 0) return std::max(0.5, bin / 3.0);
+  // vl_phow: the image is taken to be blurred by 1/2 px already. Below a
+  // tenth of a pixel a Gaussian changes nothing worth a pass.
+  const double s = bin / smoothing_magnif;
+  const double sigma = std::sqrt(std::max(0.0, s * s - 0.25));
+  return sigma < 0.1 ? 0 : sigma;
+}
+
 std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes,
-                                     int threads) {
+                                     int threads, double smoothing_magnif) {
   std::vector<float> out;
   if (image.width < 2 || image.height < 2) return out;
   const cv::Mat src(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
@@ -220,7 +233,7 @@ std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std
   }
   out.resize(start.back() * kSize);
   ParallelFor(scales, threads, [&](std::size_t s) {
-    kept[s] = ScaleDescriptors(gray, bin_sizes[s], xs[s], ys[s], out.data() + start[s] * kSize);
+    kept[s] = ScaleDescriptors(gray, bin_sizes[s], smoothing_magnif, xs[s], ys[s], out.data() + start[s] * kSize);
   });
   std::size_t end = 0;
   for (std::size_t s = 0; s < scales; ++s) {

@@ -17,7 +17,11 @@ namespace proca {
 // descriptors whose 4 x 4 cells lie inside the image; those on flat ground
 // (no gradient) are left out. The scales are computed on up to `threads`
 // threads; the result does not depend on how many.
+// `smoothing_magnif` as DenseVladOptions has it (0: sigma = bin / 3).
 std::vector<float> DenseRootSiftGrid(const GrayImage& image, int step, const std::vector<float>& bin_sizes,
-                                     int threads = 1);
+                                     int threads = 1, double smoothing_magnif = 0);
+
+// The Gaussian sigma (px) smoothing a scale of cell size `bin`; 0: none.
+double DenseSiftSmoothing(float bin, double smoothing_magnif);
 
 }  // namespace proca

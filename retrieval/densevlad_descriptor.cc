@@ -32,7 +32,8 @@ constexpr int kSift = 128;
 // Dense multi-scale RootSIFT of an image (rows of 128 floats), its scales
 // on `options.threads` threads (one inside the reference encoders' loop).
 std::vector<float> DenseRootSift(const GrayImage& image, const DescriptorOptions& options) {
-  return DenseRootSiftGrid(image, options.densevlad.grid_step, options.densevlad.bin_sizes, options.threads);
+  return DenseRootSiftGrid(image, options.densevlad.grid_step, options.densevlad.bin_sizes, options.threads,
+                           options.densevlad.smoothing_magnif);
 }
 
 // Squared length of every word.
@@ -83,7 +84,7 @@ std::vector<int> NearestWords(const std::vector<float>& features, const FloatMat
 // The raw VLAD (words x 128, signed square root, intra-normalised, L2) of
 // dense features against a vocabulary.
 std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix& vocabulary,
-                           const std::vector<float>& word_norms, int threads) {
+                           const std::vector<float>& word_norms, int threads, bool signed_sqrt) {
   const std::size_t n = features.size() / kSift, k = vocabulary.rows;
   std::vector<float> vlad(k * kSift, 0.f);
   const std::vector<int> label = NearestWords(features, vocabulary, word_norms, threads);
@@ -97,7 +98,9 @@ std::vector<float> RawVlad(const std::vector<float>& features, const FloatMatrix
       for (int c = 0; c < kSift; ++c) vlad[w * kSift + c] += features[i * kSift + c] - vocabulary.data[w * kSift + c];
     }
   });
-  for (float& v : vlad) v = std::copysign(std::sqrt(std::abs(v)), v);  // signed square root
+  if (signed_sqrt) {
+    for (float& v : vlad) v = std::copysign(std::sqrt(std::abs(v)), v);
+  }
   double total = 0;
   for (std::size_t w = 0; w < k; ++w) {  // intra-normalisation: each word's block to unit length
     double s = 0;
@@ -126,7 +129,8 @@ class DenseVladDescriptor : public GlobalDescriptor {
   int Dimension() const override { return pca_.OutputDimension(); }
 
   std::vector<float> Encode(const GrayImage& image) const override {
-    return pca_.Apply(RawVlad(DenseRootSift(image, options_), vocabulary_, word_norms_, options_.threads));
+    return pca_.Apply(
+        RawVlad(DenseRootSift(image, options_), vocabulary_, word_norms_, options_.threads, options_.densevlad.signed_sqrt));
   }
   std::vector<float> Encode(const std::filesystem::path& image) const override {
     return Encode(ReadGrayImage(image, options_.densevlad.max_side));
@@ -137,7 +141,9 @@ class DenseVladDescriptor : public GlobalDescriptor {
     const nlohmann::json j = {{"method", "densevlad"},      {"max_side", options_.densevlad.max_side},
                               {"grid_step", options_.densevlad.grid_step},  {"bin_sizes", options_.densevlad.bin_sizes},
                               {"words", options_.densevlad.words},          {"pca_dimension", Dimension()},
-                              {"whitening_shrinkage", options_.whitening_shrinkage}};
+                              {"whitening_shrinkage", options_.whitening_shrinkage},
+                              {"smoothing_magnif", options_.densevlad.smoothing_magnif},
+                              {"signed_sqrt", options_.densevlad.signed_sqrt}};
     WriteFloatMatrix(dir / "vocabulary.f32", vocabulary_);
     FloatMatrix mean{1, pca_.mean.size(), pca_.mean};
     WriteFloatMatrix(dir / "pca-mean.f32", mean);
@@ -157,6 +163,9 @@ void CheckDenseVlad(const DescriptorOptions& options, const OptionChecker& check
   checker.Within("--grid-step", options.densevlad.grid_step, 1, 256);
   checker.Within("--words", options.densevlad.words, 1, 65536);
   checker.Within("--pca-dimension", options.pca_dimension, 1, 1 << 20);
+  if (!(options.densevlad.smoothing_magnif >= 0 && options.densevlad.smoothing_magnif <= 100)) {
+    checker.Fail("--smoothing-magnif must be 0 (sigma = bin / 3) or a magnification up to 100");
+  }
   if (options.densevlad.bin_sizes.empty()) checker.Fail("--bin-sizes needs at least one cell size");
   for (float b : options.densevlad.bin_sizes) {
     if (!std::isfinite(b) || b < 1 || b > 256) {
@@ -215,7 +224,7 @@ std::unique_ptr<GlobalDescriptor> TrainDenseVlad(const DescriptorOptions& option
       refs.size(), options.threads,
       [&](std::size_t i) {
         raw[i] = RawVlad(DenseRootSift(ReadGrayImage(refs[i], options.densevlad.max_side), options), vocabulary,
-                         word_norms, options.threads);
+                         word_norms, options.threads, options.densevlad.signed_sqrt);
       },
       [&](std::size_t d, std::size_t n) {
         if (progress) progress((n + d) / 2, n);
@@ -235,6 +244,9 @@ std::unique_ptr<GlobalDescriptor> LoadDenseVlad(const std::filesystem::path& dir
   options.densevlad.words = JsonInt(j.at("words"));
   options.pca_dimension = JsonInt(j.at("pca_dimension"));
   options.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
+  // Absent from indexes written before they were options: what those ran.
+  options.densevlad.smoothing_magnif = j.value("smoothing_magnif", 0.0);
+  options.densevlad.signed_sqrt = j.value("signed_sqrt", true);
   CheckDescriptorOptions(options, (dir / "descriptor.json").string());
   FloatMatrix vocabulary = ReadFloatMatrix(dir / "vocabulary.f32");
   PcaWhitening pca;

@@ -36,6 +36,13 @@ struct DenseVladOptions {
   std::vector<float> bin_sizes = {4, 6, 8, 10};  // SIFT cell size (px) of each scale, as DenseVLAD
   int words = 128;                               // vocabulary size
   int max_training_descriptors = 150000;
+  // Gaussian smoothing before each scale's gradients: 0 is sigma = bin / 3
+  // (at least 0.5), this project's first choice; M > 0 is VLFeat vl_phow's
+  // sigma = sqrt((bin / M)^2 - 1/4), which DenseVLAD's code runs with M = 6.
+  double smoothing_magnif = 0;
+  // The signed square root of the VLAD before intra-normalisation (DenseVLAD's
+  // code has none: vl_vlad with NormalizeComponents, then L2).
+  bool signed_sqrt = true;
 };
 
 struct ProcaCodeOptions {

@@ -57,9 +57,9 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
 
   std::ifstream in(demo / "report" / "tables.json");
   const json tables = json::parse(in);
-  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA, PROCA-all and DenseVLAD with --sequence --rig.
+  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA, All codes and DenseVLAD with --sequence --rig.
   ASSERT_EQ(tables["methods"].size(), 13u);
-  EXPECT_GE(Medium(tables, "PROCA-all + refine, rig + sequence", "All"), 0);
+  EXPECT_GE(Medium(tables, "All codes + place term (pair) + refine, rig + sequence", "All"), 0);
   EXPECT_EQ(tables["queries"], 120);
   // The fine stage must earn its keep where appearance matches the map.
   for (const char* m : {"PROCA", "DenseVLAD"}) {

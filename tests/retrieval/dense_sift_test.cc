@@ -171,6 +171,18 @@ TEST(DenseSiftTest, MatchesThePlainComputationForEveryCellSize) {
   }
 }
 
+// vl_phow's smoothing: sigma = sqrt((bin / M)^2 - 1/4), none once that is
+// below a tenth of a pixel; 0 keeps sigma = bin / 3, at least 0.5.
+TEST(DenseSiftTest, SmoothingFollowsTheChosenRule) {
+  EXPECT_DOUBLE_EQ(DenseSiftSmoothing(6, 6), std::sqrt(0.75));
+  EXPECT_NEAR(DenseSiftSmoothing(10, 6), 1.5899, 1e-4);
+  EXPECT_EQ(DenseSiftSmoothing(3, 6), 0);
+  EXPECT_DOUBLE_EQ(DenseSiftSmoothing(9, 0), 3);
+  EXPECT_DOUBLE_EQ(DenseSiftSmoothing(1, 0), 0.5);
+  const GrayImage img = VerticalEdge(64, 48);  // a step: its gradient spreads with the smoothing
+  EXPECT_NE(DenseRootSiftGrid(img, 4, {4}, 1, 6), DenseRootSiftGrid(img, 4, {4}, 1, 0));
+}
+
 TEST(DenseSiftTest, TheResultDoesNotDependOnTheThreads) {
   const GrayImage img = Ramp(96, 80, 30);
   const std::vector<float> one = DenseRootSiftGrid(img, 4, {4, 6, 8, 10}, 1);

@@ -2,6 +2,7 @@
 // the tiny synthetic benchmark (DenseVLAD must beat the thumbnail floor).
 #include "retrieval/global_descriptor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -67,7 +68,11 @@ TEST_P(DescriptorMethodTest, DeterministicNormalisedAndRetrievesItself) {
     WriteTexturedImage(refs.back(), 100 + i);
   }
   DescriptorOptions o = GetParam() == "tiny" ? DescriptorOptions{} : SmallVlad();
-  o.method = GetParam();
+  o.method = GetParam() == "tiny" ? "tiny" : "densevlad";
+  if (GetParam() == "densevlad-phow") {  // DenseVLAD's code's smoothing, no signed square root
+    o.densevlad.smoothing_magnif = 6;
+    o.densevlad.signed_sqrt = false;
+  }
   std::vector<std::vector<float>> descriptors;
   const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(o, refs, &descriptors);
   ASSERT_EQ(descriptors.size(), refs.size());
@@ -85,11 +90,38 @@ TEST_P(DescriptorMethodTest, DeterministicNormalisedAndRetrievesItself) {
   // Saved and loaded, the method encodes identically.
   d->Save(dir / "saved");
   const std::unique_ptr<GlobalDescriptor> loaded = LoadGlobalDescriptor(dir / "saved");
-  EXPECT_EQ(loaded->Method(), GetParam());
+  EXPECT_EQ(loaded->Method(), o.method);
   EXPECT_EQ(loaded->Encode(refs[3]), descriptors[3]);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, DescriptorMethodTest, ::testing::Values("tiny", "densevlad"));
+INSTANTIATE_TEST_SUITE_P(Methods, DescriptorMethodTest, ::testing::Values("tiny", "densevlad", "densevlad-phow"),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           std::string n = p.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+// The two smoothings differ, and an index keeps the one it was built with.
+TEST(GlobalDescriptorTest, DenseVladKeepsItsSmoothingAndNormalisation) {
+  testing::TempDir dir;
+  std::vector<fs::path> refs;
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    refs.push_back(dir / ("ref" + std::to_string(i) + ".png"));
+    WriteTexturedImage(refs.back(), 30 + i);
+  }
+  std::vector<std::vector<float>> first, phow;
+  TrainGlobalDescriptor(SmallVlad(), refs, &first)->Save(dir / "first");
+  DescriptorOptions o = SmallVlad();
+  o.densevlad.smoothing_magnif = 6;
+  o.densevlad.signed_sqrt = false;
+  TrainGlobalDescriptor(o, refs, &phow)->Save(dir / "phow");
+  EXPECT_NE(first[0], phow[0]);
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "phow")->Encode(refs[1]), phow[1]);
+  EXPECT_EQ(LoadGlobalDescriptor(dir / "first")->Encode(refs[1]), first[1]);
+  o.densevlad.smoothing_magnif = -1;
+  EXPECT_THAT([&] { TrainGlobalDescriptor(o, refs, &phow); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("--smoothing-magnif")));
+}
 
 TEST(GlobalDescriptorTest, BadInputIsNamed) {
   testing::TempDir dir;
