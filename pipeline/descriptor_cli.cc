@@ -50,6 +50,9 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
   cmd->add_option("--signed-sqrt", options->densevlad.signed_sqrt,
                   "densevlad: signed square root of the VLAD before intra-normalisation (DenseVLAD's code: false)")
       ->capture_default_str();
+  cmd->add_option("--descriptor-seed", options->seed,
+                  "densevlad: seed of the reference features sampled for the vocabulary and of its k-means")
+      ->capture_default_str();
   cmd->add_option("--words", options->densevlad.words, "densevlad: vocabulary size")->check(AtLeast(1))->capture_default_str();
   cmd->add_option("--pca-dimension", options->pca_dimension, "densevlad, proca compact: output size after PCA-whitening")->check(AtLeast(1))
       ->capture_default_str();

@@ -36,13 +36,17 @@ struct DenseVladOptions {
   std::vector<float> bin_sizes = {4, 6, 8, 10};  // SIFT cell size (px) of each scale, as DenseVLAD
   int words = 128;                               // vocabulary size
   int max_training_descriptors = 150000;
-  // Gaussian smoothing before each scale's gradients: 0 is sigma = bin / 3
-  // (at least 0.5), this project's first choice; M > 0 is VLFeat vl_phow's
-  // sigma = sqrt((bin / M)^2 - 1/4), which DenseVLAD's code runs with M = 6.
-  double smoothing_magnif = 0;
-  // The signed square root of the VLAD before intra-normalisation (DenseVLAD's
-  // code has none: vl_vlad with NormalizeComponents, then L2).
-  bool signed_sqrt = true;
+  // Gaussian smoothing before each scale's gradients: M > 0 is VLFeat
+  // vl_phow's sigma = sqrt((bin / M)^2 - 1/4), which DenseVLAD's code runs
+  // with M = 6; 0 is sigma = bin / 3 (at least 0.5), this project's first
+  // choice, twice as blurred: on the validation data (Nordland frames
+  // 600-899, world 1's slices) 6 raised R@1 from 17.3 to 30.3 and the mean
+  // of the slices from 62.9 to 66.1 (docs/experiments/2026-12-25-selection-protocol.md).
+  double smoothing_magnif = 6;
+  // The signed square root of the VLAD before intra-normalisation.
+  // DenseVLAD's code has none (vl_vlad with NormalizeComponents, then L2);
+  // with vl_phow's smoothing it made no difference beyond k-means' spread.
+  bool signed_sqrt = false;
 };
 
 struct ProcaCodeOptions {

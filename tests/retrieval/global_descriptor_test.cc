@@ -69,9 +69,9 @@ TEST_P(DescriptorMethodTest, DeterministicNormalisedAndRetrievesItself) {
   }
   DescriptorOptions o = GetParam() == "tiny" ? DescriptorOptions{} : SmallVlad();
   o.method = GetParam() == "tiny" ? "tiny" : "densevlad";
-  if (GetParam() == "densevlad-phow") {  // DenseVLAD's code's smoothing, no signed square root
-    o.densevlad.smoothing_magnif = 6;
-    o.densevlad.signed_sqrt = false;
+  if (GetParam() == "densevlad-older") {  // the smoothing and square root before 2026-12-25
+    o.densevlad.smoothing_magnif = 0;
+    o.densevlad.signed_sqrt = true;
   }
   std::vector<std::vector<float>> descriptors;
   const std::unique_ptr<GlobalDescriptor> d = TrainGlobalDescriptor(o, refs, &descriptors);
@@ -94,7 +94,7 @@ TEST_P(DescriptorMethodTest, DeterministicNormalisedAndRetrievesItself) {
   EXPECT_EQ(loaded->Encode(refs[3]), descriptors[3]);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, DescriptorMethodTest, ::testing::Values("tiny", "densevlad", "densevlad-phow"),
+INSTANTIATE_TEST_SUITE_P(Methods, DescriptorMethodTest, ::testing::Values("tiny", "densevlad", "densevlad-older"),
                          [](const ::testing::TestParamInfo<std::string>& p) {
                            std::string n = p.param;
                            std::replace(n.begin(), n.end(), '-', '_');
@@ -110,7 +110,10 @@ TEST(GlobalDescriptorTest, DenseVladKeepsItsSmoothingAndNormalisation) {
     WriteTexturedImage(refs.back(), 30 + i);
   }
   std::vector<std::vector<float>> first, phow;
-  TrainGlobalDescriptor(SmallVlad(), refs, &first)->Save(dir / "first");
+  DescriptorOptions older = SmallVlad();  // this project's DenseVLAD before 2026-12-25
+  older.densevlad.smoothing_magnif = 0;
+  older.densevlad.signed_sqrt = true;
+  TrainGlobalDescriptor(older, refs, &first)->Save(dir / "first");
   DescriptorOptions o = SmallVlad();
   o.densevlad.smoothing_magnif = 6;
   o.densevlad.signed_sqrt = false;
