@@ -9,12 +9,14 @@
 #include "learning/place_encoder.h"
 #include "learning/proca_training.h"
 #include "learning/training_fixture.h"
+#include "support/error_of.h"
 #include "support/temp_dir.h"
 
 namespace proca {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::ErrorOf;
 
 // Two appearances driven along +x, one posed frame per metre, looking
 // along the route.
@@ -37,15 +39,6 @@ TrainingSet PosedRoute(int frames, double direction = 1) {
   }
   set.first_position = {0, 0};
   return set;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 // The last stretch is held out; the frames within the negative distance of
