@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "core/input_error.h"
 #include "core/json_fields.h"
+#include "core/text_io.h"
 #include "learning/proca_training.h"
 
 namespace proca {
@@ -33,47 +33,22 @@ std::vector<std::vector<double>> RoutePositions(const TrainingSet& set) {
       ++n;
     }
   }
-  double dir[3] = {1, 0, 0};
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
   if (posed) {
     for (double& m : mean) m /= static_cast<double>(n);
-    double cov[3][3] = {};
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (const auto& domain : set.places) {
       for (const PlaceLabel& l : domain) {
-        for (int a = 0; a < 3; ++a) {
-          for (int b = 0; b < 3; ++b) cov[a][b] += (l.centre[a] - mean[a]) * (l.centre[b] - mean[b]);
-        }
+        const Eigen::Vector3d c(l.centre[0] - mean[0], l.centre[1] - mean[1], l.centre[2] - mean[2]);
+        cov += c * c.transpose();
       }
     }
-    // Power iteration from each axis; the largest variance wins.
-    double best = -1;
-    for (int start = 0; start < 3; ++start) {
-      double v[3] = {0, 0, 0};
-      v[start] = 1;
-      for (int it = 0; it < 100; ++it) {
-        double w[3] = {0, 0, 0};
-        for (int a = 0; a < 3; ++a) {
-          for (int b = 0; b < 3; ++b) w[a] += cov[a][b] * v[b];
-        }
-        const double norm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-        if (norm == 0) break;
-        for (int a = 0; a < 3; ++a) v[a] = w[a] / norm;
-      }
-      double variance = 0;
-      for (int a = 0; a < 3; ++a) {
-        for (int b = 0; b < 3; ++b) variance += v[a] * cov[a][b] * v[b];
-      }
-      if (variance > best) {
-        best = variance;
-        std::copy(v, v + 3, dir);
-      }
-    }
-    // One sign for one route, whichever start found it.
-    const int big = static_cast<int>(std::max_element(dir, dir + 3, [](double a, double b) {
-                                       return std::abs(a) < std::abs(b);
-                                     }) - dir);
-    if (dir[big] < 0) {
-      for (double& d : dir) d = -d;
-    }
+    // Eigenvalues come in increasing order: the last vector is the route's.
+    dir = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+    // One sign for one route: its largest component positive.
+    Eigen::Index big = 0;
+    dir.cwiseAbs().maxCoeff(&big);
+    if (dir[big] < 0) dir = -dir;
   }
   for (std::size_t d = 0; d < set.places.size(); ++d) {
     for (const PlaceLabel& l : set.places[d]) {
@@ -139,11 +114,10 @@ HeldOutSet HoldOutForSelection(TrainingSet* set, double share, const PlaceRule& 
     set->places[d] = std::move(kept_places);
   }
   for (const HeldOutImage& im : out.images) {
-    if (im.appearance == 0) {
-      ++out.references;
-    } else if (HasPositive(im, out.images, rule)) {
-      ++out.queries;
-    }
+    const bool query = im.appearance != 0 && HasPositive(im, out.images, rule);
+    out.is_query.push_back(query);
+    if (im.appearance == 0) ++out.references;
+    if (query) ++out.queries;
   }
   if (out.references == 0 || out.queries == 0) {
     throw InputError(set->root.string() + ": the held-out stretch of --select-on " + std::to_string(share) +
@@ -156,10 +130,12 @@ HeldOutSet HoldOutForSelection(TrainingSet* set, double share, const PlaceRule& 
 double HeldOutRecallAt1(const HeldOutSet& held_out, const std::vector<std::vector<float>>& codes,
                         const PlaceRule& rule) {
   const std::vector<HeldOutImage>& images = held_out.images;
-  if (codes.size() != images.size()) throw InputError("HeldOutRecallAt1: one code per held-out image");
+  if (codes.size() != images.size() || held_out.is_query.size() != images.size()) {
+    throw InputError("HeldOutRecallAt1: one code per held-out image");
+  }
   std::size_t queries = 0, hits = 0;
   for (std::size_t q = 0; q < images.size(); ++q) {
-    if (images[q].appearance == 0 || !HasPositive(images[q], images, rule)) continue;
+    if (!held_out.is_query[q]) continue;
     ++queries;
     double best = -HUGE_VAL;
     std::size_t top = 0;
@@ -179,29 +155,57 @@ double HeldOutRecallAt1(const HeldOutSet& held_out, const std::vector<std::vecto
 
 fs::path SelectionFile(const fs::path& run) { return run / "selection.json"; }
 
-fs::path ModelCheckpoint(const fs::path& run) {
+std::optional<SelectionRecord> ReadSelectionRecord(const fs::path& run) {
   const fs::path file = SelectionFile(run);
-  if (fs::is_regular_file(file)) {
-    std::ifstream in(file);
-    std::string name;
-    try {
-      const nlohmann::json j = nlohmann::json::parse(in);
-      name = j.at("checkpoint").get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError::InFile(file.string(), std::string("is not a selection record (") + e.what() + ")");
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  SelectionRecord r;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadWholeFile(file));
+    r.share = j.at("share").get<double>();
+    for (const nlohmann::json& s : j.at("scores")) {
+      r.scores.emplace_back(JsonInt(s.at("iteration")), s.at("recall_at_1").get<double>());
     }
-    // A bare file name: the record cannot point outside the run.
-    if (!name.empty()) {
-      if (fs::path(name).filename() != fs::path(name)) {
-        throw InputError::InFile(file.string(), "names a checkpoint outside checkpoints/: " + name);
-      }
-      const fs::path path = run / "checkpoints" / name;
-      if (!fs::is_regular_file(path)) {
-        throw InputError::InFile(file.string(), "names the selected checkpoint " + name + ", which is not there");
-      }
-      return path;
+    r.checkpoint = j.at("checkpoint").get<std::string>();
+    r.iteration = JsonInt(j.at("iteration"));
+    r.recall = j.at("recall_at_1").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError::InFile(file.string(), std::string("is not a selection record (") + e.what() + ")");
+  }
+  // A bare file name: the record cannot point outside the run.
+  if (!r.checkpoint.empty()) {
+    if (fs::path(r.checkpoint).filename() != fs::path(r.checkpoint)) {
+      throw InputError::InFile(file.string(), "names a checkpoint outside checkpoints/: " + r.checkpoint);
+    }
+    if (!fs::is_regular_file(run / "checkpoints" / r.checkpoint)) {
+      throw InputError::InFile(file.string(),
+                               "names the selected checkpoint " + r.checkpoint + ", which is not there");
     }
   }
+  return r;
+}
+
+void WriteSelectionRecord(const fs::path& run, const SelectionRecord& r, const HeldOutSet& held_out,
+                          const PlaceRule& rule) {
+  nlohmann::json scores = nlohmann::json::array();
+  for (const auto& [it, recall] : r.scores) scores.push_back({{"iteration", it}, {"recall_at_1", recall}});
+  const nlohmann::json j = {
+      {"share", r.share},
+      {"held_out",
+       {{"images", held_out.images.size()},
+        {"references", held_out.references},
+        {"queries", held_out.queries},
+        {"dropped", held_out.dropped}}},
+      {"rule", {{"max_distance_m", rule.max_distance_m}, {"max_angle_deg", rule.max_angle_deg}, {"frames", rule.frames}}},
+      {"scores", scores},
+      {"checkpoint", r.checkpoint},
+      {"iteration", r.iteration},
+      {"recall_at_1", r.recall}};
+  WriteFileAtomically(SelectionFile(run), j.dump(1) + "\n");
+}
+
+fs::path ModelCheckpoint(const fs::path& run) {
+  const std::optional<SelectionRecord> record = ReadSelectionRecord(run);
+  if (record && !record->checkpoint.empty()) return run / "checkpoints" / record->checkpoint;
   const std::vector<fs::path> all = Checkpoints(run);
   return all.empty() ? fs::path() : all.back();
 }

@@ -16,7 +16,9 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "learning/place_labels.h"
@@ -43,6 +45,8 @@ struct HeldOutSet {
   std::size_t references = 0;  // images of the first appearance: the database
   std::size_t queries = 0;     // images of the others with a same-place reference
   std::size_t dropped = 0;     // images left out of both sets: the margin between them
+  // Which of `images` are scored as queries (the `queries` above), found once.
+  std::vector<bool> is_query;
 };
 
 // Moves the last `share` of the route out of `set` (the images whose
@@ -63,6 +67,23 @@ HeldOutSet HoldOutForSelection(TrainingSet* set, double share, const PlaceRule& 
 // rule: frames of one route position in other weather.
 double HeldOutRecallAt1(const HeldOutSet& held_out, const std::vector<std::vector<float>>& codes,
                         const PlaceRule& rule);
+
+// The selection's state, as selection.json holds it.
+struct SelectionRecord {
+  double share = 0;
+  std::vector<std::pair<int, double>> scores;  // (iteration, held-out Recall@1)
+  std::string checkpoint;                      // file in checkpoints/; empty before the first score
+  int iteration = 0;
+  double recall = -1;
+};
+
+// The run's selection.json, or nothing when the run has none. Throws
+// InputError naming the file when it is unreadable, incomplete, or names a
+// checkpoint outside checkpoints/ or one that is not there.
+std::optional<SelectionRecord> ReadSelectionRecord(const std::filesystem::path& run);
+// Writes it whole, with the held-out set's sizes and the rule beside it.
+void WriteSelectionRecord(const std::filesystem::path& run, const SelectionRecord& record,
+                          const HeldOutSet& held_out, const PlaceRule& rule);
 
 // The checkpoint a run folder stands for: the selected one when the run
 // selects (selection.json), else its newest. Empty if there is none.

@@ -217,50 +217,6 @@ std::map<std::string, double> Mean(const std::vector<std::map<std::string, doubl
 
 namespace {
 
-// The selection's state, as selection.json holds it.
-struct SelectionRecord {
-  double share = 0;
-  std::vector<std::pair<int, double>> scores;  // (iteration, held-out Recall@1)
-  std::string checkpoint;                      // file in checkpoints/; empty before the first score
-  int iteration = 0;
-  double recall = -1;
-};
-
-SelectionRecord ReadSelection(const fs::path& run) {
-  SelectionRecord r;
-  const fs::path file = SelectionFile(run);
-  if (!fs::is_regular_file(file)) return r;
-  std::ifstream in(file);
-  try {
-    const json j = json::parse(in);
-    r.share = j.at("share").get<double>();
-    for (const json& s : j.at("scores")) r.scores.emplace_back(JsonInt(s.at("iteration")), s.at("recall_at_1").get<double>());
-    r.checkpoint = j.at("checkpoint").get<std::string>();
-    r.iteration = JsonInt(j.at("iteration"));
-    r.recall = j.at("recall_at_1").get<double>();
-  } catch (const json::exception& e) {
-    throw InputError::InFile(file.string(), std::string("is not a selection record (") + e.what() + ")");
-  }
-  return r;
-}
-
-void WriteSelection(const fs::path& run, const SelectionRecord& r, const HeldOutSet& held_out, const PlaceRule& rule) {
-  json scores = json::array();
-  for (const auto& [it, recall] : r.scores) scores.push_back({{"iteration", it}, {"recall_at_1", recall}});
-  const json j = {{"share", r.share},
-                  {"held_out",
-                   {{"images", held_out.images.size()},
-                    {"references", held_out.references},
-                    {"queries", held_out.queries},
-                    {"dropped", held_out.dropped}}},
-                  {"rule", {{"max_distance_m", rule.max_distance_m}, {"max_angle_deg", rule.max_angle_deg}, {"frames", rule.frames}}},
-                  {"scores", scores},
-                  {"checkpoint", r.checkpoint},
-                  {"iteration", r.iteration},
-                  {"recall_at_1", r.recall}};
-  WriteFileAtomically(SelectionFile(run), j.dump(1) + "\n");
-}
-
 // The held-out images' place codes as the contrastive term sees them:
 // the place code (or the head's output) of the whole image at the place
 // input, flattened and L2-normalised.
@@ -302,7 +258,7 @@ void ScoreCheckpoint(const fs::path& run, int iteration, const std::string& byte
     record->iteration = iteration;
     record->recall = recall;
   }
-  WriteSelection(run, *record, held_out, rule);
+  WriteSelectionRecord(run, *record, held_out, rule);
   if (best && !before.empty() && before != record->checkpoint) {
     std::error_code ec;
     fs::remove(run / "checkpoints" / before, ec);
@@ -451,8 +407,9 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
     RemoveSelection(options.out);
   } else {
     // A run selects from its first checkpoint or never: its training data is the split's.
-    selection = ReadSelection(options.out);
-    const bool recorded = fs::is_regular_file(SelectionFile(options.out));
+    const std::optional<SelectionRecord> read = ReadSelectionRecord(options.out);
+    const bool recorded = read.has_value();
+    if (read) selection = *read;
     if (recorded != selecting || (selecting && std::abs(selection.share - options.selection.share) > 1e-12)) {
       throw InputError(options.out.string() + ": the run was trained " +
                        (recorded ? "with --select-on " + std::to_string(selection.share) : "without --select-on") +
@@ -485,9 +442,7 @@ ProcaTrainSummary TrainProca(const ProcaTrainOptions& options, const ProcaTrainC
   // checkpoint is scored now, with the weights it holds.
   if (selecting && start > 0 &&
       std::none_of(selection.scores.begin(), selection.scores.end(), [&](const auto& s) { return s.first == start; })) {
-    std::ifstream in(latest, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    ScoreCheckpoint(options.out, start, bytes, trainer, held_out, held_out_images, options.place_rule, &selection,
+    ScoreCheckpoint(options.out, start, ReadWholeFile(latest), trainer, held_out, held_out_images, options.place_rule, &selection,
                     callbacks);
   }
   std::ofstream log(log_path, std::ios::app);

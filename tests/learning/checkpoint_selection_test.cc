@@ -1,11 +1,15 @@
 #include "learning/checkpoint_selection.h"
 
 #include <fstream>
+#include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "core/text_io.h"
 #include "learning/place_encoder.h"
 #include "learning/proca_training.h"
 #include "learning/training_fixture.h"
@@ -148,11 +152,23 @@ TEST(CheckpointSelectionTest, TheSelectedCheckpointIsTheRunsModel) {
   more.selection.share = 0.25;
   EXPECT_FALSE(TrainProca(more).selected.empty());
 
-  // A record that names a missing checkpoint is refused, naming the record.
-  std::ofstream(SelectionFile(dir / "run")) << R"({"checkpoint": "selected-iter-00000099.pt"})";
-  EXPECT_THAT(ErrorOf([&] { ModelCheckpoint(dir / "run"); }), HasSubstr("selection.json"));
-  std::ofstream(SelectionFile(dir / "run")) << R"({"checkpoint": "../../elsewhere.pt"})";
+  // A record that names a missing checkpoint, or one outside the run, is
+  // refused, naming the record; so is one with a field missing.
+  const std::optional<SelectionRecord> kept = ReadSelectionRecord(dir / "run");
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ(ModelCheckpoint(dir / "run").filename(), kept->checkpoint);
+  const nlohmann::json good = nlohmann::json::parse(ReadWholeFile(SelectionFile(dir / "run")));
+  const auto write = [&](const std::string& checkpoint) {
+    nlohmann::json j = good;
+    j["checkpoint"] = checkpoint;
+    std::ofstream(SelectionFile(dir / "run")) << j.dump();
+  };
+  write("selected-iter-00000099.pt");
+  EXPECT_THAT(ErrorOf([&] { ModelCheckpoint(dir / "run"); }), HasSubstr("selection.json: names the selected"));
+  write("../../elsewhere.pt");
   EXPECT_THAT(ErrorOf([&] { ModelCheckpoint(dir / "run"); }), HasSubstr("outside"));
+  std::ofstream(SelectionFile(dir / "run")) << R"({"checkpoint": ")" << kept->checkpoint << R"("})";
+  EXPECT_THAT(ErrorOf([&] { ModelCheckpoint(dir / "run"); }), HasSubstr("is not a selection record"));
   std::ofstream(SelectionFile(dir / "run")) << "{";
   EXPECT_THAT(ErrorOf([&] { PlaceEncoder::Load(dir / "run"); }), HasSubstr("selection.json"));
 
