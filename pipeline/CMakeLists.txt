@@ -28,6 +28,7 @@ add_library(proca_pipeline
   synth_command.cc
   train_command.cc
   translate_command.cc
+  view_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline

@@ -49,7 +49,7 @@ void CheckUnsignedOptions(CLI::App* app) {
 void AddCommands(CLI::App& app, CommandAction* run) {
   for (const AddCommandFn add : {AddSynthCommand, AddMapCommand, AddLocalizeCommand, AddIndexCommand, AddRecallCommand,
                                  AddEvalCommand, AddBaselineCommand, AddTrainCommand, AddFiguresCommand,
-                                 AddTranslateCommand, AddExportCommand, AddMergeCommand, AddDemoCommand}) {
+                                 AddTranslateCommand, AddExportCommand, AddMergeCommand, AddViewCommand, AddDemoCommand}) {
     add(app, run);
   }
   CheckUnsignedOptions(&app);

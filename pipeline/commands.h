@@ -32,6 +32,7 @@ void AddTranslateCommand(CLI::App& app, CommandAction* run);
 void AddDemoCommand(CLI::App& app, CommandAction* run);
 void AddExportCommand(CLI::App& app, CommandAction* run);
 void AddMergeCommand(CLI::App& app, CommandAction* run);
+void AddViewCommand(CLI::App& app, CommandAction* run);
 
 // Every command above on `app`, as RunCli adds them.
 void AddCommands(CLI::App& app, CommandAction* run);

@@ -36,6 +36,7 @@
 #include "pipeline/option_checks.h"
 #include "pipeline/version.h"
 #include "pipeline/path_options.h"
+#include "pipeline/view.h"
 #include "retrieval/global_descriptor.h"
 
 namespace proca {
@@ -140,6 +141,7 @@ class Demo {
   std::vector<Method> BuildIndexes();
   void Localize(const std::vector<Method>& methods, std::vector<std::string>* eval_args);
   void RunColmapPeer();
+  void WriteView(const fs::path& report_dir);
   void WriteReport(std::chrono::steady_clock::time_point t_all);
 
   // Runs `proca args...` unless `done` exists; records the stage's time.
@@ -481,6 +483,38 @@ void Demo::RunColmapPeer() {
                           EvalTablesHtml(report_dir / "colmap-tables.json")});
 }
 
+// The 3D view (report/view/): every slice's map, and the refine and rig +
+// sequence rows of PROCA, All codes and DenseVLAD. Without three.js the
+// report goes without it.
+void Demo::WriteView(const fs::path& report_dir) {
+  if (!fs::is_regular_file(ThreeJsFolder() / "three.min.js")) {
+    spdlog::warn("demo: no 3D view in the report: three.js is not installed (libjs-three)");
+    return;
+  }
+  ViewOptions vo;
+  vo.dataset = Dir("data");
+  vo.out = report_dir / "view";
+  vo.view.title = "proca demo: the maps and the localized queries";
+  vo.view.thumbnail_width = 256;
+  for (int n : slices_) {
+    ViewSlice s{Dir("maps") / ("slice" + std::to_string(n)), n, {}};
+    for (const auto& [id, label] : std::vector<std::pair<std::string, std::string>>{
+             {"proca-full", Label(kVariants[0])}, {"proca-all", Label(kVariants[3])}, {"densevlad", "DenseVLAD"}}) {
+      for (const auto& [mode, suffix] : std::vector<std::pair<std::string, std::string>>{
+               {"refine", " + refine"}, {"rig-sequence", ", rig + sequence"}}) {
+        const fs::path poses = Dir("poses") / (id + "-" + mode + "-slice" + std::to_string(n) + ".txt");
+        if (fs::is_regular_file(poses)) s.runs.push_back({label + suffix, poses});
+      }
+    }
+    vo.slices.push_back(std::move(s));
+  }
+  const MapViewCounts c = proca::WriteView(vo);
+  sections_.push_back({"3D view", "<p><a href=\"view/index.html\">The maps and the localized queries in 3D</a>: " +
+                                      std::to_string(c.points) + " map points, " + std::to_string(c.cameras) +
+                                      " reference cameras, " + std::to_string(c.queries) +
+                                      " query poses, coloured by their error class (opens offline).</p>"});
+}
+
 // 8. Figures, the page, and the summary on stdout.
 void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
   const fs::path report_dir = Dir("report");
@@ -511,6 +545,7 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                                             ").</p>\n" + HtmlTable({"method", "ms per query"}, time_rows_)});
   sections_.push_back({"Stage costs", "<p>Minutes per stage group, as measured when each stage ran (a re-run reuses finished stages and keeps their times).</p>\n" +
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
+  WriteView(report_dir);
   const std::string intro = "The synthetic benchmark's " + options_.preset + " preset (seed " + std::to_string(options_.seed) +
                             "), every " + std::to_string(options_.query_stride) +
                             " query. The paper's method is PROCA (and its ablations PROCA-A and PROCA-O), here "

@@ -17,6 +17,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # external programs driven as subprocesses
   colmap
+  # the 3D view: three.js copied beside the page, Chromium to test it in,
+  # Python for the test's screenshot check
+  libjs-three chromium python3
   # a one-machine Slurm cluster for scripts/slurm/ and its test
   slurmctld slurmd slurm-client munge
 )

@@ -17,6 +17,8 @@ proca_add_test_suite(demo_tests COST 400 PROCESSORS 2
   SOURCES demo_test.cc
   LIBS proca_pipeline nlohmann_json::nlohmann_json
 )
+target_compile_definitions(demo_tests PRIVATE
+  PROCA_VIEW_BROWSER_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/view_browser_check.sh")
 
 # localize --shard and proca merge on the tiny preset (about a minute).
 proca_add_test_suite(shard_merge_tests
@@ -52,3 +54,10 @@ set_tests_properties(output_rules PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMEN
 add_test(NAME output_rules_folders
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_rules_folders_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/output_rules_folders)
 set_tests_properties(output_rules_folders PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 900 COST 125)
+
+# `proca view` on the tiny preset opened in headless Chromium: the counts
+# the page drew equal the map's and the submission's, and its canvas is
+# not blank (about a minute). Skipped (exit 77) without Chromium.
+add_test(NAME view_browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_browser_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/view_browser)
+set_tests_properties(view_browser PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 600 SKIP_RETURN_CODE 77 COST 60)

@@ -2,7 +2,11 @@
 // a short training of PROCA and its ablations, indexes, localization in
 // both modes, the COLMAP peer, the tables, figures and index.html — then a
 // re-run that must reuse every stage.
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <sstream>
 
@@ -10,6 +14,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "dataset/pose_list_io.h"
+#include "eval/map_view.h"
+#include "mapping/map_builder.h"
+#include "mapping/map_store.h"
 #include "pipeline/cli.h"
 #include "support/temp_dir.h"
 
@@ -92,6 +100,36 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   }
   for (const char* f : {"similarity.png", "pairs.png", "translations.png", "translation-check.png"}) {
     EXPECT_GT(fs::file_size(demo / "report" / f), 1000u) << f;
+  }
+
+  // The 3D view: every slice's map and the refine and rig + sequence rows
+  // of PROCA, All codes and DenseVLAD, drawn whole in a real browser.
+  ASSERT_TRUE(fs::is_regular_file(demo / "report" / "view" / "index.html"));
+  EXPECT_THAT(page.str(), HasSubstr("view/index.html"));
+  std::size_t points = 0, cameras = 0, queries = 0;
+  for (const auto& e : fs::directory_iterator(demo / "maps")) {
+    if (!e.is_directory()) continue;
+    const ReferenceMap m = LoadReferenceMap(MapStoreOf(e.path()));
+    points += m.points.size();
+    cameras += m.images.size();
+  }
+  for (const auto& e : fs::directory_iterator(demo / "poses")) {
+    const std::string n = e.path().filename().string();
+    if (n.size() < 4 || n.substr(n.size() - 4) != ".txt" || n.find("-slice") == std::string::npos) continue;
+    if (n.find("-refine-") == std::string::npos && n.find("-rig-sequence-") == std::string::npos) continue;
+    if (n.rfind("proca-full-", 0) != 0 && n.rfind("proca-all-", 0) != 0 && n.rfind("densevlad-", 0) != 0) continue;
+    queries += ReadSubmission(e.path()).size();
+  }
+  ASSERT_LT(points, MapViewOptions{}.max_points);  // so the view draws them all
+  const std::string check = "bash " PROCA_VIEW_BROWSER_CHECK " " + (demo / "report" / "view" / "index.html").string() +
+                            " " + std::to_string(points) + " " + std::to_string(cameras) + " " +
+                            std::to_string(queries) + " " + (dir / "view.png").string();
+  const int status = std::system(check.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << check;
+  if (WEXITSTATUS(status) == 77) {
+    std::cerr << "(the browser check was skipped: no Chromium)\n";
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 0) << check;
   }
 
   // A re-run reuses everything and reports the same tables.
