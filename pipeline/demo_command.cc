@@ -134,6 +134,9 @@ class Demo {
     std::vector<std::string> index_args;  // proca index's retrieval options
     bool sequence = false;                // also localized with --sequence --rig
     std::vector<std::string> localize_args = {};  // proca localize's extra options
+    // Also localized without localize_args (PROCA's rows without --rerank:
+    // the other retrievals have no re-ranking, so both are reported).
+    bool also_plain = false;
   };
   void Synthesize();
   void BuildMaps();
@@ -368,7 +371,7 @@ std::vector<Demo::Method> Demo::BuildIndexes() {
   for (const Variant& v : Variants()) {
     Method m{std::string("proca-") + v.id, Label(v),
              {"--retrieval", "proca", "--model", Str(Dir("runs") / v.id), "--rerank-maps"}, !v.ablation,
-             {"--rerank", std::to_string(kDemoRerank)}};
+             {"--rerank", std::to_string(kDemoRerank)}, !v.ablation};
     if (Paired(v)) {
       m.index_args.insert(m.index_args.end(), {"--proca-ensemble", Str(RecolourMember())});
     }
@@ -400,11 +403,12 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
   std::map<int, ReferenceMap> maps;
   for (int s : slices_) maps.emplace(s, LoadReferenceMap(MapStorePath(Dir("maps") / ("slice" + std::to_string(s)))));
   for (const Method& m : methods) {
-    std::vector<NamedPose> refined, copied, sequenced;
-    std::vector<double> refine_ms, retrieval_ms, sequence_ms;
+    std::vector<NamedPose> refined, copied, sequenced, refined_plain, copied_plain;
+    std::vector<double> refine_ms, retrieval_ms, sequence_ms, refine_plain_ms, retrieval_plain_ms;
     for (int s : slices_) {
       const std::string sn = std::to_string(s);
-      const auto localize = [&](const std::string& name, const std::string& label, bool sequence) {
+      const auto localize = [&](const std::string& name, const std::string& label, bool sequence,
+                                bool extra = true) {
         const fs::path poses = Dir("poses") / (m.id + "-" + name + "-slice" + sn + ".txt");
         const fs::path report = Dir("poses") / (m.id + "-" + name + "-slice" + sn + ".json");
         std::vector<std::string> args = {"localize", "--map", Str(Dir("maps") / ("slice" + sn)), "--dataset",
@@ -413,7 +417,7 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
                                          "--query-stride", Stride(), "--threads", Threads(), "--out", Str(poses),
                                          "--report", Str(report)};
         if (sequence) args.insert(args.end(), {"--sequence", "--rig"});
-        args.insert(args.end(), m.localize_args.begin(), m.localize_args.end());
+        if (extra) args.insert(args.end(), m.localize_args.begin(), m.localize_args.end());
         Stage("localize", "localize " + m.label + label + " slice " + sn, report, args);
         return std::pair{poses, ReadJson(report)["median_seconds"]};
       };
@@ -425,6 +429,16 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
       const std::vector<NamedPose> c = CopyPoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
       WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
       copied.insert(copied.end(), c.begin(), c.end());
+      if (m.also_plain) {
+        const auto [plain_poses, plain_medians] = localize("refine-plain", ", no re-ranking", false, false);
+        const std::vector<NamedPose> pp = ReadSubmission(plain_poses);
+        refined_plain.insert(refined_plain.end(), pp.begin(), pp.end());
+        refine_plain_ms.push_back(1000 * plain_medians.value("total", 0.0));
+        retrieval_plain_ms.push_back(1000 * plain_medians.value("retrieval", 0.0));
+        const std::vector<NamedPose> cp = CopyPoses(fs::path(plain_poses.string() + ".jsonl"), maps.at(s));
+        WriteSubmission(Dir("poses") / (m.id + "-copy-plain-slice" + sn + ".txt"), cp);
+        copied_plain.insert(copied_plain.end(), cp.begin(), cp.end());
+      }
       if (m.sequence) {
         const auto [seq_poses, seq_medians] = localize("rig-sequence", ", rig + sequence", true);
         const std::vector<NamedPose> q = ReadSubmission(seq_poses);
@@ -434,12 +448,20 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
     }
     std::vector<std::tuple<std::string, std::vector<NamedPose>*, std::vector<double>*>> rows = {
         {"refine", &refined, &refine_ms}, {"copy", &copied, &retrieval_ms}};
+    if (m.also_plain) {
+      rows.emplace_back("refine-plain", &refined_plain, &refine_plain_ms);
+      rows.emplace_back("copy-plain", &copied_plain, &retrieval_plain_ms);
+    }
     if (m.sequence) rows.emplace_back("rig-sequence", &sequenced, &sequence_ms);
+    const std::map<std::string, std::string> suffix = {{"refine", " + refine"},
+                                                       {"copy", ", copy"},
+                                                       {"refine-plain", " + refine, no re-ranking"},
+                                                       {"copy-plain", ", copy, no re-ranking"},
+                                                       {"rig-sequence", " + refine, rig + sequence"}};
     for (const auto& [mode, poses, ms] : rows) {
       const fs::path merged = Dir("poses") / (m.id + "-" + mode + ".txt");
       WriteSubmission(merged, *poses);
-      const std::string label =
-          m.label + (mode == "refine" ? " + refine" : mode == "copy" ? ", copy" : " + refine, rig + sequence");
+      const std::string label = m.label + suffix.at(mode);
       eval_args->insert(eval_args->end(), {"--poses", Str(merged), "--label", label});
       std::string per_slice;
       for (double t : *ms) per_slice += (per_slice.empty() ? "" : ", ") + Fixed(t, 0);

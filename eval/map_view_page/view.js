@@ -120,7 +120,7 @@
     if (link.length) object.add(lines(link, link_colour));
     var g = new THREE.BufferGeometry();
     setAttribute(g, 'position', new Float32Array(centres), 3);
-    var centre_points = new THREE.Points(g, new THREE.PointsMaterial({ size: 5, sizeAttenuation: false, color: 0xffffff }));
+    var centre_points = new THREE.Points(g, new THREE.PointsMaterial({ size: 3, sizeAttenuation: false, color: 0xffffff }));
     centre_points.userData.ids = ids;
     object.add(centre_points);
     pickable.push(centre_points);
@@ -129,26 +129,39 @@
     drawn.queries += grp.queries[1];
   });
 
-  // Toggles: per slice, per method, and the maps' points and cameras.
+  // Toggles: per slice, per method, and the maps' points and cameras. The
+  // page's #slice=NAME&method=NAME (each repeatable) ticks only those at
+  // first, so a link or a screenshot can show one slice or one method.
   var on = { slice: {}, method: {}, kind: { points: true, cameras: true } };
+  var wanted = { slice: [], method: [] };
+  location.hash.replace(/^#/, '').split('&').forEach(function (kv) {
+    var p = kv.split('=');
+    if (p.length === 2 && wanted[p[0]]) wanted[p[0]].push(decodeURIComponent(p[1]));
+  });
+  function initially(kind, name) { return !wanted[kind].length || wanted[kind].indexOf(name) >= 0; }
   function refresh() {
     layers.forEach(function (l) {
       l.object.visible = on.slice[l.slice] !== false && (l.kind === 'queries' ? on.method[l.method] !== false : on.kind[l.kind]);
     });
     render();
   }
-  function toggle(list, name, label, set) {
+  function toggle(list, name, label, set, checked) {
     var row = document.createElement('label');
     var box = document.createElement('input');
-    box.type = 'checkbox'; box.checked = true;
+    box.type = 'checkbox'; box.checked = checked !== false;
+    set(box.checked);
     box.addEventListener('change', function () { set(box.checked); refresh(); });
     row.appendChild(box); row.appendChild(document.createTextNode(' ' + label));
     document.getElementById(list).appendChild(row);
   }
-  meta.maps.forEach(function (m) { toggle('slices', m.label, m.label, function (v) { on.slice[m.label] = v; }); });
+  meta.maps.forEach(function (m) {
+    toggle('slices', m.label, m.label, function (v) { on.slice[m.label] = v; }, initially('slice', m.label));
+  });
   var methods = [];
   meta.groups.forEach(function (g) { if (methods.indexOf(g.method) < 0) methods.push(g.method); });
-  methods.forEach(function (m) { toggle('methods', m, m, function (v) { on.method[m] = v; }); });
+  methods.forEach(function (m) {
+    toggle('methods', m, m, function (v) { on.method[m] = v; }, initially('method', m));
+  });
   toggle('layers', 'points', 'map points', function (v) { on.kind.points = v; });
   toggle('layers', 'cameras', 'reference cameras', function (v) { on.kind.cameras = v; });
   meta.classes.forEach(function (c) {
@@ -195,11 +208,15 @@
     });
   }
 
-  // Framing: the reference cameras' bounding box, seen from above and behind.
+  // Framing: the bounding box of the shown slices' reference cameras, seen
+  // from above and behind.
   var box = new THREE.Box3();
-  for (var r = 0; r < cameras.length / CAMERA_FLOATS; ++r) {
-    box.expandByPoint(new THREE.Vector3(cameras[CAMERA_FLOATS * r], cameras[CAMERA_FLOATS * r + 1], cameras[CAMERA_FLOATS * r + 2]));
-  }
+  meta.maps.forEach(function (m) {
+    if (on.slice[m.label] === false) return;
+    for (var r = m.cameras[0]; r < m.cameras[0] + m.cameras[1]; ++r) {
+      box.expandByPoint(new THREE.Vector3(cameras[CAMERA_FLOATS * r], cameras[CAMERA_FLOATS * r + 1], cameras[CAMERA_FLOATS * r + 2]));
+    }
+  });
   var centre = box.getCenter(new THREE.Vector3()), size = Math.max(box.getSize(new THREE.Vector3()).length(), 10 * meta.frustum_m);
   controls.target.copy(centre);
   camera.position.set(centre.x + 0.2 * size, centre.y + 0.6 * size, centre.z + 0.7 * size);
@@ -216,6 +233,7 @@
     camera.updateProjectionMatrix();
     render();
   }
+  refresh();
   controls.addEventListener('change', render);
   window.addEventListener('resize', resize);
   resize();

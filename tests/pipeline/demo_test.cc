@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <regex>
 #include <fstream>
 #include <sstream>
 
@@ -65,8 +66,11 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
 
   std::ifstream in(demo / "report" / "tables.json");
   const json tables = json::parse(in);
-  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA, All codes and DenseVLAD with --sequence --rig.
-  ASSERT_EQ(tables["methods"].size(), 13u);
+  // 4 PROCA variants and DenseVLAD, refine and copy; PROCA and All codes
+  // also without re-ranking; PROCA, All codes and DenseVLAD with --sequence --rig.
+  ASSERT_EQ(tables["methods"].size(), 17u);
+  EXPECT_GE(Medium(tables, "PROCA + refine, no re-ranking", "All"), 0);
+  EXPECT_GE(Medium(tables, "All codes + place term (pair), copy, no re-ranking", "All"), 0);
   EXPECT_GE(Medium(tables, "All codes + place term (pair) + refine, rig + sequence", "All"), 0);
   EXPECT_EQ(tables["queries"], 120);
   // The fine stage must earn its keep where appearance matches the map.
@@ -103,9 +107,11 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   }
 
   // The 3D view: every slice's map and the refine and rig + sequence rows
-  // of PROCA, All codes and DenseVLAD, drawn whole in a real browser.
-  ASSERT_TRUE(fs::is_regular_file(demo / "report" / "view" / "index.html"));
-  EXPECT_THAT(page.str(), HasSubstr("view/index.html"));
+  // of PROCA, All codes and DenseVLAD, drawn whole in a real browser (the
+  // demo leaves it out without three.js, which install-deps.sh installs).
+  const bool three_js = fs::is_regular_file(ThreeJsFolder() / "three.min.js");
+  ASSERT_EQ(fs::is_regular_file(demo / "report" / "view" / "index.html"), three_js);
+  EXPECT_EQ(page.str().find("view/index.html") != std::string::npos, three_js);
   std::size_t points = 0, cameras = 0, queries = 0;
   for (const auto& e : fs::directory_iterator(demo / "maps")) {
     if (!e.is_directory()) continue;
@@ -113,21 +119,18 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
     points += m.points.size();
     cameras += m.images.size();
   }
+  const std::regex viewed("(proca-full|proca-all|densevlad)-(refine|rig-sequence)-slice[0-9]+\\.txt");
   for (const auto& e : fs::directory_iterator(demo / "poses")) {
-    const std::string n = e.path().filename().string();
-    if (n.size() < 4 || n.substr(n.size() - 4) != ".txt" || n.find("-slice") == std::string::npos) continue;
-    if (n.find("-refine-") == std::string::npos && n.find("-rig-sequence-") == std::string::npos) continue;
-    if (n.rfind("proca-full-", 0) != 0 && n.rfind("proca-all-", 0) != 0 && n.rfind("densevlad-", 0) != 0) continue;
-    queries += ReadSubmission(e.path()).size();
+    if (std::regex_match(e.path().filename().string(), viewed)) queries += ReadSubmission(e.path()).size();
   }
   ASSERT_LT(points, MapViewOptions{}.max_points);  // so the view draws them all
   const std::string check = "bash " PROCA_VIEW_BROWSER_CHECK " " + (demo / "report" / "view" / "index.html").string() +
                             " " + std::to_string(points) + " " + std::to_string(cameras) + " " +
                             std::to_string(queries) + " " + (dir / "view.png").string();
-  const int status = std::system(check.c_str());
+  const int status = three_js ? std::system(check.c_str()) : 77 << 8;
   ASSERT_TRUE(WIFEXITED(status)) << check;
   if (WEXITSTATUS(status) == 77) {
-    std::cerr << "(the browser check was skipped: no Chromium)\n";
+    std::cerr << "(the browser check was skipped: no Chromium or no three.js)\n";
   } else {
     EXPECT_EQ(WEXITSTATUS(status), 0) << check;
   }
