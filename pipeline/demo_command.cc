@@ -421,23 +421,24 @@ void Demo::Localize(const std::vector<Method>& methods, std::vector<std::string>
         Stage("localize", "localize " + m.label + label + " slice " + sn, report, args);
         return std::pair{poses, ReadJson(report)["median_seconds"]};
       };
-      const auto [poses, medians] = localize("refine", "", false);
-      const std::vector<NamedPose> p = ReadSubmission(poses);
-      refined.insert(refined.end(), p.begin(), p.end());
-      refine_ms.push_back(1000 * medians.value("total", 0.0));
-      retrieval_ms.push_back(1000 * medians.value("retrieval", 0.0));
-      const std::vector<NamedPose> c = CopyPoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
-      WriteSubmission(Dir("poses") / (m.id + "-copy-slice" + sn + ".txt"), c);
-      copied.insert(copied.end(), c.begin(), c.end());
+      // A refine run and the copy rows taken from its log.
+      const auto refine_and_copy = [&](const std::string& name, const std::string& label, bool extra,
+                                       const std::string& copy_name, std::vector<NamedPose>* r,
+                                       std::vector<NamedPose>* c, std::vector<double>* r_ms,
+                                       std::vector<double>* c_ms) {
+        const auto [poses, medians] = localize(name, label, false, extra);
+        const std::vector<NamedPose> p = ReadSubmission(poses);
+        r->insert(r->end(), p.begin(), p.end());
+        r_ms->push_back(1000 * medians.value("total", 0.0));
+        c_ms->push_back(1000 * medians.value("retrieval", 0.0));
+        const std::vector<NamedPose> copy = CopyPoses(fs::path(poses.string() + ".jsonl"), maps.at(s));
+        WriteSubmission(Dir("poses") / (m.id + "-" + copy_name + "-slice" + sn + ".txt"), copy);
+        c->insert(c->end(), copy.begin(), copy.end());
+      };
+      refine_and_copy("refine", "", true, "copy", &refined, &copied, &refine_ms, &retrieval_ms);
       if (m.also_plain) {
-        const auto [plain_poses, plain_medians] = localize("refine-plain", ", no re-ranking", false, false);
-        const std::vector<NamedPose> pp = ReadSubmission(plain_poses);
-        refined_plain.insert(refined_plain.end(), pp.begin(), pp.end());
-        refine_plain_ms.push_back(1000 * plain_medians.value("total", 0.0));
-        retrieval_plain_ms.push_back(1000 * plain_medians.value("retrieval", 0.0));
-        const std::vector<NamedPose> cp = CopyPoses(fs::path(plain_poses.string() + ".jsonl"), maps.at(s));
-        WriteSubmission(Dir("poses") / (m.id + "-copy-plain-slice" + sn + ".txt"), cp);
-        copied_plain.insert(copied_plain.end(), cp.begin(), cp.end());
+        refine_and_copy("refine-plain", ", no re-ranking", false, "copy-plain", &refined_plain, &copied_plain,
+                        &refine_plain_ms, &retrieval_plain_ms);
       }
       if (m.sequence) {
         const auto [seq_poses, seq_medians] = localize("rig-sequence", ", rig + sequence", true);
