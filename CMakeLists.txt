@@ -6,6 +6,9 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Every module is also linked whole into the shared libproca.so
+# (proca/CMakeLists.txt), so its objects must be position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -34,6 +37,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ProcaDependencies)
+include(GNUInstallDirs)
 
 # Modules along the data flow; each depends only on the ones above it.
 #   core          errors, text I/O, atomic writes, locks, statistics
@@ -44,8 +48,9 @@ include(ProcaDependencies)
 #   retrieval     place descriptors and the image index (FAISS)
 #   localization  features, 2D-3D matching, RANSAC PnP, refinement
 #   eval          accuracy tables, figures, the COLMAP peer
+#   proca         the library API (proca/proca.h): map, retriever, localizer
 #   pipeline      the `proca` command line
-set(PROCA_MODULES core geometry dataset mapping learning retrieval localization eval pipeline)
+set(PROCA_MODULES core geometry dataset mapping learning retrieval localization eval proca pipeline)
 foreach(module IN LISTS PROCA_MODULES)
   add_subdirectory(${module})
 endforeach()
@@ -57,4 +62,5 @@ endif()
 if(PROCA_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(examples)
 add_subdirectory(fuzz)

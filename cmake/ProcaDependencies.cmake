@@ -25,6 +25,10 @@ if(NOT TARGET proca::geographiclib)
   target_link_libraries(proca::geographiclib INTERFACE ${GeographicLib_LIBRARIES})
 endif()
 
+# HDF5's C library (Debian's serial build) for hloc's global descriptors:
+# the target hdf5::hdf5.
+find_package(HDF5 REQUIRED COMPONENTS C)
+
 # PCL without `io`: io drags in VTK and Qt. Point clouds are written as PLY
 # by proca itself.
 find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search filters)

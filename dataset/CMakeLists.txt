@@ -8,6 +8,7 @@ add_library(proca_dataset
   image_header.cc
   nvm_model_io.cc
   pose_list_io.cc
+  retrieval_pairs_io.cc
   synth/benchmark_files.cc
   synth/benchmark_plan.cc
   synth/conditions.cc

@@ -528,6 +528,10 @@ fs::path MapStoreOf(const fs::path& map_dir_or_store) {
   return fs::is_directory(map_dir_or_store) ? MapStorePath(map_dir_or_store) : map_dir_or_store;
 }
 
+ReferenceMap ReferenceMap::Load(const fs::path& map_dir_or_store) {
+  return LoadReferenceMap(MapStoreOf(map_dir_or_store));
+}
+
 fs::path MapImageDir(const fs::path& map_dir) {
   // The last line of the input fingerprint (see BuildMap).
   const fs::path input = map_dir / "logs" / "input.txt";

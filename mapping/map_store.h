@@ -53,6 +53,10 @@ struct ReferenceMap {
   std::vector<MapImage> images;
   std::vector<MapPoint> points;
   std::optional<GeodeticPoint> enu_origin;  // set for geo-tagged maps
+
+  // A map folder as `proca map` writes it, or its store file (map.proca).
+  // Throws InputError as LoadReferenceMap does.
+  static ReferenceMap Load(const std::filesystem::path& map_dir_or_store);
 };
 
 // Written atomically. Throws InputError if the map is inconsistent.

@@ -18,11 +18,10 @@ add_library(proca_pipeline
   map_command.cc
   merge_command.cc
   option_checks.cc
+  pairs_command.cc
   path_options.cc
   progress_bar.cc
-  query_candidates.cc
   query_options.cc
-  query_set.cc
   query_shard.cc
   recall_command.cc
   synth_command.cc
@@ -32,9 +31,10 @@ add_library(proca_pipeline
   ${CMAKE_CURRENT_BINARY_DIR}/version.cc
 )
 target_link_libraries(proca_pipeline
-  PUBLIC proca_retrieval proca_localization proca_eval
+  PUBLIC proca_api proca_retrieval proca_localization proca_eval
   PRIVATE CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
 )
 
 add_executable(proca main.cc)
 target_link_libraries(proca PRIVATE proca_pipeline)
+install(TARGETS proca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -11,7 +11,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_options.h"
-#include "pipeline/query_set.h"
+#include "proca/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 #include "pipeline/path_options.h"
@@ -31,7 +31,7 @@ struct BaselineOptions {
 };
 
 int Run(const BaselineOptions& options, const CommandIo& io) {
-  std::vector<QueryItem> items;
+  std::vector<Query> items;
   fs::path image_dir;
   if (!options.dataset.empty()) {
     if (options.slice < 0) throw InputError("--dataset needs --slice N");
@@ -53,13 +53,13 @@ int Run(const BaselineOptions& options, const CommandIo& io) {
   std::vector<std::size_t> positions;
   if (!options.shard.IsWhole()) {
     positions = ShardPositions(names, {}, ShardUnit::kQuery, 0, options.shard);
-    std::vector<QueryItem> kept = ItemsAt(items, positions);
+    std::vector<Query> kept = ItemsAt(items, positions);
     io.err << "baseline colmap: shard " << options.shard.ToString() << ": " << kept.size() << " of the "
            << items.size() << " selected queries\n";
     items = std::move(kept);
   }
   std::vector<ColmapQuery> queries;
-  for (const QueryItem& q : items) queries.push_back({q.name, q.camera});
+  for (const Query& q : items) queries.push_back({q.name, q.camera});
   ColmapRegistrationOptions co = options.colmap;
   // The submission, a part's record and the report: all or none.
   AtomicFileSet files;

@@ -48,6 +48,7 @@ void CheckUnsignedOptions(CLI::App* app) {
 
 void AddCommands(CLI::App& app, CommandAction* run) {
   for (const AddCommandFn add : {AddSynthCommand, AddMapCommand, AddLocalizeCommand, AddIndexCommand, AddRecallCommand,
+                                 AddPairsCommand,
                                  AddEvalCommand, AddBaselineCommand, AddTrainCommand, AddFiguresCommand,
                                  AddTranslateCommand, AddExportCommand, AddMergeCommand, AddViewCommand, AddDemoCommand}) {
     add(app, run);

@@ -33,6 +33,7 @@ void AddDemoCommand(CLI::App& app, CommandAction* run);
 void AddExportCommand(CLI::App& app, CommandAction* run);
 void AddMergeCommand(CLI::App& app, CommandAction* run);
 void AddViewCommand(CLI::App& app, CommandAction* run);
+void AddPairsCommand(CLI::App& app, CommandAction* run);
 
 // Every command above on `app`, as RunCli adds them.
 void AddCommands(CLI::App& app, CommandAction* run);

@@ -19,7 +19,7 @@
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_options.h"
-#include "pipeline/query_set.h"
+#include "proca/query_set.h"
 #include "pipeline/path_options.h"
 
 namespace proca {
@@ -55,7 +55,7 @@ bool Passes(const ExportOptions& options, const nlohmann::json* line) {
 std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
   std::vector<ExportQuery> out;
   if (options.poses.empty()) return out;
-  std::vector<QueryItem> items;
+  std::vector<Query> items;
   if (!options.dataset.empty()) {
     if (options.slice < 0) throw InputError("--dataset needs --slice N");
     items = QueriesFromCmuSlice(options.dataset, options.slice);
@@ -67,8 +67,8 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
         "--query-images DIR");
   }
   // By the name a submission gives (localize writes names without folders).
-  std::map<std::string, const QueryItem*> by_name;
-  for (const QueryItem& q : items) by_name.emplace(fs::path(q.name).filename().string(), &q);
+  std::map<std::string, const Query*> by_name;
+  for (const Query& q : items) by_name.emplace(fs::path(q.name).filename().string(), &q);
   const fs::path log = options.log.empty() ? fs::path(options.poses.string() + ".jsonl") : options.log;
   const bool filtered = options.min_inliers > 0 || options.max_position_std_m > 0;
   std::map<std::string, nlohmann::json> lines;
@@ -98,7 +98,7 @@ std::vector<ExportQuery> SelectQueries(const ExportOptions& options) {
       ++left_out;
       continue;
     }
-    const QueryItem& q = *it->second;
+    const Query& q = *it->second;
     out.push_back({q.name, q.image, q.camera_key, q.camera, p.pose});
   }
   if (filtered) spdlog::info("export: {} localized queries kept, {} left out by the filters", out.size(), left_out);

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -23,6 +24,7 @@
 #include "core/text_io.h"
 #include "dataset/cmu_dataset.h"
 #include "dataset/pose_list_io.h"
+#include "dataset/retrieval_pairs_io.h"
 #include "eval/accuracy_table.h"
 #include "geometry/geodetic.h"
 #include "geometry/pose_error.h"
@@ -39,12 +41,13 @@
 #include "pipeline/localize_options.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
-#include "pipeline/query_candidates.h"
 #include "pipeline/query_options.h"
-#include "pipeline/query_set.h"
+#include "proca/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 #include "pipeline/path_options.h"
+#include "proca/localizer.h"
+#include "proca/retriever.h"
 #include "retrieval/retrieval_index.h"
 
 namespace proca {
@@ -60,8 +63,8 @@ using nlohmann::json;
 // its cameras' poses.
 json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, const QueryRig* rig) {
   json s = {{"map", MapFingerprint(map)},
-            {"retrieval", options.retrieval},
-            {"mode", options.mode},
+            {"retrieval", std::string(NameOf(options.retrieval))},
+            {"mode", std::string(NameOf(options.mode))},
             {"top_k", options.top_k},
             {"same_camera", options.same_camera}};
   if (options.rerank.k > 0) s["rerank"] = {{"k", options.rerank.k}, {"radius_m", options.rerank.radius_m}};
@@ -73,15 +76,16 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
                      {"weak_min_inliers", options.prior.weak_min_inliers},
                      {"max_rotation_deg", options.prior.max_rotation_deg}};
   }
-  if (options.retrieval == "index") s["index"] = std::to_string(FolderFingerprint(options.index));
+  if (options.retrieval == CandidateRetrieval::kIndex) s["index"] = std::to_string(FolderFingerprint(options.index));
+  if (options.retrieval == CandidateRetrieval::kPairs) s["pairs"] = std::to_string(FileFingerprint(options.pairs));
   if (!options.prior_file.empty()) {
     s["priors"] = {{"file", std::to_string(FileFingerprint(options.prior_file))},
                    {"wgs84", options.prior_wgs84},
                    {"radius_m", options.prior.radius_m},
                    {"weak_min_inliers", options.prior.weak_min_inliers}};
   }
-  if (options.retrieval == "oracle") s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
-  if (options.mode == "refine") {
+  if (options.retrieval == CandidateRetrieval::kOracle) s["oracle_max_angle_deg"] = options.oracle_max_angle_deg;
+  if (options.mode == PoseMode::kRefine) {
     const AbsolutePoseOptions& p = options.localizer.pose;
     s["sift"] = {{"max_features", options.sift.max_features},
                  {"contrast_threshold", options.sift.contrast_threshold},
@@ -112,8 +116,8 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
 // The queries the options select (a dataset slice or a list, every
 // --query-stride-th, the first --limit), checked against what the chosen
 // retrieval needs.
-std::vector<QueryItem> SelectQueries(const LocalizeOptions& options) {
-  std::vector<QueryItem> queries;
+std::vector<Query> SelectQueries(const LocalizeOptions& options) {
+  std::vector<Query> queries;
   if (!options.dataset.empty()) {
     if (options.slice < 0) throw InputError("--dataset needs --slice N");
     queries = QueriesFromCmuSlice(options.dataset, options.slice);
@@ -127,8 +131,8 @@ std::vector<QueryItem> SelectQueries(const LocalizeOptions& options) {
   if (options.limit > 0 && queries.size() > options.limit) {
     queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(options.limit), queries.end());
   }
-  if (options.retrieval == "oracle") {
-    for (const QueryItem& q : queries) {
+  if (options.retrieval == CandidateRetrieval::kOracle) {
+    for (const Query& q : queries) {
       if (!q.truth) throw InputError("--retrieval oracle needs the ground truth of query " + q.name);
     }
   }
@@ -137,7 +141,7 @@ std::vector<QueryItem> SelectQueries(const LocalizeOptions& options) {
 
 // Each query's time in seconds, from its CMU name (img_N_cK_<us>us.jpg):
 // what --sequence and --rig order and group the queries by.
-std::vector<double> QueryTimes(const std::vector<QueryItem>& queries) {
+std::vector<double> QueryTimes(const std::vector<Query>& queries) {
   std::vector<double> times(queries.size(), 0.0);
   for (std::size_t i = 0; i < queries.size(); ++i) {
     try {
@@ -154,7 +158,7 @@ std::vector<double> QueryTimes(const std::vector<QueryItem>& queries) {
 // or --rig, by time (the cameras of one frame together), so that every
 // query's prior comes from the ones before it. `times` gets each query's
 // time in seconds.
-std::vector<std::size_t> LocalizationOrder(const std::vector<QueryItem>& queries, bool sequence,
+std::vector<std::size_t> LocalizationOrder(const std::vector<Query>& queries, bool sequence,
                                            std::vector<double>* times) {
   std::vector<std::size_t> order(queries.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -177,12 +181,12 @@ ShardUnit ShardUnitOf(const LocalizeOptions& options) {
 // The part of `selection` (named `names`) that --shard gives this run
 // (query_shard.h); the places of its queries in the selection in
 // `positions`.
-std::vector<QueryItem> KeepShard(const LocalizeOptions& options, const std::vector<QueryItem>& selection,
+std::vector<Query> KeepShard(const LocalizeOptions& options, const std::vector<Query>& selection,
                                  const std::vector<std::string>& names, std::vector<std::size_t>* positions) {
   const ShardUnit unit = ShardUnitOf(options);
   *positions = ShardPositions(names, unit == ShardUnit::kQuery ? std::vector<double>() : QueryTimes(selection), unit,
                               options.prior.max_gap_s, options.shard);
-  std::vector<QueryItem> kept = ItemsAt(selection, *positions);
+  std::vector<Query> kept = ItemsAt(selection, *positions);
   spdlog::info("localize: shard {}: {} of the {} selected queries (dealt out by {})", options.shard.ToString(),
                kept.size(), selection.size(), ShardUnitName(unit));
   return kept;
@@ -208,9 +212,9 @@ std::vector<std::vector<std::size_t>> Frames(const std::vector<std::size_t>& ord
 // queries with ground truth whose true pose lies within the 1, 2 and 3
 // sigma ellipsoids of the centre (chi^2 with 3 degrees of freedom) and of
 // the whole pose (6), beside the shares a calibrated covariance gives.
-json CovarianceCalibration(const std::vector<QueryItem>& queries, const std::map<std::string, json>& done) {
+json CovarianceCalibration(const std::vector<Query>& queries, const std::map<std::string, json>& done) {
   std::vector<double> position, pose;
-  for (const QueryItem& q : queries) {
+  for (const Query& q : queries) {
     const json& j = done.at(q.name);
     const std::optional<Pose> estimate = PoseFromJson(j);
     if (!q.truth || !estimate || !j.contains("covariance") || j["covariance"].size() != 36) continue;
@@ -243,7 +247,7 @@ json CovarianceCalibration(const std::vector<QueryItem>& queries, const std::map
 // status (a fallback is a copied top-1 pose, not a refined one), pose,
 // uncertainty, inliers and, for a geo-tagged map, its place on the globe
 // (geodetic.h). Empty fields where a query has none.
-std::string PoseTableText(const std::vector<QueryItem>& queries, const std::map<std::string, json>& done,
+std::string PoseTableText(const std::vector<Query>& queries, const std::map<std::string, json>& done,
                           const std::optional<GeodeticPoint>& enu_origin) {
   std::optional<LocalEnuFrame> enu;
   if (enu_origin) enu.emplace(*enu_origin);
@@ -258,7 +262,7 @@ std::string PoseTableText(const std::vector<QueryItem>& queries, const std::map<
     for (const char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
     return quoted + "\"";
   };
-  for (const QueryItem& q : queries) {
+  for (const Query& q : queries) {
     const json& j = done.at(q.name);
     csv << field(q.name) << ',' << j.value("status", "");
     const std::optional<Pose> pose = PoseFromJson(j);
@@ -295,7 +299,7 @@ std::string PoseTableText(const std::vector<QueryItem>& queries, const std::map<
 // with the accuracy where the queries have ground truth.
 // The files go into `files` (written together by the caller); returns the
 // line to print once they are.
-std::string Summarize(const LocalizeOptions& options, const std::vector<QueryItem>& queries,
+std::string Summarize(const LocalizeOptions& options, const std::vector<Query>& queries,
                       const std::map<std::string, json>& done, const fs::path& store,
                       const std::optional<GeodeticPoint>& enu_origin, const CommandIo& io, AtomicFileSet* files) {
   std::vector<NamedPose> poses;
@@ -303,7 +307,7 @@ std::string Summarize(const LocalizeOptions& options, const std::vector<QueryIte
   std::map<std::string, std::vector<double>> stage_seconds;
   std::vector<GroupedOutcome> outcomes;
   bool any_truth = false;
-  for (const QueryItem& q : queries) {
+  for (const Query& q : queries) {
     const json& j = done.at(q.name);
     ++status_counts[j["status"].get<std::string>()];
     const std::optional<Pose> pose = PoseFromJson(j);
@@ -322,8 +326,8 @@ std::string Summarize(const LocalizeOptions& options, const std::vector<QueryIte
   const fs::path table = options.out.string() + ".poses.csv";
   files->Add(table, PoseTableText(queries, done, enu_origin));
 
-  json report = {{"queries", queries.size()}, {"map", store.string()},  {"retrieval", options.retrieval},
-                 {"mode", options.mode},      {"top_k", options.top_k}, {"status", status_counts}};
+  json report = {{"queries", queries.size()}, {"map", store.string()},  {"retrieval", std::string(NameOf(options.retrieval))},
+                 {"mode", std::string(NameOf(options.mode))},      {"top_k", options.top_k}, {"status", status_counts}};
   json medians;
   for (const auto& [stage, v] : stage_seconds) medians[stage] = Median(v);
   report["median_seconds"] = medians;
@@ -364,7 +368,7 @@ std::string Summarize(const LocalizeOptions& options, const std::vector<QueryIte
 
 // What a query's result depends on besides the settings: its image's bytes
 // and its camera. A log line recorded with other inputs is stale.
-std::string QueryInputFingerprint(const QueryItem& q) {
+std::string QueryInputFingerprint(const Query& q) {
   std::string camera = std::string(CameraModelName(q.camera.model())) + " " + std::to_string(q.camera.width()) + " " +
                        std::to_string(q.camera.height());
   for (const double p : q.camera.params()) camera += " " + FormatDouble(p);
@@ -376,7 +380,7 @@ std::string QueryInputFingerprint(const QueryItem& q) {
 // inputs changed (or whose line records none), with --rig its whole frame,
 // with --sequence every query after it in time (their priors came from
 // it). Returns how many of the selected queries were dropped.
-std::size_t DropStaleLines(const std::vector<QueryItem>& queries, const std::vector<std::string>& inputs,
+std::size_t DropStaleLines(const std::vector<Query>& queries, const std::vector<std::string>& inputs,
                            const std::vector<std::size_t>& order, const std::vector<double>& times, bool sequence,
                            bool rig, std::map<std::string, json>* done) {
   std::vector<bool> stale(queries.size(), false);
@@ -404,20 +408,65 @@ std::size_t DropStaleLines(const std::vector<QueryItem>& queries, const std::vec
 // Option combinations that mean nothing, refused before any work.
 void CheckOptionCombinations(const LocalizeOptions& options) {
   if (options.map.empty() || options.out.empty()) throw InputError("give --map MAP and --out POSES");
-  if (options.retrieval == "index" && options.index.empty()) throw InputError("--retrieval index needs --index INDEX");
-  if (options.rerank.k > 0 && options.retrieval != "index") {
-    throw InputError("--rerank re-ranks a retrieval index's candidates; it needs --retrieval index");
+  if (options.retrieval == CandidateRetrieval::kIndex && options.index.empty()) {
+    throw InputError("--retrieval index needs --index INDEX");
+  }
+  if (options.retrieval == CandidateRetrieval::kPairs && options.pairs.empty()) {
+    throw InputError("--retrieval pairs needs --pairs FILE");
+  }
+  if (!options.pairs.empty() && options.retrieval != CandidateRetrieval::kPairs) {
+    throw InputError("--pairs FILE is the candidates of --retrieval pairs");
   }
   if (options.same_camera && options.dataset.empty()) {
     throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
   }
-  if (options.mode == "copy" && options.retrieval == "exhaustive") {
-    throw InputError("--mode copy needs ranked candidates (--retrieval index or oracle), not exhaustive");
-  }
-  if (options.mode == "copy" && options.UsesRig()) {
-    throw InputError("--rig needs --mode refine: a copied pose has no correspondences to pool");
-  }
+  LocalizerConfig config = LocalizerConfigOf(options);
+  if (options.UsesRig()) config.rig.emplace();  // loaded later; only its presence is checked here
+  CheckLocalizerConfig(config);
   if (options.prior_wgs84 && options.prior_file.empty()) throw InputError("--prior-wgs84 needs --prior FILE");
+}
+
+// With --retrieval pairs, each query's candidates from the pairs file.
+// A name there is a query's or a map image's as proca names it, or a path
+// whose last part is one (hloc's names are relative to its image folder:
+// `query/NAME`, `db/NAME`). Returns how many queries have pairs.
+std::size_t AttachPairs(const std::filesystem::path& file, const ReferenceMap& map,
+                        const std::map<std::string, std::vector<ListedReference>>& pairs, std::vector<Query>* queries) {
+  std::map<std::string, std::string> image_of_file;  // a map image's file name -> its name
+  std::set<std::string> names, ambiguous;
+  for (const MapImage& im : map.images) {
+    names.insert(im.name);
+    const std::string f = fs::path(im.name).filename().string();
+    if (!image_of_file.emplace(f, im.name).second) ambiguous.insert(f);
+  }
+  std::map<std::string, const std::vector<ListedReference>*> by_query;
+  for (const auto& [query, references] : pairs) {
+    by_query.emplace(query, &references);
+    by_query.emplace(fs::path(query).filename().string(), &references);
+  }
+  std::size_t attached = 0;
+  for (Query& q : *queries) {
+    auto it = by_query.find(q.name);
+    if (it == by_query.end()) it = by_query.find(fs::path(q.name).filename().string());
+    if (it == by_query.end()) continue;
+    ++attached;
+    q.candidates.clear();
+    for (const ListedReference& r : *it->second) {
+      if (names.count(r.name)) {
+        q.candidates.push_back(r.name);
+        continue;
+      }
+      const std::string f = fs::path(r.name).filename().string();
+      const auto image = image_of_file.find(f);
+      if (image == image_of_file.end() || ambiguous.count(f)) {
+        throw InputError::AtLine(file.string(), r.line,
+                                 "reference " + r.name + " is not an image of the map" +
+                                     (ambiguous.count(f) ? " (several map images are named " + f + ")" : ""));
+      }
+      q.candidates.push_back(image->second);
+    }
+  }
+  return attached;
 }
 
 // The rig of --rig: from --rig-file, or measured on the map.
@@ -434,14 +483,14 @@ QueryRig LoadRig(const LocalizeOptions& options, const ReferenceMap& map) {
 // Every query of the slice or list of a rig camera by its time, whatever
 // --query-stride and --limit select: the cameras a frame can lend. The
 // queries are kept in `all_queries`.
-std::multimap<double, const QueryItem*> FramePartners(const LocalizeOptions& options, const QueryRig& rig,
-                                                      std::vector<QueryItem>* all_queries) {
+std::multimap<double, const Query*> FramePartners(const LocalizeOptions& options, const QueryRig& rig,
+                                                      std::vector<Query>* all_queries) {
   LocalizeOptions every = options;
   every.query_stride = 1;
   every.limit = 0;
   *all_queries = SelectQueries(every);
-  std::multimap<double, const QueryItem*> partners;
-  for (const QueryItem& q : *all_queries) {
+  std::multimap<double, const Query*> partners;
+  for (const Query& q : *all_queries) {
     if (!rig.cam_from_rig.count(q.camera_key)) continue;
     try {
       partners.emplace(1e-6 * static_cast<double>(ParseCmuImageName(q.name).timestamp_us), &q);
@@ -459,39 +508,61 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   // Two runs appending to one --log would interleave their lines.
   std::optional<OutputLock> log_lock;
   if (!options.log.empty()) log_lock.emplace(LockFileBeside(options.log), "the query log " + options.log.string());
-  const std::vector<QueryItem> selection = SelectQueries(options);
+  const std::vector<Query> selection = SelectQueries(options);
   const std::vector<std::string> selection_names =
       options.shard.IsWhole() ? std::vector<std::string>() : NamesOf(selection);
   std::vector<std::size_t> shard_positions;
-  const std::vector<QueryItem> queries =
+  std::vector<Query> queries =
       options.shard.IsWhole() ? selection : KeepShard(options, selection, selection_names, &shard_positions);
   std::vector<double> times;
   const std::vector<std::size_t> order = LocalizationOrder(queries, options.sequence || options.UsesRig(), &times);
   const fs::path store = MapStoreOf(options.map);
   const ReferenceMap map = LoadReferenceMap(store);
-  CandidateSource candidate_source(options, map);
+  LocalizerConfig config = LocalizerConfigOf(options);
+  std::optional<Retriever> retriever;
+  if (options.retrieval == CandidateRetrieval::kIndex) {
+    retriever = Retriever::Load(options.index);
+    if (options.rerank.k > 0 && retriever->CanRerank()) retriever->SetReferenceImages(MapImageDir(options.map));
+  }
   std::optional<QueryRig> rig;
-  if (options.UsesRig()) rig = LoadRig(options, map);
+  if (options.UsesRig()) rig = config.rig = LoadRig(options, map);
+  const Localizer localizer(map, retriever ? &*retriever : nullptr, config);
+  if (options.rerank.k > 0) {
+    spdlog::info("localize: re-ranking the top {} within {} m by aligned place maps, {}", options.rerank.k,
+                 options.rerank.radius_m,
+                 retriever->KeepsRerankMaps()
+                     ? "the references' read from the index"
+                     : "each reference's computed from its image when first a candidate (proca index --rerank-maps "
+                       "keeps them)");
+  }
   spdlog::info("localize: {} queries against {} ({} images, {} points), retrieval {}, mode {}", queries.size(),
-               store.string(), map.images.size(), map.points.size(), options.retrieval, options.mode);
+               store.string(), map.images.size(), map.points.size(), NameOf(options.retrieval),
+               NameOf(options.mode));
 
   const fs::path log_path = options.log.empty() ? fs::path(options.out.string() + ".jsonl") : options.log;
   // Appended to in place: a symlink planted there would be followed out of --out.
   if (fs::is_symlink(log_path)) throw InputError::InFile(log_path.string(), "is a symlink; give the log a file's name");
   std::map<std::string, json> done = ResumeLog(log_path);
   std::size_t resumed = 0;
-  for (const QueryItem& q : queries) resumed += done.count(q.name);
+  for (const Query& q : queries) resumed += done.count(q.name);
   for (const fs::path& f : {log_path, options.out}) {
     if (f.has_parent_path()) fs::create_directories(f.parent_path());
   }
-  std::vector<QueryItem> all_queries;
-  std::multimap<double, const QueryItem*> frame_partners;
+  std::vector<Query> all_queries;
+  std::multimap<double, const Query*> frame_partners;
   if (rig) frame_partners = FramePartners(options, *rig, &all_queries);
+  if (options.retrieval == CandidateRetrieval::kPairs) {
+    const auto pairs = ReadRetrievalPairs(options.pairs);
+    const std::size_t with_pairs = AttachPairs(options.pairs, map, pairs, &queries);
+    AttachPairs(options.pairs, map, pairs, &all_queries);
+    spdlog::info("localize: candidates from {} for {} of {} queries", options.pairs.string(), with_pairs,
+                 queries.size());
+  }
   std::optional<std::map<std::string, PositionPrior>> given_priors;
   if (!options.prior_file.empty()) {
     given_priors = ReadPositionPriors(options.prior_file, options.prior.radius_m, options.prior_wgs84, map.enu_origin);
     std::size_t covered = 0;
-    for (const QueryItem& q : queries) covered += given_priors->count(fs::path(q.name).filename().string());
+    for (const Query& q : queries) covered += given_priors->count(fs::path(q.name).filename().string());
     spdlog::info("localize: position priors for {} of {} queries from {}", covered, queries.size(),
                  options.prior_file.string());
   }
@@ -511,16 +582,9 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
-  SequencePrior sequence(options.prior);
-  std::optional<MapSpatialIndex> spatial;
-  if (options.sequence || rig || given_priors) spatial.emplace(map);
-  const FrameContext context{options,
-                             map,
-                             candidate_source,
-                             options.sequence ? &sequence : nullptr,
-                             spatial ? &*spatial : nullptr,
-                             rig ? &*rig : nullptr,
-                             &frame_partners,
+  std::optional<SequenceLocalizer> sequence;
+  if (options.sequence) sequence.emplace(map, retriever ? &*retriever : nullptr, config);
+  const FrameContext context{map, &localizer, sequence ? &*sequence : nullptr, rig ? &frame_partners : nullptr,
                              given_priors ? &*given_priors : nullptr};
   ProgressBar bar(io.err, "localize", "queries", io.interactive);
   std::size_t finished = 0;
@@ -569,15 +633,18 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   ReadsMap(cmd->add_option("--map", options->map, "Map folder (or its map.proca)"))->required();
   AddQuerySourceOptions(cmd, &options->dataset, &options->slice, &options->queries, &options->query_images);
   Reads(cmd->add_option("--truth", options->truth, "Ground truth for --queries, 'name qw qx qy qz tx ty tz'"));
-  cmd->add_option("--retrieval", options->retrieval,
-                  "Candidates: index (top-k of --index), oracle (from ground truth) or exhaustive (all)")
+  cmd->add_option("--retrieval", options->retrieval_name,
+                  "Candidates: index (top-k of --index), oracle (from ground truth), exhaustive (all) or pairs "
+                  "(top-k of --pairs)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"index", "oracle", "exhaustive"}));
+      ->check(CLI::IsMember(CandidateRetrievalNames()));
   Reads(cmd->add_option("--index", options->index, "Retrieval index (from proca index) for --retrieval index"));
+  Reads(cmd->add_option("--pairs", options->pairs,
+                        "hloc pairs file ('query_name reference_name' per line, best first) for --retrieval pairs"));
   cmd->add_option("--top-k", options->top_k, "Candidates per query")->capture_default_str()->check(AtLeast(1));
-  cmd->add_option("--mode", options->mode, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
+  cmd->add_option("--mode", options->mode_name, "refine (2D-3D matching, RANSAC, refinement) or copy (top-1 pose)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"refine", "copy"}));
+      ->check(CLI::IsMember(PoseModeNames()));
   cmd->add_flag("--same-camera", options->same_camera, "Index and oracle: only reference images of the query's camera");
   AddRerankOptions(cmd, &options->rerank);
   cmd->add_flag("--sequence", options->sequence,
@@ -648,7 +715,11 @@ void AddLocalizeCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--threads", options->localizer.threads,
                   "Matching threads")->capture_default_str()->check(AtLeast(1));
   cmd->add_option("--seed", options->localizer.pose.seed, "RANSAC seed")->capture_default_str();
-  cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });
+  cmd->callback([run, options] {
+    options->retrieval = CandidateRetrievalNamed(options->retrieval_name);
+    options->mode = PoseModeNamed(options->mode_name);
+    *run = [options](const CommandIo& io) { return Run(*options, io); };
+  });
 }
 
 }  // namespace proca

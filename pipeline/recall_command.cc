@@ -25,7 +25,7 @@
 #include "pipeline/descriptor_cli.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/progress_bar.h"
-#include "pipeline/query_set.h"
+#include "proca/query_set.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/path_options.h"
 #include "retrieval/place_index.h"
@@ -211,12 +211,12 @@ std::vector<QueryRanking> RankSliceQueries(
     const std::function<std::vector<RetrievalHit>(const std::vector<float>&, int, const std::string&)>& search,
     const CommandIo& io, QueryTimes* times,
     const std::function<void(const fs::path&, std::vector<std::size_t>*)>& rerank = {}) {
-  const std::vector<QueryItem> queries = QueriesFromCmuSlice(options.dataset, options.slice);
+  const std::vector<Query> queries = QueriesFromCmuSlice(options.dataset, options.slice);
   const int kmax = RankingDepth(options);
   std::vector<QueryRanking> rankings;
   ProgressBar bar(io.err, label, "queries", io.interactive);
   std::size_t seen = 0;
-  for (const QueryItem& q : queries) {
+  for (const Query& q : queries) {
     bar.Update(seen++, queries.size());
     if (!q.truth) continue;
     QueryRanking r;

@@ -1,4 +1,4 @@
-#include "pipeline/query_set.h"
+#include "proca/query_set.h"
 
 #include <map>
 
@@ -10,14 +10,19 @@
 
 namespace proca {
 
-std::vector<QueryItem> QueriesFromCmuSlice(const std::filesystem::path& dataset, int slice_number) {
+std::vector<Query> QueriesFromCmuSlice(const std::filesystem::path& dataset, int slice_number) {
   const CmuDataset ds = CmuDataset::Open(dataset);
   const CmuSlice& slice = ds.Slice(slice_number);
   std::map<std::string, Pose> truth;
   for (const NamedPose& p : ds.QueryPoses(slice_number)) truth.emplace(p.name, p.pose);
-  std::vector<QueryItem> out;
+  std::vector<Query> out;
   for (const std::string& name : ds.TestImages(slice_number)) {
-    QueryItem q{name, slice.QueryDir() / name, CameraIdOfImage(name), ds.CameraOfImage(name), std::nullopt, ""};
+    Query q{name, slice.QueryDir() / name, ds.CameraOfImage(name), CameraIdOfImage(name)};
+    try {
+      q.time_s = 1e-6 * static_cast<double>(ParseCmuImageName(name).timestamp_us);
+    } catch (const InputError&) {
+      // A name without a time: the sequence and the rig refuse it, nothing else needs one.
+    }
     const auto it = truth.find(name);
     if (it != truth.end()) q.truth = it->second;
     if (const std::optional<Condition> c = ConditionOfImage(name)) q.condition = c->WeatherColumn();
@@ -27,15 +32,15 @@ std::vector<QueryItem> QueriesFromCmuSlice(const std::filesystem::path& dataset,
   return out;
 }
 
-std::vector<QueryItem> QueriesFromList(const std::filesystem::path& list, const std::filesystem::path& images,
+std::vector<Query> QueriesFromList(const std::filesystem::path& list, const std::filesystem::path& images,
                                        const std::filesystem::path& truth_file) {
   std::map<std::string, Pose> truth;
   if (!truth_file.empty()) {
     for (const NamedPose& p : ReadSubmission(truth_file)) truth.emplace(p.name, p.pose);
   }
-  std::vector<QueryItem> out;
+  std::vector<Query> out;
   for (const NamedCamera& c : ReadQueryList(list)) {
-    QueryItem q{c.name, images / c.name, c.name, c.camera, std::nullopt, ""};
+    Query q{c.name, images / c.name, c.camera, c.name};
     const auto it = truth.find(c.name);
     if (it != truth.end()) q.truth = it->second;
     if (const std::optional<Condition> cond = ConditionOfImage(c.name)) q.condition = cond->WeatherColumn();

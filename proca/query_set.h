@@ -9,23 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "geometry/camera.h"
-#include "geometry/pose.h"
+#include "proca/localizer.h"
 
 namespace proca {
 
-struct QueryItem {
-  std::string name;  // as listed
-  std::filesystem::path image;
-  std::string camera_key;  // CMU camera id (c0, c1) or the query name
-  Camera camera;
-  std::optional<Pose> truth;
-  std::string condition;  // Table I column (Sunny, Snow, ...) or empty
-};
-
-std::vector<QueryItem> QueriesFromCmuSlice(const std::filesystem::path& dataset, int slice);
-// `truth` (optional): poses in submission format (name qw qx qy qz tx ty tz).
-std::vector<QueryItem> QueriesFromList(const std::filesystem::path& list, const std::filesystem::path& images,
+// A slice's test images: the camera from the name's camera id (c0, c1, also
+// the camera key), the time from its microseconds, the ground truth and
+// the condition (Table I's column: Sunny, Snow, ...) where the slice has them.
+std::vector<Query> QueriesFromCmuSlice(const std::filesystem::path& dataset, int slice);
+// An hloc-style list, `name MODEL W H params` per line, its images in
+// `images`; the camera key is the name. `truth` (optional): poses in
+// submission format (name qw qx qy qz tx ty tz).
+std::vector<Query> QueriesFromList(const std::filesystem::path& list, const std::filesystem::path& images,
                                        const std::filesystem::path& truth);
 
 }  // namespace proca

@@ -43,6 +43,8 @@ class RetrievalIndex {
   const std::string& method() const { return method_; }
   std::size_t size() const { return names_.size(); }
   const std::vector<std::string>& names() const { return names_; }
+  // The references' descriptors, a row per name.
+  const std::vector<std::vector<float>>& descriptors() const { return descriptors_; }
   // The descriptor as stored in descriptors.f32.
   std::size_t BytesPerImage() const { return static_cast<std::size_t>(descriptor_->Dimension()) * sizeof(float); }
   // What the search structure holds per image (codes, links, ids).

@@ -20,6 +20,9 @@ PACKAGES=(
   # the 3D view: three.js copied beside the page, Chromium to test it in,
   # Python for the test's screenshot check
   libjs-three chromium python3
+  # hloc's HDF5 global descriptors (proca pairs), and h5py with numpy to
+  # read them back in a test
+  libhdf5-dev python3-h5py python3-numpy
   # a one-machine Slurm cluster for scripts/slurm/ and its test
   slurmctld slurmd slurm-client munge
 )

@@ -61,3 +61,9 @@ set_tests_properties(output_rules_folders PROPERTIES ENVIRONMENT ${PROCA_TEST_EN
 add_test(NAME view_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view_browser_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/view_browser)
 set_tests_properties(view_browser PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 600 SKIP_RETURN_CODE 77 COST 60)
+
+# hloc's pairs and HDF5 global descriptors written by `proca pairs`, read
+# back with h5py and by `localize --retrieval pairs` (about a minute).
+add_test(NAME hloc_files
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pairs_test.sh $<TARGET_FILE:proca> ${CMAKE_CURRENT_BINARY_DIR}/hloc_files)
+set_tests_properties(hloc_files PROPERTIES ENVIRONMENT ${PROCA_TEST_ENVIRONMENT} TIMEOUT 900 COST 50)

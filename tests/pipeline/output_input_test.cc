@@ -33,7 +33,8 @@ using testing::Proca;
 const std::set<std::string> kNotPaths = {
     "--retrieval", "--mode",    "--descriptor", "--proca-projection", "--index-type", "--format",
     "--label",     "--condition", "--camera",   "--profile",          "--variant",    "--preset",
-    "--shard",     "--weight",  "--frames",     "--colmap-slice",     "--place-grading", "--device"};
+    "--shard",     "--weight",  "--frames",     "--colmap-slice",     "--place-grading", "--device",
+    "--query-prefix", "--reference-prefix"};
 
 struct Command {
   std::vector<std::string> words;  // "baseline", "colmap"

@@ -21,6 +21,7 @@ q=(--dataset d --slice 3 --retrieval oracle --query-stride 3)
 run localize --map m "${q[@]}" --out p.txt
 for i in 0 1; do run localize --map m "${q[@]}" --shard "$i/2" --out "part$i.txt"; done
 run train --data d/training --variant full --iters 2 --checkpoint-every 2 --grid-every 0 --out tr
+run index --map m --retrieval tiny --out idx
 
 # The commands, each writing under out/ (ARGS with @OUT@ for its output).
 commands=(
@@ -33,6 +34,7 @@ commands=(
   "map --stats m --export-ply @OUT@"
   "translate --model tr --data d/training --pairs 4 --sheet-rows 2 --sheet @OUT@ --report @OUT@.json"
   "baseline colmap --map m --dataset d --slice 3 --query-stride 3 --visual-words 256 --retrieved-images 4 --out @OUT@ --report @OUT@.json"
+  "pairs --map m --index idx --dataset d --slice 3 --top-k 3 --descriptors @OUT@.h5 --out @OUT@"
 )
 # The names each writes beside @OUT@ (for the planted symlinks).
 beside=(
@@ -45,6 +47,7 @@ beside=(
   ".lock"
   ".json"
   ".json .colmap"
+  ".h5 .lock"
 )
 
 # Files under a folder, one per line, sorted (the folder itself excluded).
