@@ -11,7 +11,6 @@
 #include "pipeline/commands.h"
 #include "pipeline/option_checks.h"
 #include "pipeline/query_options.h"
-#include "proca/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 #include "pipeline/path_options.h"
@@ -31,18 +30,8 @@ struct BaselineOptions {
 };
 
 int Run(const BaselineOptions& options, const CommandIo& io) {
-  std::vector<Query> items;
-  fs::path image_dir;
-  if (!options.dataset.empty()) {
-    if (options.slice < 0) throw InputError("--dataset needs --slice N");
-    items = QueriesFromCmuSlice(options.dataset, options.slice);
-    image_dir = items.front().image.parent_path();
-  } else if (!options.queries.empty() && !options.query_images.empty()) {
-    items = QueriesFromList(options.queries, options.query_images, {});
-    image_dir = options.query_images;
-  } else {
-    throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
-  }
+  std::vector<Query> items = ReadQuerySource(options.dataset, options.slice, options.queries, options.query_images);
+  const fs::path image_dir = options.dataset.empty() ? options.query_images : items.front().image.parent_path();
   KeepEveryNth(items, options.query_stride);
   if (options.limit > 0 && items.size() > options.limit) {
     items.erase(items.begin() + static_cast<std::ptrdiff_t>(options.limit), items.end());

@@ -13,7 +13,6 @@
 
 #include "localization/sequence_prior.h"
 #include "mapping/map_store.h"
-#include "proca/query_set.h"
 #include "proca/localizer.h"
 
 namespace proca {

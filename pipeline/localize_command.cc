@@ -33,7 +33,6 @@
 #include "localization/query_rig.h"
 #include "localization/sequence_prior.h"
 #include "mapping/map_builder.h"
-#include "mapping/point_cloud.h"
 #include "pipeline/commands.h"
 #include "pipeline/descriptor_cli.h"
 #include "pipeline/frame_localization.h"
@@ -42,7 +41,6 @@
 #include "pipeline/option_checks.h"
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_options.h"
-#include "proca/query_set.h"
 #include "pipeline/query_shard.h"
 #include "pipeline/query_subset.h"
 #include "pipeline/path_options.h"
@@ -117,16 +115,8 @@ json ResultSettings(const LocalizeOptions& options, const ReferenceMap& map, con
 // --query-stride-th, the first --limit), checked against what the chosen
 // retrieval needs.
 std::vector<Query> SelectQueries(const LocalizeOptions& options) {
-  std::vector<Query> queries;
-  if (!options.dataset.empty()) {
-    if (options.slice < 0) throw InputError("--dataset needs --slice N");
-    queries = QueriesFromCmuSlice(options.dataset, options.slice);
-  } else if (!options.queries.empty()) {
-    if (options.query_images.empty()) throw InputError("--queries needs --query-images DIR");
-    queries = QueriesFromList(options.queries, options.query_images, options.truth);
-  } else {
-    throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
-  }
+  std::vector<Query> queries =
+      ReadQuerySource(options.dataset, options.slice, options.queries, options.query_images, options.truth);
   KeepEveryNth(queries, options.query_stride);
   if (options.limit > 0 && queries.size() > options.limit) {
     queries.erase(queries.begin() + static_cast<std::ptrdiff_t>(options.limit), queries.end());

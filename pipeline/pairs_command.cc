@@ -18,7 +18,6 @@
 #include "pipeline/progress_bar.h"
 #include "pipeline/query_options.h"
 #include "proca/localizer.h"
-#include "proca/query_set.h"
 #include "retrieval/hloc_descriptors_io.h"
 
 namespace proca {
@@ -38,16 +37,8 @@ struct PairsOptions {
 int Run(const PairsOptions& options, const CommandIo& io) {
   // One run per output: two would share its temporaries.
   const OutputLock lock(LockFileBeside(options.out), "the pairs " + options.out.string());
-  std::vector<Query> queries;
-  if (!options.dataset.empty()) {
-    if (options.slice < 0) throw InputError("--dataset needs --slice N");
-    queries = QueriesFromCmuSlice(options.dataset, options.slice);
-  } else if (!options.queries.empty()) {
-    if (options.query_images.empty()) throw InputError("--queries needs --query-images DIR");
-    queries = QueriesFromList(options.queries, options.query_images, {});
-  } else {
-    throw InputError("give --dataset DIR --slice N, or --queries LIST --query-images DIR");
-  }
+  const std::vector<Query> queries =
+      ReadQuerySource(options.dataset, options.slice, options.queries, options.query_images);
   if (options.same_camera && options.dataset.empty()) {
     throw InputError("--same-camera needs CMU camera ids from --dataset names; a query list has none");
   }

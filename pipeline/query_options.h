@@ -7,16 +7,25 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "pipeline/query_shard.h"
+#include "proca/localizer.h"
 
 namespace proca {
 
 // --dataset, --slice, --queries, --query-images.
 void AddQuerySourceOptions(CLI::App* cmd, std::filesystem::path* dataset, int* slice, std::filesystem::path* queries,
                            std::filesystem::path* query_images);
+
+// The queries those options name: a CMU-Seasons slice's, or a list's with
+// its image folder (and `truth`, optional, its ground-truth poses). Throws
+// InputError for an incomplete or missing source.
+std::vector<Query> ReadQuerySource(const std::filesystem::path& dataset, int slice,
+                                   const std::filesystem::path& queries, const std::filesystem::path& query_images,
+                                   const std::filesystem::path& truth = {});
 
 // --limit, --query-stride (query_subset.h) and --shard (query_shard.h);
 // `shard_unit` says what a part keeps whole ("by name", "whole frames with
