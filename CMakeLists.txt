@@ -19,6 +19,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(PROCA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PROCA_BUILD_BENCH "Build the benchmarks (target bench runs them)" ON)
+option(PROCA_BUILD_PYTHON "Build the Python module (import proca)" ON)
 option(PROCA_BUILD_FUZZ "Build the libFuzzer targets (Clang; scripts/fuzz.sh)" OFF)
 # Sanitizers for every target, e.g. address,undefined (scripts/sanitize.sh).
 # Errors abort: a sanitizer finding fails the test that hit it.
@@ -55,6 +56,18 @@ foreach(module IN LISTS PROCA_MODULES)
   add_subdirectory(${module})
 endforeach()
 
+if(PROCA_BUILD_PYTHON)
+  # Debian's python3 and pybind11: a pyenv or venv interpreter earlier on
+  # PATH would build a module for another ABI. Found here, before tests/,
+  # which runs the module's tests with the same interpreter.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+endif()
+
 if(PROCA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -63,4 +76,7 @@ if(PROCA_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 add_subdirectory(examples)
+if(PROCA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 add_subdirectory(fuzz)

@@ -5,6 +5,7 @@ add_library(proca_dataset
   camera_list_io.cc
   cmu_conditions.cc
   cmu_dataset.cc
+  color_image.cc
   image_header.cc
   nvm_model_io.cc
   pose_list_io.cc

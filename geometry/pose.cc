@@ -8,8 +8,13 @@ Pose::Pose() : q_(Eigen::Quaterniond::Identity()), t_(Eigen::Vector3d::Zero()) {
 
 Pose::Pose(const Eigen::Quaterniond& q_world_to_cam, const Eigen::Vector3d& t) : q_(q_world_to_cam), t_(t) {
   // Already-unit quaternions are kept bit for bit, so that reading and
-  // writing a pose file or map store does not drift in the last digit.
-  if (std::abs(q_.squaredNorm() - 1.0) > 4e-16) q_.normalize();
+  // writing a pose file, a map store or a localize log does not drift in the
+  // last digit. A normalised quaternion's squared norm is up to 6.7e-16 off
+  // 1 (measured over 2e7 random ones); at the 4e-16 this once was, 1.6 % of
+  // them were normalised again when read back, and the submission that
+  // `proca localize` rebuilds from its log differed from the pose the
+  // library returned.
+  if (std::abs(q_.squaredNorm() - 1.0) > 2e-15) q_.normalize();
   // One canonical sign, so written files do not flip between q and -q.
   if (q_.w() < 0) q_.coeffs() = -q_.coeffs();
 }

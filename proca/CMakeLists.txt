@@ -39,7 +39,7 @@ target_link_libraries(proca_shared
 # The headers proca/proca.h includes, and the ones they include, in the
 # tree's layout under include/proca/ (the install test compiles against them).
 set(PROCA_PUBLIC_HEADERS
-  core/input_error.h
+  core/input_error.h dataset/color_image.h
   geometry/camera.h geometry/geodetic.h geometry/pose.h geometry/pose_error.h
   localization/absolute_pose.h localization/descriptor_matching.h localization/pose_covariance.h
   localization/pose_refinement.h localization/query_localizer.h localization/query_rig.h

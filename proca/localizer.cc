@@ -50,21 +50,36 @@ std::string_view NameOf(CandidatesFrom from) {
   return "?";
 }
 
+namespace {
+
+// `camera` for an image of width x height (`what` names it in errors).
+Camera CameraForSize(const std::string& what, int width, int height, const Camera& camera) {
+  if (width == camera.width() && height == camera.height()) return camera;
+  const double ax = static_cast<double>(width) / camera.width();
+  const double ay = static_cast<double>(height) / camera.height();
+  if (std::abs(ax - ay) > 1e-3 * ax) {
+    throw InputError(what + ": image is " + std::to_string(width) + "x" + std::to_string(height) +
+                     " but its camera is " + std::to_string(camera.width()) + "x" + std::to_string(camera.height()) +
+                     " (another aspect ratio)");
+  }
+  return camera.Rescaled(width, height);
+}
+
+}  // namespace
+
 Camera CameraForImage(const std::filesystem::path& image, const Camera& camera) {
   const ImageFileCheck check = CheckImageFile(image);
   const std::optional<ImageSize>& size = check.size;
   if (!size) throw InputError::InFile(image.string(), "cannot read the query image");
   if (!check.complete) throw InputError::InFile(image.string(), "query image is cut short (truncated)");
-  if (size->width == camera.width() && size->height == camera.height()) return camera;
-  const double ax = static_cast<double>(size->width) / camera.width();
-  const double ay = static_cast<double>(size->height) / camera.height();
-  if (std::abs(ax - ay) > 1e-3 * ax) {
-    throw InputError::InFile(image.string(), "image is " + std::to_string(size->width) + "x" +
-                                                 std::to_string(size->height) + " but its camera is " +
-                                                 std::to_string(camera.width()) + "x" +
-                                                 std::to_string(camera.height()) + " (another aspect ratio)");
-  }
-  return camera.Rescaled(size->width, size->height);
+  return CameraForSize(image.string(), size->width, size->height, camera);
+}
+
+Camera CameraForQuery(const Query& query) {
+  if (!query.pixels) return CameraForImage(query.image, query.camera);
+  const std::string what = "query " + query.name;
+  CheckColorImage(*query.pixels, what);
+  return CameraForSize(what, query.pixels->width, query.pixels->height, query.camera);
 }
 
 namespace {
@@ -127,15 +142,20 @@ struct Localizer::Impl {
   // The ranking: the top k or, with `all`, every image the retrieval ranks
   // (a prior then picks among them). A query the index cannot encode gets
   // none, and its message.
+  // `shift_columns` gets the re-ranking map of a query given as pixels
+  // (a file's is kept by the descriptor, keyed by its path).
   std::vector<std::uint32_t> Ranked(const Query& q, bool all, std::vector<float>* scores, std::string* message,
-                                    StageSeconds* seconds, std::vector<float>* code_out = nullptr) const {
+                                    StageSeconds* seconds, std::vector<float>* shift_columns,
+                                    std::vector<float>* code_out = nullptr) const {
     std::vector<std::uint32_t> candidates;
     const int k = all ? static_cast<int>(map.images.size()) : config.top_k;
     switch (config.retrieval) {
       case CandidateRetrieval::kIndex: {
         const auto tr = Clock::now();
         try {
-          const std::vector<float> code = retriever->Encode(q.image);
+          const bool rerank = config.rerank.k > 0;
+          const std::vector<float> code =
+              q.pixels ? retriever->Encode(*q.pixels, rerank ? shift_columns : nullptr) : retriever->Encode(q.image);
           for (const RetrievedImage& h : retriever->Search(code, k, config.same_camera ? q.camera_key : "")) {
             candidates.push_back(image_of_name.at(h.name));
             scores->push_back(h.score);
@@ -207,13 +227,15 @@ struct Localizer::Impl {
   }
 
   // Re-orders a choice by the aligned place maps; its time is the retrieval's.
-  void Rerank(const Query& q, Choice* choice, StageSeconds* seconds) const {
+  void Rerank(const Query& q, const std::vector<float>& shift_columns, Choice* choice, StageSeconds* seconds) const {
     if (config.rerank.k <= 0 || retriever == nullptr || choice->images.size() < 2) return;
     const auto t0 = Clock::now();
     const std::size_t k = std::min(choice->images.size(), static_cast<std::size_t>(config.rerank.k));
     const std::vector<std::uint32_t> first(choice->images.begin(), choice->images.begin() + k);
     std::vector<std::optional<ViewShift>> measured;
-    const std::vector<std::size_t> order = retriever->RerankOrder(q.image, map, first, config.rerank, &measured);
+    const std::vector<std::size_t> order =
+        q.pixels ? retriever->RerankOrder(shift_columns, map, first, config.rerank, &measured)
+                 : retriever->RerankOrder(q.image, map, first, config.rerank, &measured);
     const Choice before = *choice;
     for (std::size_t i = 0; i < order.size(); ++i) {
       choice->images[i] = before.images[order[i]];
@@ -244,8 +266,10 @@ struct Localizer::Impl {
     }
     try {
       const auto tf = Clock::now();
-      const Camera camera = CameraForImage(q.image, q.camera);
-      const ImageFeatures features = ExtractSiftFeatures(q.image, config.sift);
+      const Camera camera = CameraForQuery(q);
+      const ImageFeatures features =
+          q.pixels ? ExtractSiftFeatures(GrayPixels(*q.pixels).data(), q.pixels->width, q.pixels->height, config.sift)
+                   : ExtractSiftFeatures(q.image, config.sift);
       seconds->features = SecondsSince(tf);
       std::vector<CandidateFeatures> cf;
       cf.reserve(candidates.size());
@@ -295,12 +319,13 @@ struct Localizer::Impl {
     StageSeconds seconds;
     std::vector<float> scores;
     const bool priors = sequence != nullptr || q.prior.has_value();
-    const std::vector<std::uint32_t> ranked = Ranked(q, priors, &scores, &r.message, &seconds);
+    std::vector<float> shift_columns;
+    const std::vector<std::uint32_t> ranked = Ranked(q, priors, &scores, &r.message, &seconds, &shift_columns);
     const std::optional<PositionPrior> prior = q.prior ? q.prior : sequence ? sequence->Predict(q.time_s)
                                                                            : std::nullopt;
     const auto choose = [&](const PositionPrior* p) {
       Choice c = Choose(ranked, scores, p);
-      Rerank(q, &c, &seconds);
+      Rerank(q, shift_columns, &c, &seconds);
       return c;
     };
     Choice choice = choose(prior ? &*prior : nullptr);
@@ -395,7 +420,7 @@ struct Localizer::Impl {
       if (it == config.rig->cam_from_rig.end()) continue;
       Camera camera = frame[k]->camera;
       try {
-        camera = CameraForImage(frame[k]->image, frame[k]->camera);
+        camera = CameraForQuery(*frame[k]);
       } catch (const InputError&) {
         // Unreadable: no matches of its own, but the rig can still place it.
       }
@@ -490,16 +515,22 @@ std::vector<Candidate> Localizer::Retrieve(const Query& query, std::vector<float
   StageSeconds seconds;
   std::vector<float> scores;
   std::string message;
+  std::vector<float> shift_columns;
   const std::vector<std::uint32_t> ranked =
-      impl_->Ranked(query, query.prior.has_value(), &scores, &message, &seconds, code);
+      impl_->Ranked(query, query.prior.has_value(), &scores, &message, &seconds, &shift_columns, code);
   if (!message.empty()) throw InputError(message);
   Choice choice = impl_->Choose(ranked, scores, query.prior ? &*query.prior : nullptr);
   if (query.prior && choice.images.empty()) choice = impl_->Choose(ranked, scores, nullptr);  // nothing mapped there
-  impl_->Rerank(query, &choice, &seconds);
+  impl_->Rerank(query, shift_columns, &choice, &seconds);
   return CandidatesOf(choice);
 }
 
 std::vector<float> Localizer::Encode(const std::filesystem::path& image) const {
+  if (retriever_ == nullptr) throw InputError("Encode needs a localizer with a retrieval index");
+  return retriever_->Encode(image);
+}
+
+std::vector<float> Localizer::Encode(const ColorImage& image) const {
   if (retriever_ == nullptr) throw InputError("Encode needs a localizer with a retrieval index");
   return retriever_->Encode(image);
 }

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "dataset/color_image.h"
 #include "geometry/camera.h"
 #include "geometry/pose.h"
 #include "localization/pose_covariance.h"
@@ -35,7 +36,12 @@ struct Query {
         camera_key(std::move(camera_key_)) {}
 
   std::string name;
-  std::filesystem::path image;  // read from disk
+  std::filesystem::path image;  // read from disk, unless `pixels` is given
+  // The image in memory (a camera's frame): used instead of the file, whose
+  // path may then be empty. Shared, so that copies of the query are cheap.
+  // SIFT sees GrayPixels of it; a JPEG file is read as its Y channel, so the
+  // two can differ by a grey level (proca's retrieval sees the same RGB).
+  std::shared_ptr<const ColorImage> pixels;
   // The intrinsics; given for another resolution of the image's aspect
   // ratio, they are rescaled to the image as it is on disk.
   Camera camera;
@@ -131,6 +137,8 @@ struct KnownResult {
 // InputError for an unreadable or truncated image, or one of another
 // aspect ratio.
 Camera CameraForImage(const std::filesystem::path& image, const Camera& camera);
+// The camera for the query's image (its pixels when given, else its file).
+Camera CameraForQuery(const Query& query);
 
 class Localizer {
  public:
@@ -164,6 +172,7 @@ class Localizer {
 
   // The query's global code (the retriever's method).
   std::vector<float> Encode(const std::filesystem::path& image) const;
+  std::vector<float> Encode(const ColorImage& image) const;
 
   const LocalizerConfig& config() const { return config_; }
   const ReferenceMap& map() const { return map_; }

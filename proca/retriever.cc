@@ -42,19 +42,38 @@ std::vector<RetrievedImage> Retriever::Search(const std::vector<float>& code, in
   return out;
 }
 
+std::vector<float> Retriever::Encode(const ColorImage& image, std::vector<float>* shift_columns) const {
+  return index_->descriptor().Encode(image, shift_columns);
+}
+
+void Retriever::ShiftCandidates(const ReferenceMap& map, const std::vector<std::uint32_t>& candidates,
+                                std::vector<ShiftCandidate>* images, std::vector<Eigen::Vector3d>* centres) const {
+  for (const std::uint32_t c : candidates) {
+    const MapImage& im = map.images.at(c);
+    const auto row = row_of_name_.find(im.name);
+    images->push_back({reference_images_ / im.name, row == row_of_name_.end() ? -1 : row->second});
+    centres->push_back(im.pose.Center());
+  }
+}
+
 std::vector<std::size_t> Retriever::RerankOrder(const std::filesystem::path& query, const ReferenceMap& map,
                                                 const std::vector<std::uint32_t>& candidates,
                                                 const ShiftRerankOptions& options,
                                                 std::vector<std::optional<ViewShift>>* measured) const {
   std::vector<ShiftCandidate> images;
   std::vector<Eigen::Vector3d> centres;
-  for (const std::uint32_t c : candidates) {
-    const MapImage& im = map.images.at(c);
-    const auto row = row_of_name_.find(im.name);
-    images.push_back({reference_images_ / im.name, row == row_of_name_.end() ? -1 : row->second});
-    centres.push_back(im.pose.Center());
-  }
+  ShiftCandidates(map, candidates, &images, &centres);
   return ShiftAlignedOrder(index_->descriptor(), query, images, centres, options, measured);
+}
+
+std::vector<std::size_t> Retriever::RerankOrder(const std::vector<float>& query_columns, const ReferenceMap& map,
+                                                const std::vector<std::uint32_t>& candidates,
+                                                const ShiftRerankOptions& options,
+                                                std::vector<std::optional<ViewShift>>* measured) const {
+  std::vector<ShiftCandidate> images;
+  std::vector<Eigen::Vector3d> centres;
+  ShiftCandidates(map, candidates, &images, &centres);
+  return ShiftAlignedOrder(index_->descriptor(), query_columns, images, centres, options, measured);
 }
 
 }  // namespace proca

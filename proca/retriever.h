@@ -56,6 +56,9 @@ class Retriever {
   // The image's global code (Dimension() floats, unit length). Throws
   // InputError naming the file for an unreadable image.
   std::vector<float> Encode(const std::filesystem::path& image) const;
+  // An image in memory (GlobalDescriptor::Encode's note on grey methods);
+  // `shift_columns`, when given, gets its re-ranking map for RerankOrder.
+  std::vector<float> Encode(const ColorImage& image, std::vector<float>* shift_columns = nullptr) const;
   // The k most similar references, best first; `camera` non-empty keeps
   // that camera's references only.
   std::vector<RetrievedImage> Search(const std::vector<float>& code, int k, const std::string& camera = "") const;
@@ -67,11 +70,20 @@ class Retriever {
                                        const std::vector<std::uint32_t>& candidates,
                                        const ShiftRerankOptions& options,
                                        std::vector<std::optional<ViewShift>>* measured) const;
+  // The same for a query whose re-ranking map Encode(image, &query_columns)
+  // gave: nothing is kept between calls, so threads may share the retriever.
+  std::vector<std::size_t> RerankOrder(const std::vector<float>& query_columns, const ReferenceMap& map,
+                                       const std::vector<std::uint32_t>& candidates,
+                                       const ShiftRerankOptions& options,
+                                       std::vector<std::optional<ViewShift>>* measured) const;
 
   const RetrievalIndex& index() const { return *index_; }
 
  private:
   Retriever() = default;
+  // The candidates' images (with their index rows) and camera centres.
+  void ShiftCandidates(const ReferenceMap& map, const std::vector<std::uint32_t>& candidates,
+                       std::vector<ShiftCandidate>* images, std::vector<Eigen::Vector3d>* centres) const;
   std::filesystem::path path_, reference_images_;
   std::unique_ptr<RetrievalIndex> index_;
   std::map<std::string, std::ptrdiff_t> row_of_name_;  // each reference's row in the index

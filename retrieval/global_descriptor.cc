@@ -78,6 +78,11 @@ std::vector<ViewShift> GlobalDescriptor::ViewShifts(const std::filesystem::path&
   return {};
 }
 
+std::vector<ViewShift> GlobalDescriptor::ViewShifts(const std::vector<float>&,
+                                                   const std::vector<ShiftCandidate>&) const {
+  return {};
+}
+
 std::unique_ptr<GlobalDescriptor> TrainGlobalDescriptor(const DescriptorOptions& options,
                                                         const std::vector<std::filesystem::path>& refs,
                                                         std::vector<std::vector<float>>* out,

@@ -111,6 +111,14 @@ class GlobalDescriptor {
   // Dimension() floats, L2-normalised. Deterministic.
   virtual std::vector<float> Encode(const GrayImage& image) const = 0;
   virtual std::vector<float> Encode(const std::filesystem::path& image) const = 0;
+  // An image in memory. The methods that see grey (tiny, densevlad) read a
+  // JPEG file as its decoded Y channel, which can differ from GrayPixels of
+  // its RGB by a grey level, so the two overloads can differ slightly for
+  // them; proca's are equal. `shift_columns`, when given, gets the image's
+  // re-ranking map for ViewShifts(columns, ...) (empty for methods that
+  // measure no view shift). Throws InputError for a malformed image.
+  virtual std::vector<float> Encode(const ColorImage& image, std::vector<float>* shift_columns) const = 0;
+  std::vector<float> Encode(const ColorImage& image) const { return Encode(image, nullptr); }
   // Writes the method and its learned parameters into `dir` (created).
   virtual void Save(const std::filesystem::path& dir) const = 0;
 
@@ -124,6 +132,10 @@ class GlobalDescriptor {
   // from their images when first asked for.
   virtual bool KeepsRerankMaps() const { return false; }
   virtual std::vector<ViewShift> ViewShifts(const std::filesystem::path& query,
+                                            const std::vector<ShiftCandidate>& candidates) const;
+  // The same for a query whose re-ranking map Encode(image, &columns) gave
+  // (no state shared between queries: safe from several threads).
+  virtual std::vector<ViewShift> ViewShifts(const std::vector<float>& query_columns,
                                             const std::vector<ShiftCandidate>& candidates) const;
 };
 

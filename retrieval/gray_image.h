@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "dataset/color_image.h"
+
 namespace proca {
 
 struct GrayImage {
@@ -16,5 +18,7 @@ struct GrayImage {
 // Throws InputError naming the file if it cannot be read as an image.
 // `max_side` > 0: shrunk (area filter) so that the longer side is at most that.
 GrayImage ReadGrayImage(const std::filesystem::path& path, int max_side = 0);
+// The image in memory as grey (GrayPixels), shrunk as ReadGrayImage shrinks.
+GrayImage GrayImageOf(const ColorImage& image, int max_side = 0);
 
 }  // namespace proca

@@ -189,6 +189,16 @@ class ProcaDescriptor : public GlobalDescriptor {
     return Finish(std::move(raw));
   }
 
+  std::vector<float> Encode(const ColorImage& image, std::vector<float>* shift_columns) const override {
+    CheckColorImage(image, "image");
+    const RgbImage square = ResizeRgb(image.rgb.data(), image.width, image.height, input_);
+    if (shift_columns == nullptr) return Finish(Raw({square}).front());
+    std::vector<std::vector<float>> columns;
+    std::vector<float> raw = std::move(Raw({square}, &columns).front());
+    *shift_columns = std::move(columns.front());
+    return Finish(std::move(raw));
+  }
+
   // An image's re-ranking columns: each of the first rerank_members_
   // members' place maps as columns of kShiftBands bands (BandColumns), a
   // column of the whole being the members' columns one after another, each
@@ -220,10 +230,17 @@ class ProcaDescriptor : public GlobalDescriptor {
   bool KeepsRerankMaps() const override { return maps_ != nullptr; }
   std::vector<ViewShift> ViewShifts(const fs::path& query, const std::vector<ShiftCandidate>& candidates) const override {
     shifts_asked_ = true;
-    const std::vector<float> q = QueryColumns(query);
+    return ViewShifts(QueryColumns(query), candidates);
+  }
+  std::vector<ViewShift> ViewShifts(const std::vector<float>& query_columns,
+                                    const std::vector<ShiftCandidate>& candidates) const override {
+    if (query_columns.size() != ShiftColumnFloats()) {
+      throw InputError("re-ranking: the query's map has " + std::to_string(query_columns.size()) + " floats, not " +
+                       std::to_string(ShiftColumnFloats()) + " (not this index's Encode)");
+    }
     std::vector<ViewShift> out;
     for (const ShiftCandidate& c : candidates) {
-      out.push_back(MatchViewShift(q, CandidateColumns(c), Cells(), Cells() / 3));
+      out.push_back(MatchViewShift(query_columns, CandidateColumns(c), Cells(), Cells() / 3));
     }
     return out;
   }

@@ -60,6 +60,10 @@ class TinyDescriptor : public GlobalDescriptor {
   }
 
   std::vector<float> Encode(const std::filesystem::path& image) const override { return Encode(ReadGrayImage(image)); }
+  std::vector<float> Encode(const ColorImage& image, std::vector<float>* shift_columns) const override {
+    if (shift_columns) shift_columns->clear();
+    return Encode(GrayImageOf(image));
+  }
 
   void Save(const std::filesystem::path& dir) const override {
     std::filesystem::create_directories(dir);

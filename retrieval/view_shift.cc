@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <numeric>
 
 #include <Eigen/Core>
@@ -70,11 +71,14 @@ ViewShift MatchViewShift(const std::vector<float>& query, const std::vector<floa
   return v;
 }
 
-std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
-                                           const std::vector<ShiftCandidate>& candidates,
-                                           const std::vector<Eigen::Vector3d>& centres,
-                                           const ShiftRerankOptions& options,
-                                           std::vector<std::optional<ViewShift>>* measured) {
+namespace {
+
+// `shifts_of` measures the chosen candidates against the query.
+std::vector<std::size_t> AlignedOrder(
+    const GlobalDescriptor& descriptor,
+    const std::function<std::vector<ViewShift>(const std::vector<ShiftCandidate>&)>& shifts_of,
+    const std::vector<ShiftCandidate>& candidates, const std::vector<Eigen::Vector3d>& centres,
+    const ShiftRerankOptions& options, std::vector<std::optional<ViewShift>>* measured) {
   if (measured) measured->assign(candidates.size(), std::nullopt);
   std::vector<std::size_t> order(candidates.size());
   std::iota(order.begin(), order.end(), 0);
@@ -87,7 +91,7 @@ std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, c
     images.push_back(candidates[i]);
   }
   if (places.size() < 2) return order;
-  const std::vector<ViewShift> shifts = descriptor.ViewShifts(query, images);
+  const std::vector<ViewShift> shifts = shifts_of(images);
   if (measured) {
     for (std::size_t j = 0; j < places.size(); ++j) (*measured)[places[j]] = shifts[j];
   }
@@ -97,6 +101,28 @@ std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, c
                    [&](std::size_t a, std::size_t b) { return shifts[a].correlation > shifts[b].correlation; });
   for (std::size_t j = 0; j < places.size(); ++j) order[places[j]] = places[by[j]];
   return order;
+}
+
+}  // namespace
+
+std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::filesystem::path& query,
+                                           const std::vector<ShiftCandidate>& candidates,
+                                           const std::vector<Eigen::Vector3d>& centres,
+                                           const ShiftRerankOptions& options,
+                                           std::vector<std::optional<ViewShift>>* measured) {
+  return AlignedOrder(
+      descriptor, [&](const std::vector<ShiftCandidate>& c) { return descriptor.ViewShifts(query, c); }, candidates,
+      centres, options, measured);
+}
+
+std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::vector<float>& query_columns,
+                                           const std::vector<ShiftCandidate>& candidates,
+                                           const std::vector<Eigen::Vector3d>& centres,
+                                           const ShiftRerankOptions& options,
+                                           std::vector<std::optional<ViewShift>>* measured) {
+  return AlignedOrder(
+      descriptor, [&](const std::vector<ShiftCandidate>& c) { return descriptor.ViewShifts(query_columns, c); },
+      candidates, centres, options, measured);
 }
 
 }  // namespace proca

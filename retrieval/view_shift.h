@@ -53,5 +53,12 @@ std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, c
                                            const std::vector<Eigen::Vector3d>& centres,
                                            const ShiftRerankOptions& options,
                                            std::vector<std::optional<ViewShift>>* measured = nullptr);
+// The same for a query whose re-ranking map the descriptor's
+// Encode(image, &query_columns) gave.
+std::vector<std::size_t> ShiftAlignedOrder(const GlobalDescriptor& descriptor, const std::vector<float>& query_columns,
+                                           const std::vector<ShiftCandidate>& candidates,
+                                           const std::vector<Eigen::Vector3d>& centres,
+                                           const ShiftRerankOptions& options,
+                                           std::vector<std::optional<ViewShift>>* measured = nullptr);
 
 }  // namespace proca

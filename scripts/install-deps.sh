@@ -23,6 +23,8 @@ PACKAGES=(
   # hloc's HDF5 global descriptors (proca pairs), and h5py with numpy to
   # read them back in a test
   libhdf5-dev python3-h5py python3-numpy
+  # the Python module (import proca) and its tests
+  pybind11-dev python3-dev python3-pytest
   # a one-machine Slurm cluster for scripts/slurm/ and its test
   slurmctld slurmd slurm-client munge
 )

@@ -40,6 +40,19 @@ TEST(PoseTest, NormalisesAndFixesTheQuaternionSign) {
   EXPECT_DOUBLE_EQ(p.Quaternion().norm(), 1.0);
 }
 
+// A pose's quaternion, read back (a pose file, a localize log), is the same
+// to the last bit: it is not normalised a second time.
+TEST(PoseTest, AQuaternionReadBackIsKeptBitForBit) {
+  std::mt19937 rng(3);
+  int changed = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Pose p = RandomPose(rng);
+    const Pose again(p.Quaternion(), p.Translation());
+    changed += again.Quaternion().coeffs() != p.Quaternion().coeffs();
+  }
+  EXPECT_EQ(changed, 0);  // 4e-16 as the bound: 1.6 % changed
+}
+
 TEST(PoseTest, CenterAndTranslationRoundTrip) {
   std::mt19937 rng(1);
   for (int i = 0; i < 100; ++i) {

@@ -5,7 +5,9 @@
 # the slice's seventh query (one the thumbnail index retrieves well: about
 # 330 inliers) must equal the one `proca localize` writes for it with the same
 # settings, to the last bit.
-#   install_test.sh PROCA WORK_DIR BUILD_DIR SOURCE_DIR
+# The Python module, installed too, must import from the prefix and
+# localize that query to the same pose.
+#   install_test.sh PROCA WORK_DIR BUILD_DIR SOURCE_DIR [PYTHON]
 set -euo pipefail
 build="$(cd "$3" && pwd)"
 source_dir="$(cd "$4" && pwd)"
@@ -39,3 +41,20 @@ sys.exit(0 if one[0].startswith(name + ": refined") and example == cli else 1)
 PY
 grep -q '^error: ' one.txt || fail "no error against the ground truth printed"
 cat one.txt
+
+if [ -n "${5:-}" ]; then
+  module=$(ls prefix/lib/python3*/dist-packages/proca*.so 2> /dev/null | head -1)
+  [ -n "$module" ] || fail "the install has no Python module under lib/python3*/dist-packages"
+  ldd "$module" | grep -q "$work/prefix/lib/.*libproca" || fail "the installed module does not load the install's libproca.so"
+  PYTHONPATH="$(dirname "$module")" "$5" - "$work/prefix" p.txt <<'PY' || fail "the installed module's pose is not proca localize's"
+import sys
+import proca
+assert proca.__file__.startswith(sys.argv[1]), proca.__file__  # the install's, not the build tree's
+queries = proca.queries_from_cmu_slice("d", 3)
+localizer = proca.Localizer(proca.ReferenceMap.load("m"), proca.Retriever.load("idx"))
+r = localizer.localize(queries[6])
+cli = next([float(v) for v in l.split()[1:]] for l in open(sys.argv[2]) if l.split()[0] == queries[6].name)
+print("installed module:", proca.__file__, r.status, list(r.pose.qvec) + list(r.pose.tvec))
+sys.exit(0 if r.status == "refined" and list(r.pose.qvec) + list(r.pose.tvec) == cli else 1)
+PY
+fi

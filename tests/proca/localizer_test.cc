@@ -3,6 +3,9 @@
 // that map once with the real COLMAP (tests/mapping/tiny_map_fixture.h).
 #include "proca/proca.h"
 
+#include <algorithm>
+#include <iostream>
+#include <memory>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -85,6 +88,40 @@ TEST_F(TinyMapTest, TwoThreadsLocalizeAsOneDoes) {
       EXPECT_EQ(alone[i].pose->Matrix(), together[i].pose->Matrix()) << queries[i].name;
     }
   }
+}
+
+// A query handed over as pixels (a camera's frame) localizes as its file
+// does, but for SIFT seeing the RGB's grey where the file's is the JPEG's Y
+// channel (up to a grey level apart): the same status, poses a little apart.
+TEST_F(TinyMapTest, AQueryInMemoryLocalizesAsItsFileDoes) {
+  const ReferenceMap map = ReferenceMap::Load(MapDir());
+  const Localizer localizer(map, nullptr, OracleConfig());
+  double worst_m = 0, worst_deg = 0;
+  for (Query q : SomeQueries(Dataset(), 6)) {
+    const QueryResult from_file = localizer.Localize(q);
+    q.pixels = std::make_shared<const ColorImage>(ReadColorImage(q.image));
+    q.image.clear();
+    const QueryResult from_pixels = localizer.Localize(q);
+    ASSERT_EQ(from_file.status, from_pixels.status) << q.name << ": " << from_pixels.message;
+    if (from_file.status != QueryStatus::kRefined) continue;
+    const PoseError e = ComputePoseError(*from_pixels.pose, *from_file.pose);
+    worst_m = std::max(worst_m, e.position_m);
+    worst_deg = std::max(worst_deg, e.rotation_deg);
+  }
+  EXPECT_LT(worst_m, 0.01);  // measured 1e-5 m, 7e-5 deg (tiny preset)
+  EXPECT_LT(worst_deg, 0.1);
+  std::cout << "pixels against files: at most " << worst_m << " m, " << worst_deg << " deg apart\n";
+
+  // Pixels that are not the camera's shape fail the query, naming it.
+  Query q = SomeQueries(Dataset(), 6).front();
+  auto odd = std::make_shared<ColorImage>();
+  odd->width = 40;
+  odd->height = 10;
+  odd->rgb.assign(40 * 10 * 3, 128);
+  q.pixels = odd;
+  const QueryResult r = localizer.Localize(q);
+  EXPECT_EQ(r.status, QueryStatus::kFailed);
+  EXPECT_THAT(r.message, HasSubstr("query " + q.name + ": image is 40x10"));
 }
 
 TEST_F(TinyMapTest, ASequenceNarrowsTheCandidatesToTheMotion) {

@@ -13,6 +13,7 @@
 
 #include "core/input_error.h"
 #include "dataset/cmu_dataset.h"
+#include "dataset/color_image.h"
 #include "dataset/synth/image_files.h"
 #include "dataset/synth/synth.h"
 #include "retrieval/place_index.h"
@@ -82,6 +83,8 @@ TEST_P(DescriptorMethodTest, DeterministicNormalisedAndRetrievesItself) {
     EXPECT_NEAR(Norm(descriptors[i]), 1.0, 1e-5);
     // Encoding again gives the very same numbers as training did.
     EXPECT_EQ(d->Encode(refs[i]), descriptors[i]);
+    // In memory too: the images are grey, so the file's grey and GrayPixels agree.
+    EXPECT_EQ(d->Encode(ReadColorImage(refs[i])), descriptors[i]);
     index.Add(refs[i].filename().string(), "", descriptors[i].data());
   }
   for (std::size_t i = 0; i < refs.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/input_error.h"
+#include "dataset/color_image.h"
 #include "learning/proca_config.h"
 #include "learning/proca_training.h"
 #include "learning/training_fixture.h"
@@ -144,6 +145,32 @@ TEST_F(ProcaDescriptorTest, KeptRerankMapsMeasureWhatTheImagesGiveAndTravelWithT
   fs::resize_file(dir_ / "kept" / "rerank-maps.f16", fs::file_size(dir_ / "kept" / "rerank-maps.f16") - 3);
   EXPECT_THAT([&] { LoadGlobalDescriptor(dir_ / "kept"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("truncated or corrupted")));
+}
+
+// An image in memory codes as its file does (the same RGB), and its map,
+// handed over explicitly instead of kept by the descriptor, measures the
+// same shifts.
+TEST_F(ProcaDescriptorTest, AnImageInMemoryCodesAndAlignsAsItsFile) {
+  std::vector<std::vector<float>> out;
+  const auto d = TrainGlobalDescriptor(Options("compact"), refs_, &out);
+  const ColorImage pixels = ReadColorImage(refs_[0]);
+  std::vector<float> columns;
+  EXPECT_EQ(d->Encode(pixels, &columns), out[0]);
+  EXPECT_EQ(d->Encode(pixels), out[0]);
+  std::vector<ShiftCandidate> candidates;
+  for (std::size_t i = 1; i < refs_.size(); ++i) candidates.push_back({refs_[i], static_cast<std::ptrdiff_t>(i)});
+  const std::vector<ViewShift> want = d->ViewShifts(refs_[0], candidates);
+  const std::vector<ViewShift> got = d->ViewShifts(columns, candidates);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].correlation, want[i].correlation) << i;
+    EXPECT_EQ(got[i].shift, want[i].shift) << i;
+  }
+  EXPECT_THAT([&] { d->ViewShifts(std::vector<float>(3), candidates); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("not this index's Encode")));
+  ColorImage cut = pixels;
+  cut.rgb.pop_back();
+  EXPECT_THAT([&] { d->Encode(cut); }, ::testing::ThrowsMessage<InputError>(HasSubstr("bytes, not")));
 }
 
 TEST(ProcaDescriptorDefaultsTest, TheDefaultTestInputIsThreeTimesThePlaceInput) {

@@ -73,6 +73,7 @@ class FixedShifts : public GlobalDescriptor {
   int Dimension() const override { return 1; }
   std::vector<float> Encode(const GrayImage&) const override { return {1}; }
   std::vector<float> Encode(const std::filesystem::path&) const override { return {1}; }
+  std::vector<float> Encode(const ColorImage&, std::vector<float>*) const override { return {1}; }
   void Save(const std::filesystem::path&) const override {}
   bool MeasuresViewShift() const override { return measures_; }
   std::vector<ViewShift> ViewShifts(const std::filesystem::path&,
