@@ -141,7 +141,7 @@ int RunPlaceIndex(std::size_t n, const std::string& type) {
   const Data d = MakeData(n);
   const double before = StatusMb("VmRSS:");
   proca::PlaceIndexOptions o;
-  o.type = type;
+  o.type = proca::IndexTypeNamed(type);
   proca::PlaceIndex index(kDim, o);
   const auto t = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < n; ++i) index.Add("r" + std::to_string(i), i % 2 ? "c1" : "c0", &d.base[i * kDim]);

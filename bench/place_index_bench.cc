@@ -106,7 +106,7 @@ const BuiltIndex& Built(int entries, const std::string& type) {
   std::vector<std::vector<float>> centres;
   for (int i = 0; i < 1000; ++i) centres.push_back(RandomUnit(rng, d));
   PlaceIndexOptions o;
-  o.type = type;
+  o.type = IndexTypeNamed(type);
   PlaceIndex exact(d), index(d, o);
   std::vector<std::vector<float>> data;
   for (int i = 0; i < entries; ++i) data.push_back(NearCentre(rng, centres, d));

@@ -95,4 +95,22 @@ void CheckOutputsAreNotInputs(const std::vector<NamedPath>& outputs, const std::
   }
 }
 
+void CheckOutputsDiffer(const std::vector<NamedPath>& outputs) {
+  std::vector<fs::path> lands;
+  for (const NamedPath& o : outputs) {
+    std::error_code ec;
+    fs::path where = fs::weakly_canonical(fs::absolute(o.path, ec), ec);
+    lands.push_back(ec ? fs::absolute(o.path).lexically_normal() : where);
+  }
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (std::size_t j = i + 1; j < outputs.size(); ++j) {
+      if (outputs[i].path.empty() || outputs[j].path.empty()) continue;
+      if (lands[i] == lands[j] || SameFile(outputs[i].path, outputs[j].path)) {
+        throw InputError(outputs[i].what + " and " + outputs[j].what + " name the same file, " +
+                         outputs[i].path.string() + "; give each its own");
+      }
+    }
+  }
+}
+
 }  // namespace proca

@@ -27,4 +27,10 @@ bool SameFile(const std::filesystem::path& a, const std::filesystem::path& b);
 // output is followed to where the write would land, even if dangling.
 void CheckOutputsAreNotInputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs);
 
+// Throws InputError, naming both options, if two outputs would be written
+// to one place (`--out F --descriptors F`: the second would replace the
+// first). Compared by where they land (symlinks followed, "a/../b" as b),
+// whether or not they exist yet.
+void CheckOutputsDiffer(const std::vector<NamedPath>& outputs);
+
 }  // namespace proca

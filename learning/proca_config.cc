@@ -23,6 +23,7 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
     // at >= 2 iterations/s on two cores (README).
     p.load_size = 72, p.crop_size = 64, p.base_channels = 16, p.residual_blocks = 2;
     p.appearance_dim = 8, p.discriminator_layers = 3, p.discriminator_scales = 2;
+    p.place_input_max = 128, p.test_input_factor = 3;
   } else {
     throw InputError("unknown profile '" + name + "' (known: cpu, paper)");
   }
@@ -30,15 +31,16 @@ ProcaProfile ProcaProfileByName(const std::string& name) {
 }
 
 int DefaultPlaceInput(const ProcaProfile& profile, int image_side) {
-  if (profile.name != "cpu") return profile.crop_size;
-  const int side = image_side > 0 ? std::min(128, image_side / 4 * 4) : 128;
+  if (profile.place_input_max <= profile.crop_size) return profile.crop_size;
+  const int most = profile.place_input_max;
+  const int side = image_side > 0 ? std::min(most, image_side / 4 * 4) : most;
   return std::max(profile.crop_size, side);
 }
 
 int DefaultPlaceTestInput(const ProcaModelSpec& spec) {
   const int trained = spec.PlaceInput();
   // A place head's output is the descriptor as trained, so it stays at the scale it was trained at.
-  return spec.profile.name == "cpu" && spec.place_head_channels == 0 ? 3 * trained : trained;
+  return spec.place_head_channels == 0 ? spec.profile.test_input_factor * trained : trained;
 }
 
 std::vector<std::pair<std::string, double*>> ProcaLossWeights::Named() {
@@ -124,6 +126,13 @@ ProcaModelSpec ProcaModelSpecFromJson(const std::string& text, const std::string
     ProcaModelSpec s;
     const json& p = j.at("profile");
     s.profile.name = p.at("name").get<std::string>();
+    try {
+      const ProcaProfile named = ProcaProfileByName(s.profile.name);
+      s.profile.place_input_max = named.place_input_max;
+      s.profile.test_input_factor = named.test_input_factor;
+    } catch (const InputError& e) {
+      throw InputError::InFile(origin, e.what());
+    }
     s.profile.load_size = JsonInt(p.at("load_size"));
     s.profile.crop_size = JsonInt(p.at("crop_size"));
     s.profile.base_channels = JsonInt(p.at("base_channels"));

@@ -23,6 +23,12 @@ struct ProcaProfile {
   int discriminator_scales = 0;  // scales of the multi-scale occlusion PatchGAN
   int batch_pairs = 1;      // unpaired (x, y) pairs per iteration
   bool flip = true;         // random horizontal flip while training
+  // The place input DefaultPlaceInput raises the crop to (at most this
+  // side; 0: the crop), and the factor DefaultPlaceTestInput codes test
+  // images at over the trained place input. `cpu`: 128 and 3. They follow
+  // from the profile's name (ProcaProfileByName), not from a model's file.
+  int place_input_max = 0;
+  int test_input_factor = 1;
 
   int PlaceChannels() const { return 4 * base_channels; }
   int PlaceSize() const { return crop_size / 4; }

@@ -49,6 +49,7 @@ struct DemoOptions {
   fs::path out = "proca-demo";
   std::string preset = "small";
   int seed = 1;
+  int train_seed = -1;        // the trainings' seed; -1: `seed`
   int iters = 1500;           // PROCA and "all"
   bool ablations = false;     // also PROCA-A and PROCA-O
   int ablation_iters = 500;   // theirs
@@ -161,6 +162,7 @@ class Demo {
   fs::path Dir(const std::string& sub) const { return options_.out / sub; }
   std::string Str(const fs::path& p) const { return p.string(); }
   std::string Threads() const { return std::to_string(options_.threads); }
+  int TrainSeed() const { return options_.train_seed >= 0 ? options_.train_seed : options_.seed; }
   std::string Stride() const { return std::to_string(options_.query_stride); }
   fs::path RecolourMember() const { return Dir("runs") / "all-recolour"; }
   // Whether variant `v` is coded together with RecolourMember() (trained beside it).
@@ -236,6 +238,7 @@ void Demo::WriteStageLog() const {
 void Demo::CheckOptionsOfEarlierRun() const {
   const json now = {{"preset", options_.preset},
                     {"seed", options_.seed},
+                    {"train_seed", TrainSeed()},
                     {"iters", options_.iters},
                     {"ablation_iters", options_.ablation_iters},
                     {"lr", options_.lr},
@@ -256,6 +259,7 @@ void Demo::CheckOptionsOfEarlierRun() const {
     for (const auto& [key, value] : implied.items()) {
       if (!before.contains(key)) before[key] = value;
     }
+    if (!before.contains("train_seed") && before.contains("seed")) before["train_seed"] = before["seed"];
     for (const auto& [key, value] : now.items()) {
       if (before.contains(key) && before[key] != value) {
         std::string option = key;
@@ -351,7 +355,7 @@ void Demo::Train() {
                                        Str(run),  "--variant",  v.id,                     "--iters",
                                        std::to_string(iters),   "--lr",                   Fixed(options_.lr, 6),
                                        "--place-lr", Fixed(options_.place_lr, 6), "--threads", Threads(),
-                                       "--seed",  std::to_string(options_.seed), "--grid-every", std::to_string(std::max(1, iters / 6)),
+                                       "--seed",  std::to_string(TrainSeed()), "--grid-every", std::to_string(std::max(1, iters / 6)),
                                        "--checkpoint-every", std::to_string(std::max(1, iters / 6)), "--report", Str(report)};
       args.insert(args.end(), extra.begin(), extra.end());
       if (!LatestCheckpoint(run).empty()) args.push_back("--resume");
@@ -570,6 +574,7 @@ void Demo::WriteReport(std::chrono::steady_clock::time_point t_all) {
                                          HtmlTable({"stage", "minutes"}, stage_rows)});
   WriteView(report_dir);
   const std::string intro = "The synthetic benchmark's " + options_.preset + " preset (seed " + std::to_string(options_.seed) +
+                            (TrainSeed() != options_.seed ? ", trainings' seed " + std::to_string(TrainSeed()) : "") +
                             "), every " + std::to_string(options_.query_stride) +
                             " query. The paper's method is PROCA (and its ablations PROCA-A and PROCA-O), here "
                             "trained with this project's contrastive place term beside the paper's losses; "
@@ -618,6 +623,10 @@ void AddDemoCommand(CLI::App& app, CommandAction* run) {
       ->check(CLI::IsMember(SynthPresetNames()))
       ->capture_default_str();
   cmd->add_option("--seed", options->seed, "Seed of the world and the training")->check(AtLeast(0))->capture_default_str();
+  cmd->add_option("--train-seed", options->train_seed,
+                  "Seed of the trainings alone (default: --seed): another draw of the same world's models, to "
+                  "measure their spread")
+      ->check(AtLeast(0));
   cmd->add_option("--iters", options->iters, "Training iterations of PROCA and All codes + place term")
       ->capture_default_str()
       ->check(Above(0));

@@ -10,11 +10,12 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
       ->capture_default_str()
       ->check(CLI::IsMember(RetrievalMethodNames()));
   Reads(cmd->add_option("--model", options->proca.model, "proca: a run folder (or checkpoint) from proca train"));
-  cmd->add_option("--descriptor", options->proca.descriptor,
-                  "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
-                  "output; for runs without one, grid-pooled and PCA-whitened)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"full", "compact"}));
+  cmd->add_option_function<std::string>(
+         "--descriptor", [options](const std::string& name) { options->proca.descriptor = ProcaCodeNamed(name); },
+         "proca: full (the flattened place code, as the paper) or compact (the learned place head's "
+         "output; for runs without one, grid-pooled and PCA-whitened)")
+      ->default_str(std::string(NameOf(options->proca.descriptor)))
+      ->check(CLI::IsMember(ProcaCodeNames()));
   cmd->add_option("--proca-grid", options->proca.grid, "proca compact: pooling cells per side (0: the cells of the code at the run's place input)")->check(AtLeast(0))->capture_default_str();
   cmd->add_option("--proca-input", options->proca.input,
                   "proca: side of the square images are resized to for their place code, a multiple of 4 (0: three "
@@ -28,11 +29,13 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
                   "proca: more runs of the same model (other seeds or training options) whose codes are "
                   "concatenated with --model's, and whose place maps sit beside its when re-ranking aligns them (each "
                   "one costs an encoding)"));
-  cmd->add_option("--proca-projection", options->proca.projection,
-                  "proca compact without a place head: span (uncentred projection onto the references' principal "
-                  "directions) or whiten (centred PCA-whitening)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"span", "whiten"}));
+  cmd->add_option_function<std::string>(
+         "--proca-projection",
+         [options](const std::string& name) { options->proca.projection = CodeProjectionNamed(name); },
+         "proca compact without a place head: span (uncentred projection onto the references' principal "
+         "directions) or whiten (centred PCA-whitening)")
+      ->default_str(std::string(NameOf(options->proca.projection)))
+      ->check(CLI::IsMember(CodeProjectionNames()));
   cmd->add_option("--tiny-width", options->tiny.width, "tiny: thumbnail width")->check(AtLeast(1))->capture_default_str();
   cmd->add_option("--tiny-height", options->tiny.height, "tiny: thumbnail height")->check(AtLeast(1))->capture_default_str();
   cmd->add_option("--tiny-patch", options->tiny.patch, "tiny: normalisation patch size")->check(AtLeast(1))->capture_default_str();
@@ -63,10 +66,11 @@ void AddDescriptorOptions(CLI::App* cmd, DescriptorOptions* options) {
 }
 
 void AddIndexTypeOptions(CLI::App* cmd, PlaceIndexOptions* options) {
-  cmd->add_option("--index-type", options->type,
-                  "Search structure: flat (exact), flat16 (exact on float16 codes), hnsw or ivfpq (approximate)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"flat", "flat16", "hnsw", "ivfpq"}));
+  cmd->add_option_function<std::string>(
+         "--index-type", [options](const std::string& name) { options->type = IndexTypeNamed(name); },
+         "Search structure: flat (exact), flat16 (exact on float16 codes), hnsw or ivfpq (approximate)")
+      ->default_str(std::string(NameOf(options->type)))
+      ->check(CLI::IsMember(IndexTypeNames()));
   cmd->add_option("--hnsw-m", options->hnsw_m, "hnsw: graph degree")->check(AtLeast(2))->capture_default_str();
   cmd->add_option("--hnsw-ef-construction", options->hnsw_ef_construction, "hnsw: candidate list while building")->check(AtLeast(1))
       ->capture_default_str();

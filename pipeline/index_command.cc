@@ -50,7 +50,7 @@ int Run(const IndexOptions& options, const CommandIo& io) {
   char line[256];
   std::snprintf(line, sizeof line,
                 "index: %zu images, %d floats (%zu bytes) per image, %s index %.0f bytes per image, %.1f images/s\n",
-                index.size(), index.descriptor().Dimension(), index.BytesPerImage(), options.search.type.c_str(),
+                index.size(), index.descriptor().Dimension(), index.BytesPerImage(), std::string(NameOf(options.search.type)).c_str(),
                 index.IndexBytesPerImage(), index.encode_seconds() > 0 ? index.size() / index.encode_seconds() : 0.0);
   io.err << line;
   if (index.descriptor().KeepsRerankMaps()) io.err << "index: re-ranking maps kept (--rerank-maps)\n";

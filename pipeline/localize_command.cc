@@ -516,7 +516,15 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   }
   std::optional<QueryRig> rig;
   if (options.UsesRig()) rig = config.rig = LoadRig(options, map);
-  const Localizer localizer(map, retriever ? &*retriever : nullptr, config);
+  // One or the other: a traversal's prior lives in the sequence's. Made
+  // here, before any file is written, so that a config they refuse fails first.
+  std::optional<Localizer> localizer;
+  std::optional<SequenceLocalizer> sequence;
+  if (options.sequence) {
+    sequence.emplace(map, retriever ? &*retriever : nullptr, config);
+  } else {
+    localizer.emplace(map, retriever ? &*retriever : nullptr, config);
+  }
   if (options.rerank.k > 0) {
     spdlog::info("localize: re-ranking the top {} within {} m by aligned place maps, {}", options.rerank.k,
                  options.rerank.radius_m,
@@ -572,10 +580,8 @@ int Run(const LocalizeOptions& options, const CommandIo& io) {
   std::ofstream log(log_path, std::ios::app);
   if (!log) throw InputError::InFile(log_path.string(), "cannot write the query log");
 
-  std::optional<SequenceLocalizer> sequence;
-  if (options.sequence) sequence.emplace(map, retriever ? &*retriever : nullptr, config);
-  const FrameContext context{map, &localizer, sequence ? &*sequence : nullptr, rig ? &frame_partners : nullptr,
-                             given_priors ? &*given_priors : nullptr};
+  const FrameContext context{map, localizer ? &*localizer : nullptr, sequence ? &*sequence : nullptr,
+                             rig ? &frame_partners : nullptr, given_priors ? &*given_priors : nullptr};
   ProgressBar bar(io.err, "localize", "queries", io.interactive);
   std::size_t finished = 0;
   for (const std::vector<std::size_t>& frame : Frames(order, times, rig.has_value())) {

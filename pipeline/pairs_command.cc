@@ -100,8 +100,7 @@ void AddPairsCommand(CLI::App& app, CommandAction* run) {
   cmd->add_option("--reference-prefix", options->reference_prefix,
                   "Written before each reference's name (e.g. db/)");
   Writes(cmd->add_option("--descriptors", options->descriptors,
-                         "Also every query's and reference's global code, as hloc's HDF5 global descriptors"),
-         {});
+                         "Also every query's and reference's global code, as hloc's HDF5 global descriptors"));
   Writes(cmd->add_option("--out", options->out, "Pairs file: 'query_name reference_name' per line, best first"))
       ->required();
   cmd->callback([run, options] { *run = [options](const CommandIo& io) { return Run(*options, io); }; });

@@ -72,7 +72,7 @@ bool PathOptionScope::Declared(const CLI::Option* option) const {
 }
 
 void PathOptionScope::Check() const {
-  std::vector<NamedPath> inputs, outputs;
+  std::vector<NamedPath> inputs, outputs, values;
   for (const Entry& e : entries_) {
     if (e.option->count() == 0) continue;
     const std::string name = OptionName(e.option);
@@ -82,7 +82,10 @@ void PathOptionScope::Check() const {
         for (NamedPath& p : e.expand(value, name)) inputs.push_back(std::move(p));
         continue;
       }
-      if (e.writes_value) outputs.push_back({value, name});
+      if (e.writes_value) {
+        outputs.push_back({value, name});
+        values.push_back({value, name});
+      }
       // OUT.lock beside "idx/" is idx.lock: trailing separators dropped.
       const fs::path bare = WithoutTrailingSeparators(value);
       for (const std::string& suffix : e.suffixes) {
@@ -91,6 +94,9 @@ void PathOptionScope::Check() const {
     }
   }
   CheckOutputsAreNotInputs(outputs, inputs);
+  // The options' own values only: OUT's derived files (OUT.jsonl) may be
+  // named by an option of their own (--log OUT.jsonl).
+  CheckOutputsDiffer(values);
 }
 
 }  // namespace proca

@@ -290,7 +290,7 @@ int RunMapped(const RecallOptions& options, const CommandIo& io) {
   const nlohmann::json extra = {{"method", index.method()},
                                 {"queries", rankings.size()},
                                 {"bytes_per_image", index.BytesPerImage()},
-                                {"index_type", index.search_options().type},
+                                {"index_type", NameOf(index.search_options().type)},
                                 {"index_bytes_per_image", index.IndexBytesPerImage()},
                                 {"median_encode_seconds", Median(encode_s)},
                                 {"median_search_seconds", Median(search_s)},

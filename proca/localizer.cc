@@ -250,6 +250,18 @@ struct Localizer::Impl {
     AddSeconds(&seconds->retrieval, SecondsSince(t0));
   }
 
+  // The candidates a query tries first: with a prior, those inside its
+  // circle (`inside` then set), unless nothing is mapped there; re-ranked.
+  Choice First(const Query& q, const std::vector<std::uint32_t>& ranked, const std::vector<float>& scores,
+               const PositionPrior* prior, const std::vector<float>& shift_columns, StageSeconds* seconds,
+               bool* inside) const {
+    Choice c = Choose(ranked, scores, prior);
+    *inside = prior != nullptr && !c.images.empty();
+    if (prior != nullptr && c.images.empty()) c = Choose(ranked, scores, nullptr);  // nothing mapped there
+    Rerank(q, shift_columns, &c, seconds);
+    return c;
+  }
+
   // The fine stage for one query: its SIFT features matched to the
   // candidates' 3D points, RANSAC PnP and refinement (or the top-1 pose in
   // copy mode), at least `min_inliers` inliers. Counts, the covariance and
@@ -323,21 +335,10 @@ struct Localizer::Impl {
     const std::vector<std::uint32_t> ranked = Ranked(q, priors, &scores, &r.message, &seconds, &shift_columns);
     const std::optional<PositionPrior> prior = q.prior ? q.prior : sequence ? sequence->Predict(q.time_s)
                                                                            : std::nullopt;
-    const auto choose = [&](const PositionPrior* p) {
-      Choice c = Choose(ranked, scores, p);
-      Rerank(q, shift_columns, &c, &seconds);
-      return c;
-    };
-    Choice choice = choose(prior ? &*prior : nullptr);
-    CandidatesFrom used = CandidatesFrom::kGlobal;
-    if (prior) {
-      r.prior = *prior;
-      if (choice.images.empty()) {
-        choice = choose(nullptr);  // nothing mapped there
-      } else {
-        used = CandidatesFrom::kPrior;
-      }
-    }
+    bool inside = false;
+    Choice choice = First(q, ranked, scores, prior ? &*prior : nullptr, shift_columns, &seconds, &inside);
+    CandidatesFrom used = inside ? CandidatesFrom::kPrior : CandidatesFrom::kGlobal;
+    if (prior) r.prior = *prior;
     // With the prior's candidates fewer inliers may do, if the pose agrees
     // with the motion (PoseAgreesWithPrior); any pose must agree with it.
     const std::optional<Pose> motion = sequence ? sequence->PredictPose(q.camera_key, q.time_s) : std::nullopt;
@@ -361,7 +362,8 @@ struct Localizer::Impl {
     }
     if (!accepted && used == CandidatesFrom::kPrior && config.mode == PoseMode::kRefine) {
       // Off the prior (a wrong fix, a gap): the query's own top-k, kept if it localizes.
-      Choice global = choose(nullptr);
+      Choice global = Choose(ranked, scores, nullptr);
+      Rerank(q, shift_columns, &global, &seconds);
       QueryResult retry = r;
       retry.message.clear();
       retry.rejected.clear();
@@ -519,10 +521,9 @@ std::vector<Candidate> Localizer::Retrieve(const Query& query, std::vector<float
   const std::vector<std::uint32_t> ranked =
       impl_->Ranked(query, query.prior.has_value(), &scores, &message, &seconds, &shift_columns, code);
   if (!message.empty()) throw InputError(message);
-  Choice choice = impl_->Choose(ranked, scores, query.prior ? &*query.prior : nullptr);
-  if (query.prior && choice.images.empty()) choice = impl_->Choose(ranked, scores, nullptr);  // nothing mapped there
-  impl_->Rerank(query, shift_columns, &choice, &seconds);
-  return CandidatesOf(choice);
+  bool inside = false;
+  return CandidatesOf(impl_->First(query, ranked, scores, query.prior ? &*query.prior : nullptr, shift_columns,
+                                   &seconds, &inside));
 }
 
 std::vector<float> Localizer::Encode(const std::filesystem::path& image) const {

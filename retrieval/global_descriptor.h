@@ -18,6 +18,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "retrieval/gray_image.h"
@@ -49,17 +50,35 @@ struct DenseVladOptions {
   bool signed_sqrt = false;
 };
 
+// What a PROCA run's place code becomes.
+enum class ProcaCode {
+  kFull,     // the flattened place code, as the paper keeps it
+  kCompact,  // the learned place head's output; without one, grid-pooled and projected (CodeProjection)
+};
+// How a compact code without a place head is projected.
+enum class CodeProjection {
+  kSpan,    // onto the references' uncentred principal directions
+  kWhiten,  // centred PCA-whitening
+};
+// "full", "compact"; "span", "whiten" (--descriptor, --proca-projection, descriptor.json).
+std::string_view NameOf(ProcaCode code);
+std::string_view NameOf(CodeProjection projection);
+// Throw InputError naming the known ones for another name.
+ProcaCode ProcaCodeNamed(const std::string& name);
+CodeProjection CodeProjectionNamed(const std::string& name);
+std::vector<std::string> ProcaCodeNames();
+std::vector<std::string> CodeProjectionNames();
+
 struct ProcaCodeOptions {
   std::filesystem::path model;         // run folder or checkpoint (proca train)
-  std::string descriptor = "compact";  // full or compact
+  ProcaCode descriptor = ProcaCode::kCompact;
   int grid = 0;  // compact: pooling cells per side (0: the trained code's, e.g. 32 for a 128 px run)
   // Side of the square each image is resized to before its place code is
   // computed (a multiple of 4); 0: DefaultPlaceTestInput of the run.
   int input = 0;
-  // compact without a place head: "span" projects onto the references'
-  // uncentred principal directions (keeps the full code's ranking when
-  // pca_dimension >= references), "whiten" centres and PCA-whitens.
-  std::string projection = "span";
+  // compact without a place head: kSpan keeps the full code's ranking when
+  // pca_dimension >= references.
+  CodeProjection projection = CodeProjection::kSpan;
   // Keep every reference's re-ranking map (view_shift.h) with the index
   // (`proca index --rerank-maps`; `recall --rerank` keeps them for its run).
   bool rerank_maps = false;

@@ -34,25 +34,55 @@ struct PlaceIndex::Impl {
   std::map<std::string, std::size_t> camera_counts;
 };
 
-std::string KnownIndexTypes() { return "flat, flat16, hnsw, ivfpq"; }
+std::string_view NameOf(IndexType type) {
+  switch (type) {
+    case IndexType::kFlat: return "flat";
+    case IndexType::kFlat16: return "flat16";
+    case IndexType::kHnsw: return "hnsw";
+    case IndexType::kIvfPq: return "ivfpq";
+  }
+  return "?";
+}
+
+std::vector<std::string> IndexTypeNames() {
+  std::vector<std::string> names;
+  for (const IndexType t : {IndexType::kFlat, IndexType::kFlat16, IndexType::kHnsw, IndexType::kIvfPq}) {
+    names.emplace_back(NameOf(t));
+  }
+  return names;
+}
+
+std::string KnownIndexTypes() {
+  std::string known;
+  for (const std::string& n : IndexTypeNames()) known += (known.empty() ? "" : ", ") + n;
+  return known;
+}
+
+IndexType IndexTypeNamed(const std::string& name) {
+  for (const IndexType t : {IndexType::kFlat, IndexType::kFlat16, IndexType::kHnsw, IndexType::kIvfPq}) {
+    if (NameOf(t) == name) return t;
+  }
+  throw InputError("unknown index type '" + name + "' (known: " + KnownIndexTypes() + ")");
+}
 
 namespace {
 
 std::unique_ptr<faiss::Index> MakeIndex(int d, const PlaceIndexOptions& options) {
-  if (options.type == "flat") return std::make_unique<faiss::IndexFlatIP>(d);
-  if (options.type == "flat16") {
-    return std::make_unique<faiss::IndexScalarQuantizer>(d, faiss::ScalarQuantizer::QT_fp16,
-                                                         faiss::METRIC_INNER_PRODUCT);
+  switch (options.type) {
+    case IndexType::kFlat: return std::make_unique<faiss::IndexFlatIP>(d);
+    case IndexType::kFlat16:
+      return std::make_unique<faiss::IndexScalarQuantizer>(d, faiss::ScalarQuantizer::QT_fp16,
+                                                           faiss::METRIC_INNER_PRODUCT);
+    case IndexType::kHnsw: {
+      if (options.hnsw_m < 2) throw InputError("hnsw: M must be at least 2");
+      auto h = std::make_unique<faiss::IndexHNSWFlat>(d, options.hnsw_m, faiss::METRIC_INNER_PRODUCT);
+      h->hnsw.efConstruction = std::max(options.hnsw_ef_construction, options.hnsw_m);
+      h->hnsw.efSearch = std::max(options.hnsw_ef_search, 1);
+      return h;
+    }
+    case IndexType::kIvfPq: return nullptr;  // made in Finish(), when N is known
   }
-  if (options.type == "hnsw") {
-    if (options.hnsw_m < 2) throw InputError("hnsw: M must be at least 2");
-    auto h = std::make_unique<faiss::IndexHNSWFlat>(d, options.hnsw_m, faiss::METRIC_INNER_PRODUCT);
-    h->hnsw.efConstruction = std::max(options.hnsw_ef_construction, options.hnsw_m);
-    h->hnsw.efSearch = std::max(options.hnsw_ef_search, 1);
-    return h;
-  }
-  if (options.type == "ivfpq") return nullptr;  // made in Finish(), when N is known
-  throw InputError("unknown index type '" + options.type + "' (known: " + KnownIndexTypes() + ")");
+  throw std::logic_error("MakeIndex: unknown IndexType");
 }
 
 int PqBytes(int d, int requested) {
@@ -109,7 +139,7 @@ void PlaceIndex::Add(const std::string& name, const std::string& camera_id, cons
   if (impl_->name_set.count(name)) throw InputError("reference image '" + name + "' added twice");
   // HNSW inserts a batch in parallel and one vector at a time serially:
   // keep its descriptors for Finish() like the types that train.
-  if (impl_->index && impl_->index->is_trained && impl_->options.type != "hnsw") {
+  if (impl_->index && impl_->index->is_trained && impl_->options.type != IndexType::kHnsw) {
     impl_->index->add(1, descriptor);
   } else {
     impl_->pending.insert(impl_->pending.end(), descriptor, descriptor + dimension());
@@ -190,11 +220,11 @@ std::vector<RetrievalHit> PlaceIndex::Search(const float* query, int k, const st
 
   // Exact types: FAISS holds the vectors, the scan reads them in place
   // (inner_product_scan.h says why FAISS's own search is not used here).
-  if (impl_->options.type == "flat" || impl_->options.type == "flat16") {
+  if (impl_->options.type == IndexType::kFlat || impl_->options.type == IndexType::kFlat16) {
     const std::uint8_t* bitmap = bits ? bits->data() : nullptr;
     const std::size_t bitmap_bytes = bits ? bits->size() : 0;
     const std::vector<ScanHit> scan =
-        impl_->options.type == "flat"
+        impl_->options.type == IndexType::kFlat
             ? InnerProductTopK(static_cast<const faiss::IndexFlat*>(impl_->index.get())->get_xb(), size(),
                                impl_->d, query, static_cast<int>(want), bitmap, bitmap_bytes)
             : InnerProductTopKHalf(
@@ -247,15 +277,19 @@ PlaceIndex PlaceIndex::Load(const fs::path& file, const PlaceIndexOptions& optio
   // the type the manifest names.
   const faiss::Index* loaded = impl->index.get();
   const auto* sq = dynamic_cast<const faiss::IndexScalarQuantizer*>(loaded);
-  const bool type_matches =
-      options.type == "flat"     ? dynamic_cast<const faiss::IndexFlatIP*>(loaded) != nullptr
-      : options.type == "flat16" ? sq && sq->sq.qtype == faiss::ScalarQuantizer::QT_fp16 &&
-                                       sq->code_size == 2 * static_cast<std::size_t>(loaded->d)
-      : options.type == "hnsw"   ? dynamic_cast<const faiss::IndexHNSWFlat*>(loaded) != nullptr
-      : options.type == "ivfpq"  ? dynamic_cast<const faiss::IndexIVFPQ*>(loaded) != nullptr
-                                 : false;
+  bool type_matches = false;
+  switch (options.type) {
+    case IndexType::kFlat: type_matches = dynamic_cast<const faiss::IndexFlatIP*>(loaded) != nullptr; break;
+    case IndexType::kFlat16:
+      type_matches = sq && sq->sq.qtype == faiss::ScalarQuantizer::QT_fp16 &&
+                     sq->code_size == 2 * static_cast<std::size_t>(loaded->d);
+      break;
+    case IndexType::kHnsw: type_matches = dynamic_cast<const faiss::IndexHNSWFlat*>(loaded) != nullptr; break;
+    case IndexType::kIvfPq: type_matches = dynamic_cast<const faiss::IndexIVFPQ*>(loaded) != nullptr; break;
+  }
   if (!type_matches) {
-    throw InputError::InFile(file.string(), "does not hold a FAISS index of type '" + options.type + "'");
+    throw InputError::InFile(file.string(),
+                             "does not hold a FAISS index of type '" + std::string(NameOf(options.type)) + "'");
   }
   if (auto* ivf = dynamic_cast<faiss::IndexIVF*>(impl->index.get())) {
     ivf->nprobe = static_cast<std::size_t>(std::clamp<int>(options.ivf_probes, 1, static_cast<int>(ivf->nlist)));

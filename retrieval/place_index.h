@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace proca {
@@ -24,8 +25,21 @@ struct RetrievalHit {
   float score = 0;  // inner product; higher is more similar
 };
 
+// How the references' codes are stored and searched.
+enum class IndexType {
+  kFlat,    // float32, exact
+  kFlat16,  // float16, exact over the halved codes
+  kHnsw,    // FAISS's HNSW graph over float32 (approximate)
+  kIvfPq,   // FAISS's inverted lists of product-quantised codes (approximate, compact)
+};
+// "flat", "flat16", "hnsw", "ivfpq" (--index-type, an index's manifest).
+std::string_view NameOf(IndexType type);
+// Throws InputError naming the known types for another name.
+IndexType IndexTypeNamed(const std::string& name);
+std::vector<std::string> IndexTypeNames();
+
 struct PlaceIndexOptions {
-  std::string type = "flat";     // flat | flat16 | hnsw | ivfpq
+  IndexType type = IndexType::kFlat;
   int hnsw_m = 32;               // graph degree
   int hnsw_ef_construction = 80;
   int hnsw_ef_search = 128;      // raised to k when k is larger

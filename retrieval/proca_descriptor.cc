@@ -93,6 +93,29 @@ std::vector<fs::path> SnapshotCheckpoints(const fs::path& model, int snapshots) 
   return std::vector<fs::path>(all.rbegin(), all.rbegin() + snapshots);
 }
 
+}  // namespace
+
+std::string_view NameOf(ProcaCode code) { return code == ProcaCode::kFull ? "full" : "compact"; }
+std::string_view NameOf(CodeProjection projection) { return projection == CodeProjection::kSpan ? "span" : "whiten"; }
+std::vector<std::string> ProcaCodeNames() { return {"full", "compact"}; }
+std::vector<std::string> CodeProjectionNames() { return {"span", "whiten"}; }
+
+ProcaCode ProcaCodeNamed(const std::string& name) {
+  for (const ProcaCode c : {ProcaCode::kFull, ProcaCode::kCompact}) {
+    if (NameOf(c) == name) return c;
+  }
+  throw InputError("--descriptor must be full or compact, got '" + name + "'");
+}
+
+CodeProjection CodeProjectionNamed(const std::string& name) {
+  for (const CodeProjection p : {CodeProjection::kSpan, CodeProjection::kWhiten}) {
+    if (NameOf(p) == name) return p;
+  }
+  throw InputError("--proca-projection must be span or whiten, got '" + name + "'");
+}
+
+namespace {
+
 class ProcaDescriptor : public GlobalDescriptor {
  public:
   ProcaDescriptor(const DescriptorOptions& options, std::vector<std::shared_ptr<PlaceEncoder>> encoders, int input)
@@ -115,14 +138,14 @@ class ProcaDescriptor : public GlobalDescriptor {
   std::string Method() const override { return "proca"; }
   int Dimension() const override {
     const int cells = Cells() * Cells();
-    if (options_.proca.descriptor == "full") return Snapshots() * encoder_->Channels() * cells;
+    if (options_.proca.descriptor == ProcaCode::kFull) return Snapshots() * encoder_->Channels() * cells;
     if (UsesHead()) return encoder_->Spec().place_head_channels * cells;
     return pca_.OutputDimension();
   }
   // compact from a run with a learned place head: its output, as trained
   // (no PCA learned on the references).
-  bool UsesHead() const { return options_.proca.descriptor == "compact" && encoder_->Spec().place_head_channels > 0; }
-  bool UsesPca() const { return options_.proca.descriptor != "full" && !UsesHead(); }
+  bool UsesHead() const { return options_.proca.descriptor == ProcaCode::kCompact && encoder_->Spec().place_head_channels > 0; }
+  bool UsesPca() const { return options_.proca.descriptor != ProcaCode::kFull && !UsesHead(); }
   // Pooling cells per side; 0 asks for the trained code's (so a code
   // computed at three times the place input is average-pooled over 3 x 3
   // cells: as many floats as at the place input, and measured no worse than
@@ -156,7 +179,7 @@ class ProcaDescriptor : public GlobalDescriptor {
       }
       for (std::size_t i = 0; i < codes.size(); ++i) {
         std::vector<float>& c = codes[i];
-        if (options_.proca.descriptor == "compact" && Grid() != Cells()) c = GridPool(c, encoder->Channels(), Cells(), Grid());
+        if (options_.proca.descriptor == ProcaCode::kCompact && Grid() != Cells()) c = GridPool(c, encoder->Channels(), Cells(), Grid());
         Normalise(&c);
         for (float& x : c) x *= share;
         out[i].insert(out[i].end(), c.begin(), c.end());
@@ -276,12 +299,12 @@ class ProcaDescriptor : public GlobalDescriptor {
     fs::create_directories(dir);
     const fs::path ckpt = fs::absolute(encoder_->Checkpoint());
     nlohmann::json j = {{"method", "proca"},
-                        {"descriptor", options_.proca.descriptor},
+                        {"descriptor", NameOf(options_.proca.descriptor)},
                         {"grid", options_.proca.grid},
                         {"input", input_},
                         {"pca_dimension", UsesPca() ? pca_.OutputDimension() : 0},
                         {"place_head", UsesHead()},
-                        {"projection", options_.proca.projection},
+                        {"projection", NameOf(options_.proca.projection)},
                         {"whitening_shrinkage", options_.whitening_shrinkage},
                         {"checkpoint", ckpt.string()},
                         {"checkpoint_fingerprint", std::to_string(FileFingerprint(ckpt))},
@@ -329,16 +352,10 @@ class ProcaDescriptor : public GlobalDescriptor {
 };
 
 void CheckProcaOptions(const DescriptorOptions& options) {
-  if (options.proca.descriptor != "full" && options.proca.descriptor != "compact") {
-    throw InputError("--descriptor must be full or compact, got '" + options.proca.descriptor + "'");
-  }
   if (options.proca.grid < 0) throw InputError("--proca-grid must be 0 (no pooling) or at least 1");
-  if (options.proca.projection != "span" && options.proca.projection != "whiten") {
-    throw InputError("--proca-projection must be span or whiten, got '" + options.proca.projection + "'");
-  }
 }
 
-// The ranges of the proca options (CheckProcaOptions checks their words).
+// The ranges of the proca options.
 void CheckProcaRanges(const DescriptorOptions& options, const OptionChecker& checker) {
   checker.Within("--proca-grid", options.proca.grid, 0, 1024);
   checker.Within("--proca-snapshots", options.proca.snapshots, 1, 64);
@@ -401,7 +418,7 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
     d->maps_ = std::make_unique<RerankMapStore>(d->owned_maps_file_);
   }
   if (d->UsesPca()) {
-    const bool whiten = options.proca.projection == "whiten";
+    const bool whiten = options.proca.projection == CodeProjection::kWhiten;
     d->pca_ = PcaWhitening::Learn(raw, options.pca_dimension, options.whitening_shrinkage, whiten, whiten);
   }
   out->clear();
@@ -413,10 +430,15 @@ std::unique_ptr<GlobalDescriptor> TrainProcaDescriptor(const DescriptorOptions& 
 std::unique_ptr<GlobalDescriptor> LoadProcaDescriptor(const fs::path& dir, const nlohmann::json& j) {
   DescriptorOptions options;
   options.method = "proca";
-  options.proca.descriptor = j.at("descriptor").get<std::string>();
+  try {
+    options.proca.descriptor = ProcaCodeNamed(j.at("descriptor").get<std::string>());
+    // Indexes from before the option whitened.
+    options.proca.projection = CodeProjectionNamed(j.value("projection", "whiten"));
+  } catch (const InputError& e) {
+    throw InputError::InFile((dir / "descriptor.json").string(), e.what());
+  }
   options.proca.grid = JsonInt(j.at("grid"));
   options.whitening_shrinkage = j.at("whitening_shrinkage").get<double>();
-  options.proca.projection = j.value("projection", "whiten");  // indexes from before the option whitened
   options.proca.model = j.at("checkpoint").get<std::string>();
   CheckProcaOptions(options);
   const fs::path file = dir / "descriptor.json";

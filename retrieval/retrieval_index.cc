@@ -45,14 +45,20 @@ void RetrievalIndex::BuildSearch(const PlaceIndexOptions& options) {
 namespace {
 
 nlohmann::json SearchJson(const PlaceIndexOptions& options) {
-  return {{"type", options.type}, {"hnsw_m", options.hnsw_m}, {"hnsw_ef_construction", options.hnsw_ef_construction},
+  return {{"type", NameOf(options.type)}, {"hnsw_m", options.hnsw_m}, {"hnsw_ef_construction", options.hnsw_ef_construction},
           {"hnsw_ef_search", options.hnsw_ef_search}, {"ivf_lists", options.ivf_lists}, {"pq_bytes", options.pq_bytes},
           {"ivf_probes", options.ivf_probes}};
 }
 
+// Throws InputError (bare; the caller names the file) for an unknown type.
 PlaceIndexOptions SearchFromJson(const nlohmann::json& j) {
   PlaceIndexOptions options;
-  options.type = j.value("type", options.type);
+  const std::string type = j.value("type", std::string(NameOf(options.type)));
+  try {
+    options.type = IndexTypeNamed(type);
+  } catch (const InputError&) {
+    throw InputError("search type \"" + type + "\" is not one of " + KnownIndexTypes());
+  }
   options.hnsw_m = j.value("hnsw_m", options.hnsw_m);
   options.hnsw_ef_construction = j.value("hnsw_ef_construction", options.hnsw_ef_construction);
   options.hnsw_ef_search = j.value("hnsw_ef_search", options.hnsw_ef_search);
@@ -121,7 +127,7 @@ void RetrievalIndex::SaveInto(const fs::path& partial) const {
   FloatMatrix m{descriptors_.size(), static_cast<std::size_t>(descriptor_->Dimension()), {}};
   for (const std::vector<float>& d : descriptors_) m.data.insert(m.data.end(), d.begin(), d.end());
   WriteFloatMatrix(partial / "descriptors.f32", m);
-  if (index_->options().type != "flat") index_->Save(partial / "index.faiss");
+  if (index_->options().type != IndexType::kFlat) index_->Save(partial / "index.faiss");
   nlohmann::json images = nlohmann::json::array();
   for (std::size_t i = 0; i < names_.size(); ++i) images.push_back({{"name", names_[i]}, {"camera", cameras_[i]}});
   const nlohmann::json manifest = {{"format", "proca-index"}, {"version", 1},
@@ -187,12 +193,10 @@ RetrievalIndex RetrievalIndex::LoadFolder(const fs::path& dir) {
     search = SearchFromJson(j.value("search", nlohmann::json::object()));
   } catch (const nlohmann::json::exception& e) {
     throw InputError::InFile(file.string(), std::string("bad search field: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError::InFile(file.string(), e.what());
   }
-  const std::string types = KnownIndexTypes();
-  if (search.type.empty() || (", " + types + ", ").find(", " + search.type + ", ") == std::string::npos) {
-    throw InputError::InFile(file.string(), "search type \"" + search.type + "\" is not one of " + types);
-  }
-  if (search.type == "flat") {
+  if (search.type == IndexType::kFlat) {
     r.BuildSearch(search);
   } else {
     r.index_ = std::make_shared<PlaceIndex>(PlaceIndex::Load(dir / "index.faiss", search, r.names_, r.cameras_));

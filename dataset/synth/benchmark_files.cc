@@ -71,7 +71,7 @@ void WriteBenchmarkFiles(const SynthOptions& options, const Preset& preset, cons
       summary->occluded_queries += occluded;
     }
     const std::string rel = RelativeName(job, ctx);
-    images[rel] = {{"role", ctx.role},
+    images[rel] = {{"role", RoleName(ctx.role)},
                    {"condition", ctx.condition->Label()},
                    {"weather", ctx.condition->weather},
                    {"foliage", FoliageName(ctx.condition->foliage)},
@@ -144,7 +144,7 @@ void WriteContactSheetFor(const SynthOptions& options, const Preset& preset, con
     const Condition& c = AllConditions()[i];
     const Drive& drive = drives.at(c.domain);
     RenderContext rc;
-    BuildContext(world, {&c, &drive, &sec, "query"}, preset.shadow_resolution_m, options.seed, true, &rc);
+    BuildContext(world, {&c, &drive, &sec, Job::kQuery}, preset.shadow_resolution_m, options.seed, true, &rc);
     const std::vector<SceneObject> moving =
         MovingAt(world, rc.traffic, (s - sec.s0) / drive.speed_mps, s, 80);
     std::vector<const SceneObject*> draw = rc.draw;

@@ -29,6 +29,15 @@ Preset GetPreset(const std::string& name) {
   throw InputError("unknown preset '" + name + "' (known: " + known + ")");
 }
 
+const char* RoleName(Job::Role role) {
+  switch (role) {
+    case Job::kDatabase: return "database";
+    case Job::kQuery: return "query";
+    case Job::kTrain: return "train";
+  }
+  return "?";
+}
+
 void BuildContext(const World& world, const Context& ctx, float shadow_res, std::uint64_t seed,
                   bool with_traffic, RenderContext* rc) {
   if (with_traffic) {

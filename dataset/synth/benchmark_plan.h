@@ -55,8 +55,11 @@ struct Context {
   const Condition* condition;
   const Drive* drive;
   const Section* section;
-  std::string role;  // database, query, train
+  Job::Role role;
 };
+
+// "database", "query", "train" (the manifest's "role").
+const char* RoleName(Job::Role role);
 
 // What rendering a Context's jobs needs, built once per Context.
 struct RenderContext {

@@ -201,7 +201,7 @@ RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const s
     std::vector<double> ref;
     const double step = (sec.s1 - sec.s0) / preset.reference_frames;
     for (int k = 0; k < preset.reference_frames; ++k) ref.push_back(sec.s0 + (k + 0.5) * step + rng.Uniform(-0.1, 0.1) * step);
-    add_frames({&conditions[0], &reference, &sec, "database"}, Job::kDatabase, ref);
+    add_frames({&conditions[0], &reference, &sec, Job::kDatabase}, Job::kDatabase, ref);
   }
   for (char domain : preset.query_domains) {
     const Drive& drive = drives.at(domain);
@@ -212,7 +212,7 @@ RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const s
            s += preset.query_spacing_m * rng.Uniform(0.9, 1.1)) {
         q.push_back(s);
       }
-      add_frames({drive.condition, &drive, &sec, "query"}, Job::kQuery, q);
+      add_frames({drive.condition, &drive, &sec, Job::kQuery}, Job::kQuery, q);
     }
   }
   for (const Condition& c : conditions) {
@@ -220,7 +220,7 @@ RenderPlan PlanImages(const SynthOptions& options, const Preset& preset, const s
     std::vector<double> t;
     const double step = (train_section.s1 - train_section.s0) / preset.train_frames;
     for (int k = 0; k < preset.train_frames; ++k) t.push_back(train_section.s0 + (k + 0.5) * step);
-    add_frames({&c, &drive, &train_section, "train"}, Job::kTrain, t);
+    add_frames({&c, &drive, &train_section, Job::kTrain}, Job::kTrain, t);
   }
   return plan;
 }
@@ -271,13 +271,13 @@ void RenderContextImages(const SynthOptions& options, const Preset& preset, cons
   if (todo.empty()) return;
   const Context& ctx = contexts[ci];
   RenderContext rc;
-  synth::BuildContext(world, ctx, preset.shadow_resolution_m, options.seed, ctx.role != "train", &rc);
+  synth::BuildContext(world, ctx, preset.shadow_resolution_m, options.seed, ctx.role != Job::kTrain, &rc);
   std::mutex progress_mutex;
   ParallelFor(todo.size(), options.threads, [&](std::size_t k) {
     Job& job = jobs[todo[k]];
     const double t = (job.s - ctx.section->s0) / ctx.drive->speed_mps;
     std::vector<synth::SceneObject> dynamic =
-        ctx.role == "train" ? (job.forced_occluder ? synth::ForcedOccluders(world, job.s, ctx.drive->seed)
+        ctx.role == Job::kTrain ? (job.forced_occluder ? synth::ForcedOccluders(world, job.s, ctx.drive->seed)
                                                    : std::vector<synth::SceneObject>{})
                             : synth::MovingAt(world, rc.traffic, t, job.s, 80);
     std::vector<const synth::SceneObject*> draw = rc.draw;

@@ -73,5 +73,24 @@ TEST(FileIdentityTest, FoldersProtectWhatIsInThemAndWhatHoldsThem) {
   EXPECT_FALSE(SameFile(image, dir / "missing.txt"));
 }
 
+TEST(FileIdentityTest, TwoOutputsThatLandInOnePlaceAreRefused) {
+  const testing::TempDir dir;
+  const auto refusal = [](const fs::path& a, const fs::path& b) -> std::string {
+    try {
+      CheckOutputsDiffer({{a, "--out"}, {b, "--descriptors"}});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // Not there yet, spelled two ways; through a symlinked folder.
+  EXPECT_THAT(refusal(dir / "p.h5", dir / "x" / ".." / "p.h5"), HasSubstr("--out and --descriptors name the same file"));
+  fs::create_directories(dir / "real");
+  fs::create_directory_symlink(dir / "real", dir / "link");
+  EXPECT_THAT(refusal(dir / "real" / "p.txt", dir / "link" / "p.txt"), HasSubstr("the same file"));
+  EXPECT_EQ(refusal(dir / "p.txt", dir / "p.h5"), "");
+  EXPECT_EQ(refusal(dir / "p.txt", ""), "");  // an option not given
+}
+
 }  // namespace
 }  // namespace proca

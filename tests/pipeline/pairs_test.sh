@@ -63,4 +63,11 @@ if "$proca" localize --map m --dataset d --slice 3 --retrieval pairs --pairs bad
 fi
 grep -q 'bad.txt:1:' err.txt || fail "the error does not name bad.txt:1: $(cat err.txt)"
 [ ! -e bad-poses.txt ] || fail "a refused run wrote its output"
+# Two outputs in one place: refused before anything is written.
+if "$proca" pairs --map m --index idx --dataset d --slice 3 --descriptors same.txt --out same.txt 2> err.txt; then
+  fail "--descriptors and --out naming one file was accepted"
+fi
+grep -q -- '--descriptors and --out name the same file\|--out and --descriptors name the same file' err.txt ||
+  fail "the refusal does not name both options: $(cat err.txt)"
+[ ! -e same.txt ] || fail "a refused run wrote its output"
 echo "pairs: $(wc -l < pairs.txt) pairs; localize from them equals localize from the index"

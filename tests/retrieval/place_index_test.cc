@@ -107,7 +107,7 @@ TEST_P(PlaceIndexTypeTest, AgreesWithExactSearchSavesLoadsAndKeepsTheCamera) {
   const int d = 64, n = 2000;
   const std::vector<std::vector<float>> refs = ClusteredUnitVectors(rng, n, d, 100);
   PlaceIndexOptions o;
-  o.type = GetParam();
+  o.type = IndexTypeNamed(GetParam());
   PlaceIndex exact(d), index(d, o);
   for (int i = 0; i < n; ++i) {
     exact.Add("r" + std::to_string(i), i % 2 ? "c1" : "c0", refs[static_cast<std::size_t>(i)].data());
@@ -130,14 +130,14 @@ TEST_P(PlaceIndexTypeTest, AgreesWithExactSearchSavesLoadsAndKeepsTheCamera) {
     self += index.Search(refs[r].data(), 1).front().reference == r;
   }
   overlap /= 10.0 * static_cast<double>(queries.size());
-  const double floor = o.type == "ivfpq" ? 0.5 : 0.95;
-  EXPECT_GE(overlap, floor) << o.type;
-  EXPECT_GE(self, o.type == "ivfpq" ? 90 : 100) << o.type;
+  const double floor = o.type == IndexType::kIvfPq ? 0.5 : 0.95;
+  EXPECT_GE(overlap, floor) << NameOf(o.type);
+  EXPECT_GE(self, o.type == IndexType::kIvfPq ? 90 : 100) << NameOf(o.type);
   EXPECT_GT(index.BytesPerReference(), 0.0);
-  if (o.type == "flat16") {
+  if (o.type == IndexType::kFlat16) {
     EXPECT_LT(index.BytesPerReference(), 0.6 * exact.BytesPerReference());
   }
-  if (o.type == "ivfpq") {
+  if (o.type == IndexType::kIvfPq) {
     // 32-byte codes and ids, plus codebooks that 2,000 entries do not amortise.
     EXPECT_LT(index.BytesPerReference(), 0.4 * exact.BytesPerReference());
   }
@@ -168,7 +168,7 @@ TEST_P(PlaceIndexTypeTest, AgreesWithExactSearchSavesLoadsAndKeepsTheCamera) {
   // A file of another type under this manifest's type is refused (the
   // exact types' searches read the storage directly).
   PlaceIndexOptions other = o;
-  other.type = o.type == "flat" ? "flat16" : "flat";
+  other.type = o.type == IndexType::kFlat ? IndexType::kFlat16 : IndexType::kFlat;
   EXPECT_THROW(PlaceIndex::Load(dir / "index.faiss", other, names, cameras), InputError);
   dir.Write("junk.faiss", "not an index");
   EXPECT_THROW(PlaceIndex::Load(dir / "junk.faiss", o, names, cameras), InputError);
@@ -179,12 +179,12 @@ INSTANTIATE_TEST_SUITE_P(Types, PlaceIndexTypeTest, ::testing::Values("flat", "f
 TEST(PlaceIndexTest, IvfpqRefusesTooFewReferencesAndUnknownTypesAreRefused) {
   std::mt19937 rng(4);
   PlaceIndexOptions o;
-  o.type = "ivfpq";
+  o.type = IndexType::kIvfPq;
   PlaceIndex index(32, o);
   for (int i = 0; i < 100; ++i) index.Add("r" + std::to_string(i), "c0", RandomUnitVector(rng, 32).data());
   EXPECT_THROW(index.Finish(), InputError);
-  o.type = "lsh";
-  EXPECT_THROW(PlaceIndex(32, o), InputError);
+  EXPECT_THROW(IndexTypeNamed("lsh"), InputError);
+  for (const std::string& n : IndexTypeNames()) EXPECT_EQ(NameOf(IndexTypeNamed(n)), n);
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ class ProcaDescriptorTest : public ::testing::Test {
     DescriptorOptions o;
     o.method = "proca";
     o.proca.model = dir_ / "run";
-    o.proca.descriptor = kind;
+    o.proca.descriptor = ProcaCodeNamed(kind);
     o.proca.grid = 2;
     return o;
   }
@@ -220,7 +220,7 @@ TEST(ProcaSnapshotDescriptorTest, SnapshotsAreTheRunsNewestCheckpointsSideBySide
     DescriptorOptions o;
     o.method = "proca";
     o.proca.model = model;
-    o.proca.descriptor = "full";
+    o.proca.descriptor = ProcaCode::kFull;
     o.proca.input = 32;
     o.proca.snapshots = snapshots;
     return o;
@@ -282,7 +282,7 @@ TEST(ProcaEnsembleDescriptorTest, AnotherRunsCodeAndMapSitBesideTheModelsAndAnot
     DescriptorOptions o;
     o.method = "proca";
     o.proca.model = model;
-    o.proca.descriptor = "full";
+    o.proca.descriptor = ProcaCode::kFull;
     o.proca.input = 32;
     o.proca.ensemble = std::move(ensemble);
     return o;

@@ -50,14 +50,14 @@ TEST(RetrievalIndexTest, SavedIndexSearchesLikeTheBuiltOneAndEveryImageFindsItse
   for (const char* type : {"flat", "flat16", "hnsw"}) {
   SCOPED_TRACE(type);
   PlaceIndexOptions search;
-  search.type = type;
+  search.type = IndexTypeNamed(type);
   const RetrievalIndex built = RetrievalIndex::Build(map, dir.path(), o, {}, search);
   built.Save(dir / "index");
   EXPECT_FALSE(fs::exists(dir / "index.partial"));
   EXPECT_EQ(fs::exists(dir / "index" / "index.faiss"), std::string(type) != "flat");
   const RetrievalIndex loaded = RetrievalIndex::Load(dir / "index");
   loaded.CheckBuiltFor(map, "index");
-  EXPECT_EQ(loaded.search_options().type, type);
+  EXPECT_EQ(NameOf(loaded.search_options().type), type);
   EXPECT_EQ(loaded.size(), 12u);
   EXPECT_EQ(loaded.BytesPerImage(), 32u * 24u * 4u);
   for (const MapImage& im : map.images) {
