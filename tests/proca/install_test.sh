@@ -45,7 +45,10 @@ cat one.txt
 if [ -n "${5:-}" ]; then
   module=$(ls prefix/lib/python3*/dist-packages/proca*.so 2> /dev/null | head -1)
   [ -n "$module" ] || fail "the install has no Python module under lib/python3*/dist-packages"
-  ldd "$module" | grep -q "$work/prefix/lib/.*libproca" || fail "the installed module does not load the install's libproca.so"
+  # Into a file first: `ldd | grep -q` fails under pipefail when grep's early
+  # exit kills ldd with SIGPIPE.
+  ldd "$module" > ldd.txt
+  grep -q "$work/prefix/lib/.*libproca" ldd.txt || fail "the installed module does not load the install's libproca.so"
   PYTHONPATH="$(dirname "$module")" "$5" - "$work/prefix" p.txt <<'PY' || fail "the installed module's pose is not proca localize's"
 import sys
 import proca
