@@ -15,5 +15,6 @@ run map --dataset d --slice 3 --out m
 run index --map m --retrieval tiny --out idx
 run localize --map m --dataset d --slice 3 --retrieval index --index idx --out cli.txt
 
-PYTHONPATH="$module_dir" PROCA_TEST_WORLD="$work" PROCA_SOURCE_DIR="$source_dir" \
+# No __pycache__ beside the test in the source tree.
+PYTHONDONTWRITEBYTECODE=1 PYTHONPATH="$module_dir" PROCA_TEST_WORLD="$work" PROCA_SOURCE_DIR="$source_dir" \
   "$python" -m pytest -q -p no:cacheprovider --basetemp "$work/pytest" "$source_dir/tests/python/test_proca.py"
