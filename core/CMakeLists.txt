@@ -1,9 +1,10 @@
 # proca_core: what every stage shares — the input-error type, line-oriented
 # text files and atomic writes, output locks, summary statistics, a
-# parallel-for and deterministic randomness. Standard library only (json_fields.h,
+# parallel-for, deterministic randomness and the heap's tuning for tensors. Standard library only (json_fields.h,
 # header-only, reads integers with nlohmann for the stages that have it).
 add_library(proca_core
   file_identity.cc
+  heap_allocation.cc
   output_lock.cc
   statistics.cc
   text_io.cc

@@ -1,4 +1,3 @@
-#include <malloc.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -6,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/heap_allocation.h"
 #include "pipeline/cli.h"
 
 int main(int argc, char** argv) {
@@ -24,16 +24,7 @@ int main(int argc, char** argv) {
       ::execv(self, argv);  // by its own path, so that ps still says proca; if that fails, run as we are
     }
   }
-  // glibc serves every block above its mmap threshold (128 KiB at first, 32
-  // MiB at most) with fresh pages and hands them back on free, so each of
-  // LibTorch's activation tensors (MiBs at a time) was page-faulted in and
-  // zeroed anew at every use: 60 % of a training step. Blocks now come from
-  // the heap (glibc still maps a block the heap cannot give), and only a
-  // free top above 1 GiB is trimmed, so the process keeps about its peak.
-  // Measured: proca train 1.83 -> 3.54 it/s (cpu profile); with a place
-  // batch of 16, whose activations pass 32 MiB, 1.42 -> 2.20 it/s.
-  ::mallopt(M_MMAP_MAX, 0);
-  ::mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  proca::KeepLargeBlocksOnTheHeap();  // why: core/heap_allocation.h
   std::vector<std::string> args(argv, argv + argc);
   return proca::RunCli(args, std::cout, std::cerr);
 }

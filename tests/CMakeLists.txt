@@ -7,6 +7,11 @@ set(PROCA_TEST_SUPPORT_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # demo test from 329 s (alone) to over 900 s, so tests wait passively.
 set(PROCA_TEST_ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
+# Every test executable's main: GoogleTest's, after the heap tuning that
+# proca's own main makes (support/test_main.cc).
+add_library(proca_test_main STATIC support/test_main.cc)
+target_link_libraries(proca_test_main PUBLIC proca_core GTest::gtest)
+
 # ONE_PROCESS: run the whole executable as one ctest test, for suites whose
 # fixture is expensive to set up (ctest otherwise starts one process per
 # test, and each would set the fixture up again).
@@ -19,7 +24,7 @@ function(proca_add_test_suite name)
   cmake_parse_arguments(ARG "ONE_PROCESS" "COST;PROCESSORS" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_include_directories(${name} PRIVATE ${PROCA_TEST_SUPPORT_DIR})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} proca_test_main GTest::gmock GTest::gtest)
   if(NOT ARG_COST)
     set(ARG_COST 0)
   endif()
