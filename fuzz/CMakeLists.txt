@@ -46,6 +46,8 @@ foreach(name IN LISTS names)
   list(APPEND replay_sources ${copy})
 endforeach()
 add_executable(fuzz_corpus_replay ${replay_sources})
+# One unit per target, as libFuzzer builds them (each renames one entry point).
+set_target_properties(fuzz_corpus_replay PROPERTIES UNITY_BUILD OFF)
 target_include_directories(fuzz_corpus_replay PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fuzz_corpus_replay PRIVATE ${libs})
 if(PROCA_BUILD_TESTS)

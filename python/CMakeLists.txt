@@ -3,7 +3,9 @@
 # installed to PROCA_PYTHON_INSTALL_DIR under the prefix, which for
 # /usr/local is on Debian's python3 path.
 # Python3 and pybind11 are found in the top-level CMakeLists.txt.
-pybind11_add_module(proca_python proca_module.cc)
+# NO_EXTRAS: no link-time optimisation of the bindings (a serial 9 s link;
+# the work is done in libproca.so, which is built without it).
+pybind11_add_module(proca_python NO_EXTRAS proca_module.cc)
 set_target_properties(proca_python PROPERTIES
   OUTPUT_NAME proca
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python

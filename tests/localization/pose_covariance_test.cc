@@ -14,7 +14,7 @@
 namespace proca {
 namespace {
 
-const Camera kCamera(CameraModel::kOpenCV, 1024, 768,
+const Camera kDistortedCamera(CameraModel::kOpenCV, 1024, 768,
                      {868.99, 866.06, 525.94, 420.04, -0.399431, 0.188924, 0.000153, 0.000571});
 
 struct Trial {
@@ -32,8 +32,8 @@ Trial MakeTrial(std::uint32_t seed, int n, double noise_px) {
   q.normalize();
   Trial t{Pose::FromCenter(q, Eigen::Vector3d(g(rng), g(rng), g(rng)) * 20), {}};
   while (static_cast<int>(t.corr.size()) < n) {
-    const Eigen::Vector2d px(u(rng) * kCamera.width(), u(rng) * kCamera.height());
-    const std::optional<Eigen::Vector3d> ray = kCamera.Unproject(px);
+    const Eigen::Vector2d px(u(rng) * kDistortedCamera.width(), u(rng) * kDistortedCamera.height());
+    const std::optional<Eigen::Vector3d> ray = kDistortedCamera.Unproject(px);
     if (!ray) continue;
     const Eigen::Vector3d world = t.truth.Inverse().Transform(*ray / ray->z() * (5 + 35 * u(rng)));
     t.corr.push_back({px + noise_px * Eigen::Vector2d(g(rng), g(rng)), world});
@@ -48,9 +48,9 @@ TEST(PoseCovarianceTest, TheTruePoseFallsInsideItsEllipsoidsAsOftenAsCalibrated)
     const Trial t = MakeTrial(7000 + trial, 30, 1.0);
     AbsolutePoseOptions options;
     options.seed = trial;
-    const AbsolutePoseResult r = EstimateAbsolutePose(kCamera, t.corr, options);
+    const AbsolutePoseResult r = EstimateAbsolutePose(kDistortedCamera, t.corr, options);
     ASSERT_TRUE(r.success) << trial;
-    const std::optional<PoseCovariance> c = EstimatePoseCovariance(kCamera, t.corr, r.inliers, r.pose);
+    const std::optional<PoseCovariance> c = EstimatePoseCovariance(kDistortedCamera, t.corr, r.inliers, r.pose);
     ASSERT_TRUE(c.has_value()) << trial;
     sigma_sum += c->residual_sigma_px;
     const Eigen::Matrix<double, 6, 1> d = PoseDifference(r.pose, t.truth);
@@ -73,11 +73,11 @@ TEST(PoseCovarianceTest, TheTruePoseFallsInsideItsEllipsoidsAsOftenAsCalibrated)
 
 TEST(PoseCovarianceTest, MorePointsAndLessNoiseGiveASmallerEllipsoid) {
   const Trial few = MakeTrial(1, 20, 2.0), many = MakeTrial(1, 400, 0.5);
-  const AbsolutePoseResult a = EstimateAbsolutePose(kCamera, few.corr);
-  const AbsolutePoseResult b = EstimateAbsolutePose(kCamera, many.corr);
+  const AbsolutePoseResult a = EstimateAbsolutePose(kDistortedCamera, few.corr);
+  const AbsolutePoseResult b = EstimateAbsolutePose(kDistortedCamera, many.corr);
   ASSERT_TRUE(a.success && b.success);
-  const auto ca = EstimatePoseCovariance(kCamera, few.corr, a.inliers, a.pose);
-  const auto cb = EstimatePoseCovariance(kCamera, many.corr, b.inliers, b.pose);
+  const auto ca = EstimatePoseCovariance(kDistortedCamera, few.corr, a.inliers, a.pose);
+  const auto cb = EstimatePoseCovariance(kDistortedCamera, many.corr, b.inliers, b.pose);
   ASSERT_TRUE(ca && cb);
   EXPECT_GT(ca->PositionStdM().norm(), 10 * cb->PositionStdM().norm());
   EXPECT_GT(ca->RotationStdDeg(), 10 * cb->RotationStdDeg());
@@ -86,8 +86,8 @@ TEST(PoseCovarianceTest, MorePointsAndLessNoiseGiveASmallerEllipsoid) {
 
 TEST(PoseCovarianceTest, TooFewInliersGiveNone) {
   const Trial t = MakeTrial(3, 10, 1.0);
-  EXPECT_FALSE(EstimatePoseCovariance(kCamera, t.corr, {0, 1, 2}, t.truth).has_value());
-  EXPECT_TRUE(EstimatePoseCovariance(kCamera, t.corr, {0, 1, 2, 3, 4}, t.truth).has_value());
+  EXPECT_FALSE(EstimatePoseCovariance(kDistortedCamera, t.corr, {0, 1, 2}, t.truth).has_value());
+  EXPECT_TRUE(EstimatePoseCovariance(kDistortedCamera, t.corr, {0, 1, 2, 3, 4}, t.truth).has_value());
 }
 
 TEST(PoseCovarianceTest, DifferenceIsTheLeftRotationAndTheCentreOffset) {

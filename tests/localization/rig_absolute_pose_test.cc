@@ -12,15 +12,15 @@
 namespace proca {
 namespace {
 
-const Camera kCamera(CameraModel::kPinhole, 1024, 768, {868.99, 866.06, 525.94, 420.04});
+const Camera kRigCamera(CameraModel::kPinhole, 1024, 768, {868.99, 866.06, 525.94, 420.04});
 
 // Two cameras looking to opposite sides of the vehicle, 0.7 m apart (as
 // CMU-Seasons' c0 and c1).
 std::vector<RigCamera> SideLookingRig() {
   const Eigen::Quaterniond left(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
   const Eigen::Quaterniond right(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
-  return {{kCamera, Pose::FromCenter(left, Eigen::Vector3d(0, 0, 0))},
-          {kCamera, Pose::FromCenter(right, Eigen::Vector3d(0.7, 0, 0))}};
+  return {{kRigCamera, Pose::FromCenter(left, Eigen::Vector3d(0, 0, 0))},
+          {kRigCamera, Pose::FromCenter(right, Eigen::Vector3d(0.7, 0, 0))}};
 }
 
 struct RigScene {
@@ -43,11 +43,12 @@ RigScene MakeRigScene(std::uint32_t seed, const std::vector<RigCamera>& rig, int
   for (int c = 0; c < static_cast<int>(rig.size()); ++c) {
     const Pose cam = rig[c].cam_from_rig * s.truth;
     for (int k = 0; k < inliers + outliers; ++k) {
-      const Eigen::Vector2d px(u(rng) * kCamera.width(), u(rng) * kCamera.height());
-      const Eigen::Vector3d ray = *kCamera.Unproject(px);
+      const Eigen::Vector2d px(u(rng) * kRigCamera.width(), u(rng) * kRigCamera.height());
+      const Eigen::Vector3d ray = *kRigCamera.Unproject(px);
       const Eigen::Vector3d world = cam.Inverse().Transform(ray / ray.z() * (5 + 25 * u(rng)));
-      const Eigen::Vector2d obs = k < inliers ? Eigen::Vector2d(px + Eigen::Vector2d(noise(rng), noise(rng)))
-                                              : Eigen::Vector2d(u(rng) * kCamera.width(), u(rng) * kCamera.height());
+      const Eigen::Vector2d obs =
+          k < inliers ? Eigen::Vector2d(px + Eigen::Vector2d(noise(rng), noise(rng)))
+                      : Eigen::Vector2d(u(rng) * kRigCamera.width(), u(rng) * kRigCamera.height());
       s.corr.push_back({c, {obs, world}});
       s.per_camera[c].push_back({obs, world});
     }
@@ -62,7 +63,7 @@ TEST(RigAbsolutePoseTest, TheRigLocalizesWhereEachCameraAloneHasTooFewInliers) {
   for (std::uint32_t trial = 0; trial < 20; ++trial) {
     const RigScene s = MakeRigScene(trial, rig, 8, 5);
     options.seed = trial + 1;
-    for (int c = 0; c < 2; ++c) single_good += EstimateAbsolutePose(kCamera, s.per_camera[c], options).success;
+    for (int c = 0; c < 2; ++c) single_good += EstimateAbsolutePose(kRigCamera, s.per_camera[c], options).success;
     const RigPoseResult r = EstimateRigPose(rig, s.corr, options);
     if (!r.success) continue;
     const PoseError e = ComputePoseError(r.pose, s.truth);
