@@ -55,8 +55,12 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   const fs::path demo = dir / "demo";
   // Seed 4, not the README's 1: the suite must not pass only on the world
   // the defaults were tuned on. --ablations, so every variant's path runs.
+  // --proca-input 256: the tiny preset's images are 256 px wide; the
+  // default 640 px (chosen for small) codes them upsampled 2.5 times, and
+  // the same demo took 267 s so, 170 s at 256.
   const std::vector<std::string> args = {"demo", "--ablations", "--seed", "4", "--preset", "tiny", "--out", demo.string(),
                                          "--iters",        "40",             "--ablation-iters", "20",
+                                         "--proca-input",  "256",
                                          "--query-stride", "1",              "--colmap-words", "256"};
   std::string out, err;
   ASSERT_EQ(Proca(args, &out, &err), 0) << err;
@@ -154,7 +158,7 @@ TEST(DemoTest, TinyPresetEndToEndThenReusesEveryStage) {
   // default, one from before --recolour-member had no second PROCA-all
   // run; neither is reused with today's defaults.
   for (const auto& [key, message] : std::vector<std::pair<std::string, std::string>>{
-           {"proca_input", "--proca-input 0 (now 640)"}, {"recolour_member", "--recolour-member 0.0 (now 0.5)"}}) {
+           {"proca_input", "--proca-input 0 (now 256)"}, {"recolour_member", "--recolour-member 0.0 (now 0.5)"}}) {
     const fs::path old_folder = dir / ("old-" + key);
     fs::create_directories(old_folder);
     {
