@@ -9,7 +9,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Every module is also linked whole into the shared libproca.so
 # (proca/CMakeLists.txt), so its objects must be position-independent.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-# Unity builds: each target's sources compiled 8 to a translation unit, so
+# Unity builds: each target's sources compiled 8 to a translation unit
+# (CMake's default batch; -DCMAKE_UNITY_BUILD_BATCH_SIZE=N changes it), so
 # the heavy headers (CLI11, nlohmann/json, spdlog, LibTorch, GoogleTest) are
 # parsed once per batch, not once per file. A clean build took 9 m 40 s
 # with one file per unit and 6 m 38 s with this (docs/testing.md).
@@ -18,7 +19,6 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
