@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/elapsed_time.h"
+#include "core/enum_names.h"
 #include "core/input_error.h"
 #include "dataset/image_header.h"
 #include "localization/map_candidates.h"
@@ -20,35 +21,26 @@
 
 namespace proca {
 
-std::string_view NameOf(QueryStatus status) {
-  switch (status) {
-    case QueryStatus::kRefined: return "refined";
-    case QueryStatus::kCopied: return "copied";
-    case QueryStatus::kFallback: return "fallback";
-    case QueryStatus::kFailed: return "failed";
-    case QueryStatus::kPredicted: return "predicted";
-    case QueryStatus::kRig: return "rig";
-  }
-  return "?";
-}
+namespace {
 
-std::optional<QueryStatus> QueryStatusNamed(const std::string& name) {
-  for (const QueryStatus s : {QueryStatus::kRefined, QueryStatus::kCopied, QueryStatus::kFallback, QueryStatus::kFailed,
-                              QueryStatus::kPredicted, QueryStatus::kRig}) {
-    if (NameOf(s) == name) return s;
-  }
-  return std::nullopt;
-}
+constexpr std::pair<QueryStatus, const char*> kStatusNames[] = {
+    {QueryStatus::kRefined, "refined"}, {QueryStatus::kCopied, "copied"},       {QueryStatus::kFallback, "fallback"},
+    {QueryStatus::kFailed, "failed"},   {QueryStatus::kPredicted, "predicted"}, {QueryStatus::kRig, "rig"},
+};
+constexpr std::pair<CandidatesFrom, const char*> kCandidatesFromNames[] = {
+    {CandidatesFrom::kGlobal, "global"},
+    {CandidatesFrom::kPrior, "prior"},
+    {CandidatesFrom::kGlobalAfterPrior, "global after the prior"},
+    {CandidatesFrom::kMotion, "motion"},
+};
 
-std::string_view NameOf(CandidatesFrom from) {
-  switch (from) {
-    case CandidatesFrom::kGlobal: return "global";
-    case CandidatesFrom::kPrior: return "prior";
-    case CandidatesFrom::kGlobalAfterPrior: return "global after the prior";
-    case CandidatesFrom::kMotion: return "motion";
-  }
-  return "?";
-}
+}  // namespace
+
+std::string_view NameOf(QueryStatus status) { return NameIn(kStatusNames, status); }
+
+std::optional<QueryStatus> QueryStatusNamed(const std::string& name) { return ValueNamed(kStatusNames, name); }
+
+std::string_view NameOf(CandidatesFrom from) { return NameIn(kCandidatesFromNames, from); }
 
 namespace {
 

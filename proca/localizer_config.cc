@@ -1,5 +1,6 @@
 #include "proca/localizer_config.h"
 
+#include "core/enum_names.h"
 #include "core/input_error.h"
 
 namespace proca {
@@ -8,12 +9,8 @@ namespace {
 
 template <typename Enum, std::size_t N>
 Enum Named(const std::string& name, const std::pair<Enum, const char*> (&names)[N], const char* what) {
-  std::string known;
-  for (const auto& [value, n] : names) {
-    if (name == n) return value;
-    known += (known.empty() ? "" : ", ") + std::string(n);
-  }
-  throw InputError("unknown " + std::string(what) + " '" + name + "' (known: " + known + ")");
+  if (const std::optional<Enum> value = ValueNamed(names, name)) return *value;
+  throw InputError("unknown " + std::string(what) + " '" + name + "' (known: " + KnownNamesIn(names) + ")");
 }
 
 constexpr std::pair<CandidateRetrieval, const char*> kRetrievalNames[] = {
@@ -29,19 +26,9 @@ constexpr std::pair<PoseMode, const char*> kModeNames[] = {
 
 }  // namespace
 
-std::string_view NameOf(CandidateRetrieval retrieval) {
-  for (const auto& [value, name] : kRetrievalNames) {
-    if (value == retrieval) return name;
-  }
-  return "?";
-}
+std::string_view NameOf(CandidateRetrieval retrieval) { return NameIn(kRetrievalNames, retrieval); }
 
-std::string_view NameOf(PoseMode mode) {
-  for (const auto& [value, name] : kModeNames) {
-    if (value == mode) return name;
-  }
-  return "?";
-}
+std::string_view NameOf(PoseMode mode) { return NameIn(kModeNames, mode); }
 
 CandidateRetrieval CandidateRetrievalNamed(const std::string& name) {
   return Named(name, kRetrievalNames, "candidate retrieval");
@@ -49,17 +36,9 @@ CandidateRetrieval CandidateRetrievalNamed(const std::string& name) {
 
 PoseMode PoseModeNamed(const std::string& name) { return Named(name, kModeNames, "pose mode"); }
 
-std::vector<std::string> CandidateRetrievalNames() {
-  std::vector<std::string> out;
-  for (const auto& [value, name] : kRetrievalNames) out.emplace_back(name);
-  return out;
-}
+std::vector<std::string> CandidateRetrievalNames() { return NamesIn(kRetrievalNames); }
 
-std::vector<std::string> PoseModeNames() {
-  std::vector<std::string> out;
-  for (const auto& [value, name] : kModeNames) out.emplace_back(name);
-  return out;
-}
+std::vector<std::string> PoseModeNames() { return NamesIn(kModeNames); }
 
 void CheckLocalizerConfig(const LocalizerConfig& config) {
   if (config.top_k < 1) throw InputError("top_k must be at least 1, not " + std::to_string(config.top_k));

@@ -13,6 +13,7 @@
 #include <faiss/impl/io.h>
 #include <faiss/index_io.h>
 
+#include "core/enum_names.h"
 #include "core/input_error.h"
 #include "retrieval/inner_product_scan.h"
 
@@ -34,34 +35,25 @@ struct PlaceIndex::Impl {
   std::map<std::string, std::size_t> camera_counts;
 };
 
-std::string_view NameOf(IndexType type) {
-  switch (type) {
-    case IndexType::kFlat: return "flat";
-    case IndexType::kFlat16: return "flat16";
-    case IndexType::kHnsw: return "hnsw";
-    case IndexType::kIvfPq: return "ivfpq";
-  }
-  return "?";
-}
+namespace {
 
-std::vector<std::string> IndexTypeNames() {
-  std::vector<std::string> names;
-  for (const IndexType t : {IndexType::kFlat, IndexType::kFlat16, IndexType::kHnsw, IndexType::kIvfPq}) {
-    names.emplace_back(NameOf(t));
-  }
-  return names;
-}
+constexpr std::pair<IndexType, const char*> kIndexTypeNames[] = {
+    {IndexType::kFlat, "flat"},
+    {IndexType::kFlat16, "flat16"},
+    {IndexType::kHnsw, "hnsw"},
+    {IndexType::kIvfPq, "ivfpq"},
+};
 
-std::string KnownIndexTypes() {
-  std::string known;
-  for (const std::string& n : IndexTypeNames()) known += (known.empty() ? "" : ", ") + n;
-  return known;
-}
+}  // namespace
+
+std::string_view NameOf(IndexType type) { return NameIn(kIndexTypeNames, type); }
+
+std::vector<std::string> IndexTypeNames() { return NamesIn(kIndexTypeNames); }
+
+std::string KnownIndexTypes() { return KnownNamesIn(kIndexTypeNames); }
 
 IndexType IndexTypeNamed(const std::string& name) {
-  for (const IndexType t : {IndexType::kFlat, IndexType::kFlat16, IndexType::kHnsw, IndexType::kIvfPq}) {
-    if (NameOf(t) == name) return t;
-  }
+  if (const std::optional<IndexType> t = ValueNamed(kIndexTypeNames, name)) return *t;
   throw InputError("unknown index type '" + name + "' (known: " + KnownIndexTypes() + ")");
 }
 

@@ -25,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/enum_names.h"
 #include "core/input_error.h"
 #include "core/json_fields.h"
 #include "core/text_io.h"
@@ -95,22 +96,27 @@ std::vector<fs::path> SnapshotCheckpoints(const fs::path& model, int snapshots) 
 
 }  // namespace
 
-std::string_view NameOf(ProcaCode code) { return code == ProcaCode::kFull ? "full" : "compact"; }
-std::string_view NameOf(CodeProjection projection) { return projection == CodeProjection::kSpan ? "span" : "whiten"; }
-std::vector<std::string> ProcaCodeNames() { return {"full", "compact"}; }
-std::vector<std::string> CodeProjectionNames() { return {"span", "whiten"}; }
+namespace {
+
+constexpr std::pair<ProcaCode, const char*> kProcaCodeNames[] = {{ProcaCode::kFull, "full"},
+                                                                  {ProcaCode::kCompact, "compact"}};
+constexpr std::pair<CodeProjection, const char*> kProjectionNames[] = {{CodeProjection::kSpan, "span"},
+                                                                       {CodeProjection::kWhiten, "whiten"}};
+
+}  // namespace
+
+std::string_view NameOf(ProcaCode code) { return NameIn(kProcaCodeNames, code); }
+std::string_view NameOf(CodeProjection projection) { return NameIn(kProjectionNames, projection); }
+std::vector<std::string> ProcaCodeNames() { return NamesIn(kProcaCodeNames); }
+std::vector<std::string> CodeProjectionNames() { return NamesIn(kProjectionNames); }
 
 ProcaCode ProcaCodeNamed(const std::string& name) {
-  for (const ProcaCode c : {ProcaCode::kFull, ProcaCode::kCompact}) {
-    if (NameOf(c) == name) return c;
-  }
+  if (const std::optional<ProcaCode> c = ValueNamed(kProcaCodeNames, name)) return *c;
   throw InputError("--descriptor must be full or compact, got '" + name + "'");
 }
 
 CodeProjection CodeProjectionNamed(const std::string& name) {
-  for (const CodeProjection p : {CodeProjection::kSpan, CodeProjection::kWhiten}) {
-    if (NameOf(p) == name) return p;
-  }
+  if (const std::optional<CodeProjection> p = ValueNamed(kProjectionNames, name)) return *p;
   throw InputError("--proca-projection must be span or whiten, got '" + name + "'");
 }
 
@@ -196,25 +202,27 @@ class ProcaDescriptor : public GlobalDescriptor {
     std::vector<std::uint8_t> rgb;
     rgb.reserve(image.pixels.size() * 3);
     for (std::uint8_t v : image.pixels) rgb.insert(rgb.end(), {v, v, v});
-    const RgbImage square = ResizeRgb(rgb.data(), image.width, image.height, input_);
-    return Finish(Raw({square}).front());
+    return EncodeSquare(ResizeRgb(rgb.data(), image.width, image.height, input_), nullptr);
   }
   // Once re-ranking has asked for a query's columns, every query encoded
   // keeps its own for the ViewShifts that follows (one encoding, not two).
   std::vector<float> Encode(const fs::path& image) const override {
-    if (!shifts_asked_) return Finish(Raw({Prepare(image)}).front());
-    std::vector<std::vector<float>> columns;
-    std::vector<float> raw = std::move(Raw({Prepare(image)}, &columns).front());
+    if (!shifts_asked_) return EncodeSquare(Prepare(image), nullptr);
+    std::vector<float> columns;
+    std::vector<float> code = EncodeSquare(Prepare(image), &columns);
     std::lock_guard<std::mutex> lock(columns_mutex_);
-    recent_queries_.emplace_back(image, std::move(columns.front()));
+    recent_queries_.emplace_back(image, std::move(columns));
     constexpr std::size_t kRecentQueries = 8;  // a query per thread, and some
     if (recent_queries_.size() > kRecentQueries) recent_queries_.pop_front();
-    return Finish(std::move(raw));
+    return code;
   }
 
   std::vector<float> Encode(const ColorImage& image, std::vector<float>* shift_columns) const override {
     CheckColorImage(image, "image");
-    const RgbImage square = ResizeRgb(image.rgb.data(), image.width, image.height, input_);
+    return EncodeSquare(ResizeRgb(image.rgb.data(), image.width, image.height, input_), shift_columns);
+  }
+  // One square image's code, and its re-ranking columns when asked for.
+  std::vector<float> EncodeSquare(const RgbImage& square, std::vector<float>* shift_columns) const {
     if (shift_columns == nullptr) return Finish(Raw({square}).front());
     std::vector<std::vector<float>> columns;
     std::vector<float> raw = std::move(Raw({square}, &columns).front());
