@@ -5,7 +5,7 @@
 # the demo, or bundle-adjust whole synthetic traversals with Ceres (the
 # GPS adjustment: one of its tests takes 540 s instrumented), and take many
 # times longer under the sanitizers.
-PROCA_SANITIZE_EXCLUDE='^(DemoTest|CliTest|mapping_builder_tests|kill_resume|slurm_local_cluster|GpsAdjustment|MapperDrift/GpsAdjustment)'
+PROCA_SANITIZE_EXCLUDE='^(DemoTest|CliTest|PlaceCodeTest|mapping_builder_tests|kill_resume|slurm_local_cluster|GpsAdjustment|MapperDrift/GpsAdjustment)'
 
 configure_sanitizer_build() {
   local root="$1" build="$2"

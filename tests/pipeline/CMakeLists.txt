@@ -3,6 +3,13 @@ proca_add_test_suite(pipeline_tests
   LIBS proca_pipeline CLI11::CLI11 SQLite::SQLite3
 )
 
+# Two trainings and ten recall runs (about 2 minutes): COST so that a fresh
+# build, with no timings of earlier runs, starts it early.
+proca_add_test_suite(place_code_tests COST 150
+  SOURCES place_code_test.cc
+  LIBS proca_pipeline nlohmann_json::nlohmann_json
+)
+
 # The installed executable itself, as a user runs it.
 add_test(NAME proca_executable_help COMMAND proca --help)
 set_tests_properties(proca_executable_help PROPERTIES PASS_REGULAR_EXPRESSION "localize")
